@@ -1,0 +1,24 @@
+//! # fullcar-core
+//!
+//! The engine of fullcar: typed vehicle parameters ([`params`]), full-car
+//! state-space models with actuator dynamics ([`model`]) and the
+//! linear-systems toolbox ([`lti`]).
+//!
+//! Conventions: SI units everywhere; ISO 8855 axes (x forward, y left,
+//! z up); pitch positive nose-down, roll positive left-side-up; corners
+//! ordered FL, FR, RL, RR.
+//!
+//! ```
+//! use fullcar_core::{params::{VehicleParams, Actuator}, model::{ModelKind, build_model}};
+//! let sys = build_model(&VehicleParams::thesis(), ModelKind::Full, &Actuator::Ideal).unwrap();
+//! assert_eq!(sys.nx(), 14);
+//! assert!(sys.poles().unwrap().iter().all(|p| p.re < 0.0));
+//! ```
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod lti;
+pub mod model;
+pub mod params;
+
+pub use error::{Error, Result};

@@ -1,0 +1,111 @@
+//! Input validation shared by every numerical routine: shapes, finiteness,
+//! symmetry and definiteness, checked before any work is done.
+
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef, Side};
+
+/// Fails unless every entry of `m` is finite; `name` appears in the error.
+pub fn finite(name: &str, m: MatRef<'_, f64>) -> Result<()> {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            if !m[(i, j)].is_finite() {
+                return Err(Error::NonFinite(format!("{name}[{i}, {j}]")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Fails unless `m` is `rows x cols`.
+pub fn shape(name: &str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
+    if m.nrows() != rows || m.ncols() != cols {
+        return Err(Error::Dimension(format!(
+            "{name} must be {rows}x{cols}, got {}x{}",
+            m.nrows(),
+            m.ncols()
+        )));
+    }
+    Ok(())
+}
+
+/// Fails unless `m` is square; returns its order.
+pub fn square(name: &str, m: MatRef<'_, f64>) -> Result<usize> {
+    if m.nrows() != m.ncols() {
+        return Err(Error::Dimension(format!(
+            "{name} must be square, got {}x{}",
+            m.nrows(),
+            m.ncols()
+        )));
+    }
+    Ok(m.nrows())
+}
+
+/// Largest absolute entry (0 for an empty matrix).
+pub fn max_abs(m: MatRef<'_, f64>) -> f64 {
+    let mut v = 0.0f64;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            v = v.max(m[(i, j)].abs());
+        }
+    }
+    v
+}
+
+/// Fails unless `m` is symmetric to `tol` relative to its largest entry.
+pub fn symmetric(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()> {
+    let n = square(name, m)?;
+    let scale = max_abs(m).max(f64::MIN_POSITIVE);
+    for j in 0..n {
+        for i in 0..j {
+            let d = (m[(i, j)] - m[(j, i)]).abs();
+            if d > tol * scale {
+                return Err(Error::NotDefinite(format!(
+                    "{name} must be symmetric: {name}[{i}, {j}] = {} but {name}[{j}, {i}] = {}",
+                    m[(i, j)],
+                    m[(j, i)]
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The symmetric part `(m + m') / 2`.
+pub fn symmetrize(m: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
+}
+
+/// Smallest eigenvalue of the symmetric part of `m`.
+pub fn min_eigenvalue(name: &str, m: MatRef<'_, f64>) -> Result<f64> {
+    let s = symmetrize(m);
+    let ev = s
+        .self_adjoint_eigenvalues(Side::Lower)
+        .map_err(|e| Error::Numerical(format!("eigenvalues of {name}: {e:?}")))?;
+    Ok(ev.first().copied().unwrap_or(0.0))
+}
+
+/// Fails unless `m` is symmetric positive semidefinite (eigenvalues >= -tol * ||m||).
+pub fn positive_semidefinite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()> {
+    symmetric(name, m, tol)?;
+    let lmin = min_eigenvalue(name, m)?;
+    let scale = max_abs(m).max(f64::MIN_POSITIVE);
+    if lmin < -tol * scale {
+        return Err(Error::NotDefinite(format!(
+            "{name} must be positive semidefinite: smallest eigenvalue is {lmin:e}"
+        )));
+    }
+    Ok(())
+}
+
+/// Fails unless `m` is symmetric positive definite (eigenvalues > tol * ||m||).
+pub fn positive_definite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()> {
+    symmetric(name, m, tol)?;
+    let lmin = min_eigenvalue(name, m)?;
+    let scale = max_abs(m).max(f64::MIN_POSITIVE);
+    if lmin <= tol * scale {
+        return Err(Error::NotDefinite(format!(
+            "{name} must be positive definite: smallest eigenvalue is {lmin:e}"
+        )));
+    }
+    Ok(())
+}

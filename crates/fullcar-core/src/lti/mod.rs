@@ -1,0 +1,11 @@
+//! Linear time-invariant systems: the [`StateSpace`] type and the numerical
+//! toolbox built on faer's dense decompositions.
+//!
+//! Conventions follow python-control where the concept is the same:
+//! `lyap(A, Q)` solves `A X + X A' + Q = 0`, `care(A, B, Q, R, N)` returns the
+//! stabilising solution with the gain `K = R^-1 (B' X + N')`.
+
+pub mod check;
+mod statespace;
+
+pub use statespace::StateSpace;

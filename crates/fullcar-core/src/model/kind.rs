@@ -1,0 +1,180 @@
+//! Model kinds and the geometry (layout) each one takes from the vehicle.
+
+use crate::error::{Error, Result};
+use crate::params::VehicleParams;
+
+/// Which model: quarter (2-DOF), half (pitch plane, 4-DOF) or full (7-DOF).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelKind {
+    /// Quarter car: body heave and one wheel.
+    Quarter,
+    /// Half car in the pitch plane: heave, pitch, front and rear wheel.
+    Half,
+    /// Full car: heave, pitch, roll and four wheels.
+    Full,
+}
+
+impl ModelKind {
+    /// Parses `quarter`, `half` or `full`.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "quarter" => Ok(Self::Quarter),
+            "half" => Ok(Self::Half),
+            "full" => Ok(Self::Full),
+            _ => Err(Error::UnknownName {
+                what: "model kind".into(),
+                name: name.into(),
+                expected: "quarter, half, full".into(),
+            }),
+        }
+    }
+
+    /// The name used in TOML and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Quarter => "quarter",
+            Self::Half => "half",
+            Self::Full => "full",
+        }
+    }
+}
+
+/// A rigid-body degree of freedom of the body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyDof {
+    /// Vertical translation, m, positive up.
+    Heave,
+    /// Rotation about y, rad, positive nose-down.
+    Pitch,
+    /// Rotation about x, rad, positive left-side-up.
+    Roll,
+}
+
+impl BodyDof {
+    /// Signal name: `heave`, `pitch` or `roll`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Heave => "heave",
+            Self::Pitch => "pitch",
+            Self::Roll => "roll",
+        }
+    }
+
+    /// How much the body point at `(x_m, y_m)` moves per unit of this DOF.
+    pub fn corner_gain(self, x_m: f64, y_m: f64) -> f64 {
+        match self {
+            Self::Heave => 1.0,
+            Self::Pitch => -x_m,
+            Self::Roll => y_m,
+        }
+    }
+}
+
+/// One suspension corner: position and the parameters acting there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Corner {
+    /// `fl`, `fr`, `rl` or `rr`.
+    pub name: &'static str,
+    /// Longitudinal position from the CG, m, positive forward.
+    pub x_m: f64,
+    /// Lateral position from the CG, m, positive left.
+    pub y_m: f64,
+    /// Unsprung mass, kg.
+    pub unsprung_mass_kg: f64,
+    /// Suspension spring, N/m.
+    pub spring_n_per_m: f64,
+    /// Suspension damper, N s/m.
+    pub damper_ns_per_m: f64,
+    /// Tyre stiffness, N/m.
+    pub tyre_stiffness_n_per_m: f64,
+    /// Tyre damping, N s/m.
+    pub tyre_damping_ns_per_m: f64,
+}
+
+/// The geometry and inertia of one model kind for one vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// The model kind.
+    pub kind: ModelKind,
+    /// Body DOFs with their inertia (kg or kg m^2).
+    pub body: Vec<(BodyDof, f64)>,
+    /// The corners, in FL, FR, RL, RR order (those present).
+    pub corners: Vec<Corner>,
+}
+
+impl Layout {
+    /// The layout of `kind` for vehicle `v` (see the module docs for the
+    /// quarter- and half-car reductions).
+    pub fn new(v: &VehicleParams, kind: ModelKind) -> Self {
+        let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
+        let front = |name, y_m| Corner {
+            name,
+            x_m: a,
+            y_m,
+            unsprung_mass_kg: v.unsprung_mass_front_kg,
+            spring_n_per_m: v.spring_front_n_per_m,
+            damper_ns_per_m: v.damper_front_ns_per_m,
+            tyre_stiffness_n_per_m: v.tyre_stiffness_front_n_per_m,
+            tyre_damping_ns_per_m: v.tyre_damping_front_ns_per_m,
+        };
+        let rear = |name, y_m| Corner {
+            name,
+            x_m: -b,
+            y_m,
+            unsprung_mass_kg: v.unsprung_mass_rear_kg,
+            spring_n_per_m: v.spring_rear_n_per_m,
+            damper_ns_per_m: v.damper_rear_ns_per_m,
+            tyre_stiffness_n_per_m: v.tyre_stiffness_rear_n_per_m,
+            tyre_damping_ns_per_m: v.tyre_damping_rear_ns_per_m,
+        };
+        let (tf, tr) = (v.half_track_front_m, v.half_track_rear_m);
+        match kind {
+            ModelKind::Quarter => Self {
+                kind,
+                body: vec![(BodyDof::Heave, v.sprung_mass_kg * b / (2.0 * (a + b)))],
+                corners: vec![front("fl", tf)],
+            },
+            ModelKind::Half => Self {
+                kind,
+                body: vec![
+                    (BodyDof::Heave, v.sprung_mass_kg / 2.0),
+                    (BodyDof::Pitch, v.pitch_inertia_kgm2 / 2.0),
+                ],
+                corners: vec![front("fl", tf), rear("rl", tr)],
+            },
+            ModelKind::Full => Self {
+                kind,
+                body: vec![
+                    (BodyDof::Heave, v.sprung_mass_kg),
+                    (BodyDof::Pitch, v.pitch_inertia_kgm2),
+                    (BodyDof::Roll, v.roll_inertia_kgm2),
+                ],
+                corners: vec![front("fl", tf), front("fr", -tf), rear("rl", tr), rear("rr", -tr)],
+            },
+        }
+    }
+
+    /// Number of generalised coordinates (body DOFs + wheels).
+    pub fn nq(&self) -> usize {
+        self.body.len() + self.corners.len()
+    }
+
+    /// Whether any tyre has damping (then road rates are inputs).
+    pub fn has_tyre_damping(&self) -> bool {
+        self.corners.iter().any(|c| c.tyre_damping_ns_per_m > 0.0)
+    }
+
+    /// Names of the generalised coordinates.
+    pub fn coordinate_names(&self) -> Vec<String> {
+        let mut n: Vec<String> = self.body.iter().map(|(d, _)| d.name().to_string()).collect();
+        n.extend(self.corners.iter().map(|c| format!("wheel_z_{}", c.name)));
+        n
+    }
+
+    /// Names of the generalised velocities.
+    pub fn velocity_names(&self) -> Vec<String> {
+        let mut n: Vec<String> = self.body.iter().map(|(d, _)| format!("{}_rate", d.name())).collect();
+        n.extend(self.corners.iter().map(|c| format!("wheel_vel_{}", c.name)));
+        n
+    }
+}

@@ -1,0 +1,276 @@
+//! Suspension actuator models and their parameters.
+//!
+//! Three models, each a linear system from a command to the force acting
+//! between body and wheel (positive pushing the body up and the wheel down):
+//!
+//! * [`Actuator::Ideal`]: force = command, no states.
+//! * [`Actuator::FirstOrder`]: the force lags the command,
+//!   `dF/dt = 2 pi f_bw (cmd - F)`; one state per corner.
+//! * [`Actuator::ElectroHydraulic`]: a linearised servo-valve and
+//!   double-acting cylinder (see [`ElectroHydraulicParams`]); two states per
+//!   corner, coupled to the suspension deflection rate.
+
+use super::rules::Rule;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the linearised electro-hydraulic actuator.
+///
+/// The model is the one of Alleyne & Hedrick and of Lin & Kanellakopoulos:
+///
+/// ```text
+/// tau dx_v/dt = -x_v + k_v u                                   (servo-valve spool)
+/// dP_L/dt     = -beta P_L - alpha A (dz_s - dz_u) + gamma sqrt(P_s - sgn(x_v) P_L) x_v
+/// F           = A P_L
+/// ```
+///
+/// linearised about `x_v = 0, P_L = 0`: `dF/dt = -beta F - alpha A^2 v_defl + A gamma sqrt(P_s) x_v`,
+/// where `v_defl` is the suspension deflection rate (body minus wheel). The
+/// term `-alpha A^2 v_defl` is the piston-velocity feedback: a moving piston
+/// changes the chamber volumes, so the hydraulics act as a stiff spring
+/// (`alpha A^2`, about 5 MN/m) in series with leakage, coupling the actuator to
+/// the suspension motion.
+///
+/// The spool state is scaled to force units: `s = x_v A gamma sqrt(P_s) / beta`
+/// is the force the spool position would hold against a blocked piston, and
+/// the command `cmd` (N) is the blocked-piston force demanded, so
+/// `tau ds/dt = cmd - s`, `dF/dt = beta (s - F) - alpha A^2 v_defl`. With the
+/// piston blocked the steady force equals the command.
+///
+/// Default values: A. Alleyne and J. K. Hedrick, "Nonlinear adaptive control
+/// of active suspensions", IEEE Trans. Control Systems Technology 3(1):94-101,
+/// 1995 (`A`, `alpha`, `beta`, `gamma`, `P_s`), and J.-S. Lin and
+/// I. Kanellakopoulos, "Nonlinear design of active suspensions", IEEE Control
+/// Systems Magazine 17(3):45-59, 1997 (the same values and the servo-valve
+/// time constant `tau = 1/30 s`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ElectroHydraulicParams {
+    /// Piston area `A`, m^2.
+    pub piston_area_m2: f64,
+    /// `alpha = 4 beta_e / V_t` (effective bulk modulus over total volume), N/m^5.
+    pub alpha_n_per_m5: f64,
+    /// `beta = alpha C_tp` (leakage), 1/s.
+    pub beta_per_s: f64,
+    /// `gamma = alpha C_d w / sqrt(rho)` (valve flow gain), N / (m^(5/2) kg^(1/2)).
+    pub gamma: f64,
+    /// Supply pressure `P_s`, Pa.
+    pub supply_pressure_pa: f64,
+    /// Servo-valve time constant `tau`, s.
+    pub valve_time_constant_s: f64,
+}
+
+impl Default for ElectroHydraulicParams {
+    fn default() -> Self {
+        Self {
+            piston_area_m2: 3.35e-4,
+            alpha_n_per_m5: 4.515e13,
+            beta_per_s: 1.0,
+            gamma: 1.545e9,
+            supply_pressure_pa: 10_342_500.0,
+            valve_time_constant_s: 1.0 / 30.0,
+        }
+    }
+}
+
+impl ElectroHydraulicParams {
+    /// Hydraulic stiffness `alpha A^2`, N/m: the gain of the piston-velocity feedback.
+    pub fn hydraulic_stiffness_n_per_m(&self) -> f64 {
+        self.alpha_n_per_m5 * self.piston_area_m2 * self.piston_area_m2
+    }
+
+    /// Validates every field (all finite and > 0).
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("piston_area_m2", self.piston_area_m2),
+            ("alpha_n_per_m5", self.alpha_n_per_m5),
+            ("beta_per_s", self.beta_per_s),
+            ("gamma", self.gamma),
+            ("supply_pressure_pa", self.supply_pressure_pa),
+            ("valve_time_constant_s", self.valve_time_constant_s),
+        ] {
+            Rule::Positive.check(&format!("actuator.{name}"), v)?;
+        }
+        Ok(())
+    }
+}
+
+/// Which actuator model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorKind {
+    /// Force equals command.
+    Ideal,
+    /// First-order lag.
+    FirstOrder,
+    /// Linearised electro-hydraulic servo actuator.
+    ElectroHydraulic,
+}
+
+impl ActuatorKind {
+    /// Every kind with its name as used in TOML and on the command line.
+    pub const ALL: [(ActuatorKind, &'static str); 3] = [
+        (ActuatorKind::Ideal, "ideal"),
+        (ActuatorKind::FirstOrder, "first_order"),
+        (ActuatorKind::ElectroHydraulic, "electro_hydraulic"),
+    ];
+
+    /// Parses `ideal`, `first_order` or `electro_hydraulic`.
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::ALL
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|(k, _)| *k)
+            .ok_or_else(|| Error::UnknownName {
+                what: "actuator model".into(),
+                name: name.into(),
+                expected: Self::ALL.map(|(_, n)| n).join(", "),
+            })
+    }
+
+    /// The name used in TOML and on the command line.
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(k, _)| *k == self).map(|(_, n)| *n).unwrap_or("ideal")
+    }
+}
+
+/// A resolved, validated actuator model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Actuator {
+    /// Force equals command.
+    Ideal,
+    /// First-order lag with the given bandwidth (Hz, the -3 dB frequency).
+    FirstOrder {
+        /// Bandwidth, Hz.
+        bandwidth_hz: f64,
+    },
+    /// Linearised electro-hydraulic actuator.
+    ElectroHydraulic(ElectroHydraulicParams),
+}
+
+/// Default bandwidth of the first-order actuator, Hz.
+pub const DEFAULT_BANDWIDTH_HZ: f64 = 10.0;
+
+impl Actuator {
+    /// The model with its default parameters.
+    pub fn default_of(kind: ActuatorKind) -> Self {
+        match kind {
+            ActuatorKind::Ideal => Actuator::Ideal,
+            ActuatorKind::FirstOrder => Actuator::FirstOrder { bandwidth_hz: DEFAULT_BANDWIDTH_HZ },
+            ActuatorKind::ElectroHydraulic => Actuator::ElectroHydraulic(ElectroHydraulicParams::default()),
+        }
+    }
+
+    /// Which kind this is.
+    pub fn kind(&self) -> ActuatorKind {
+        match self {
+            Actuator::Ideal => ActuatorKind::Ideal,
+            Actuator::FirstOrder { .. } => ActuatorKind::FirstOrder,
+            Actuator::ElectroHydraulic(_) => ActuatorKind::ElectroHydraulic,
+        }
+    }
+
+    /// Number of states per corner.
+    pub fn states_per_corner(&self) -> usize {
+        match self {
+            Actuator::Ideal => 0,
+            Actuator::FirstOrder { .. } => 1,
+            Actuator::ElectroHydraulic(_) => 2,
+        }
+    }
+
+    /// Validates the parameters.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Actuator::Ideal => Ok(()),
+            Actuator::FirstOrder { bandwidth_hz } => Rule::Positive.check("actuator.bandwidth_hz", *bandwidth_hz),
+            Actuator::ElectroHydraulic(p) => p.validate(),
+        }
+    }
+}
+
+/// The `[actuator]` table of a scenario or actuator TOML: a model name and
+/// the parameters that model takes (unknown or inapplicable keys are errors).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// `ideal` (default), `first_order` or `electro_hydraulic`.
+    #[serde(default)]
+    pub model: Option<String>,
+    /// First-order bandwidth, Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandwidth_hz: Option<f64>,
+    /// Electro-hydraulic piston area, m^2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub piston_area_m2: Option<f64>,
+    /// Electro-hydraulic alpha, N/m^5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_n_per_m5: Option<f64>,
+    /// Electro-hydraulic beta, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_per_s: Option<f64>,
+    /// Electro-hydraulic gamma.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// Electro-hydraulic supply pressure, Pa.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supply_pressure_pa: Option<f64>,
+    /// Electro-hydraulic servo-valve time constant, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub valve_time_constant_s: Option<f64>,
+}
+
+impl ActuatorSpec {
+    /// Resolves to a validated [`Actuator`]; a parameter that the chosen
+    /// model does not take is an error naming it.
+    ///
+    /// ```
+    /// use fullcar_core::params::{Actuator, ActuatorSpec};
+    /// let spec = ActuatorSpec { model: Some("first_order".into()), bandwidth_hz: Some(5.0), ..Default::default() };
+    /// assert_eq!(spec.resolve().unwrap(), Actuator::FirstOrder { bandwidth_hz: 5.0 });
+    /// ```
+    pub fn resolve(&self) -> Result<Actuator> {
+        let kind = ActuatorKind::parse(self.model.as_deref().unwrap_or("ideal"))?;
+        let eh = [
+            ("piston_area_m2", self.piston_area_m2),
+            ("alpha_n_per_m5", self.alpha_n_per_m5),
+            ("beta_per_s", self.beta_per_s),
+            ("gamma", self.gamma),
+            ("supply_pressure_pa", self.supply_pressure_pa),
+            ("valve_time_constant_s", self.valve_time_constant_s),
+        ];
+        let reject = |name: &str| -> Result<Actuator> {
+            Err(Error::InvalidParameter {
+                field: format!("actuator.{name}"),
+                rule: format!("is not a parameter of the {} actuator", kind.name()),
+                value: "a value".into(),
+            })
+        };
+        if kind != ActuatorKind::ElectroHydraulic {
+            if let Some((name, _)) = eh.iter().find(|(_, v)| v.is_some()) {
+                return reject(name);
+            }
+        }
+        if kind != ActuatorKind::FirstOrder && self.bandwidth_hz.is_some() {
+            return reject("bandwidth_hz");
+        }
+        let act = match kind {
+            ActuatorKind::Ideal => Actuator::Ideal,
+            ActuatorKind::FirstOrder => Actuator::FirstOrder {
+                bandwidth_hz: self.bandwidth_hz.unwrap_or(DEFAULT_BANDWIDTH_HZ),
+            },
+            ActuatorKind::ElectroHydraulic => {
+                let d = ElectroHydraulicParams::default();
+                Actuator::ElectroHydraulic(ElectroHydraulicParams {
+                    piston_area_m2: self.piston_area_m2.unwrap_or(d.piston_area_m2),
+                    alpha_n_per_m5: self.alpha_n_per_m5.unwrap_or(d.alpha_n_per_m5),
+                    beta_per_s: self.beta_per_s.unwrap_or(d.beta_per_s),
+                    gamma: self.gamma.unwrap_or(d.gamma),
+                    supply_pressure_pa: self.supply_pressure_pa.unwrap_or(d.supply_pressure_pa),
+                    valve_time_constant_s: self.valve_time_constant_s.unwrap_or(d.valve_time_constant_s),
+                })
+            }
+        };
+        act.validate()?;
+        Ok(act)
+    }
+}

@@ -1,0 +1,174 @@
+//! Vehicle parameters of the 7-DOF full car (and its quarter/half reductions).
+
+use super::rules::Rule;
+use super::toml_io::{parse_toml, read_toml_file};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Names of the built-in vehicle presets.
+pub const VEHICLE_PRESETS: &[&str] = &["thesis"];
+
+macro_rules! vehicle_fields {
+    ($( $(#[doc = $doc:literal])* $name:ident : $rule:ident = $thesis:expr ),* $(,)?) => {
+        /// Physical parameters of the vehicle, SI units (names carry them).
+        ///
+        /// Front/rear values apply to each corner of that axle. Lengths are
+        /// measured from the centre of gravity (CG): `cg_to_front_axle_m` is
+        /// `a`, `cg_to_rear_axle_m` is `b`, half tracks are the lateral
+        /// distances from the CG to the wheels.
+        ///
+        /// ```
+        /// use fullcar_core::params::VehicleParams;
+        /// let v = VehicleParams::thesis();
+        /// assert_eq!(v.sprung_mass_kg, 1136.0);
+        /// assert!(v.validate().is_ok());
+        /// ```
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct VehicleParams {
+            $( $(#[doc = $doc])* pub $name: f64, )*
+        }
+
+        /// A partial set of vehicle parameters: a preset to start from plus
+        /// any fields to override. This is the shape of a vehicle TOML file
+        /// and of a scenario's `[vehicle]` table.
+        ///
+        /// ```
+        /// use fullcar_core::params::VehicleOverrides;
+        /// let v = VehicleOverrides::from_toml_str("preset = \"thesis\"\nsprung_mass_kg = 1200.0", "<doc>")
+        ///     .unwrap()
+        ///     .resolve()
+        ///     .unwrap();
+        /// assert_eq!(v.sprung_mass_kg, 1200.0);
+        /// assert_eq!(v.pitch_inertia_kgm2, 2400.0);
+        /// ```
+        #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct VehicleOverrides {
+            /// Preset to start from (default `thesis`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub preset: Option<String>,
+            $( $(#[doc = $doc])* #[serde(default, skip_serializing_if = "Option::is_none")] pub $name: Option<f64>, )*
+        }
+
+        impl VehicleParams {
+            /// The thesis vehicle (Table 5.1 of Amertet 2019, read with the
+            /// corrected units of the reading guide), tyre damping 0.
+            pub fn thesis() -> Self {
+                Self { $( $name: $thesis, )* }
+            }
+
+            /// Every field as `(name, value)`, in declaration order.
+            pub fn fields(&self) -> Vec<(&'static str, f64)> {
+                vec![ $( (stringify!($name), self.$name), )* ]
+            }
+
+            /// Checks every value: finite; masses, inertias, stiffnesses and
+            /// lengths > 0; damping >= 0. The error names the field:
+            /// `vehicle.sprung_mass_kg must be > 0, got -5`.
+            pub fn validate(&self) -> Result<()> {
+                $( Rule::$rule.check(concat!("vehicle.", stringify!($name)), self.$name)?; )*
+                Ok(())
+            }
+        }
+
+        impl VehicleOverrides {
+            fn apply_to(&self, base: &mut VehicleParams) {
+                $( if let Some(v) = self.$name { base.$name = v; } )*
+            }
+        }
+    };
+}
+
+vehicle_fields! {
+    /// Sprung (body) mass, kg.
+    sprung_mass_kg: Positive = 1136.0,
+    /// Unsprung mass of each front wheel, kg.
+    unsprung_mass_front_kg: Positive = 63.0,
+    /// Unsprung mass of each rear wheel, kg.
+    unsprung_mass_rear_kg: Positive = 60.0,
+    /// Body pitch inertia about the lateral (y) axis through the CG, kg m^2.
+    pitch_inertia_kgm2: Positive = 2400.0,
+    /// Body roll inertia about the longitudinal (x) axis through the CG, kg m^2.
+    roll_inertia_kgm2: Positive = 400.0,
+    /// Suspension spring stiffness of each front corner, N/m.
+    spring_front_n_per_m: Positive = 36297.0,
+    /// Suspension spring stiffness of each rear corner, N/m.
+    spring_rear_n_per_m: Positive = 19620.0,
+    /// Suspension damping of each front corner, N s/m.
+    damper_front_ns_per_m: NonNegative = 3924.0,
+    /// Suspension damping of each rear corner, N s/m.
+    damper_rear_ns_per_m: NonNegative = 2943.0,
+    /// Tyre vertical stiffness of each front wheel, N/m.
+    tyre_stiffness_front_n_per_m: Positive = 182470.0,
+    /// Tyre vertical stiffness of each rear wheel, N/m.
+    tyre_stiffness_rear_n_per_m: Positive = 182470.0,
+    /// Tyre vertical damping of each front wheel, N s/m (default 0: neglected).
+    tyre_damping_front_ns_per_m: NonNegative = 0.0,
+    /// Tyre vertical damping of each rear wheel, N s/m (default 0: neglected).
+    tyre_damping_rear_ns_per_m: NonNegative = 0.0,
+    /// Longitudinal distance from the CG to the front axle (`a`), m.
+    cg_to_front_axle_m: Positive = 1.15,
+    /// Longitudinal distance from the CG to the rear axle (`b`), m.
+    cg_to_rear_axle_m: Positive = 1.65,
+    /// Lateral distance from the CG to each front wheel (half track), m.
+    half_track_front_m: Positive = 0.505,
+    /// Lateral distance from the CG to each rear wheel (half track), m.
+    half_track_rear_m: Positive = 0.55,
+    /// Suspension travel available each way from static (rattle space), m.
+    /// Not in the thesis; 0.08 m is a typical passenger-car value.
+    rattle_space_m: Positive = 0.08,
+}
+
+impl VehicleParams {
+    /// A preset by name (see [`VEHICLE_PRESETS`]).
+    pub fn preset(name: &str) -> Result<Self> {
+        match name {
+            "thesis" => Ok(Self::thesis()),
+            _ => Err(Error::UnknownName {
+                what: "vehicle preset".into(),
+                name: name.into(),
+                expected: VEHICLE_PRESETS.join(", "),
+            }),
+        }
+    }
+
+    /// A preset name or the path of a vehicle TOML file, as the CLI takes it.
+    pub fn from_preset_or_file(name_or_path: &str) -> Result<Self> {
+        if VEHICLE_PRESETS.contains(&name_or_path) {
+            return Self::preset(name_or_path);
+        }
+        let path = Path::new(name_or_path);
+        if path.extension().is_none() && !path.exists() {
+            // Looks like a preset name, not a file.
+            return Self::preset(name_or_path);
+        }
+        VehicleOverrides::from_file(path)?.resolve()
+    }
+
+    /// Wheelbase `a + b`, m.
+    pub fn wheelbase_m(&self) -> f64 {
+        self.cg_to_front_axle_m + self.cg_to_rear_axle_m
+    }
+}
+
+impl VehicleOverrides {
+    /// Parses a vehicle TOML document (unknown keys are an error).
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
+        parse_toml(text, source_name)
+    }
+
+    /// Reads a vehicle TOML file (unknown keys are an error).
+    pub fn from_file(path: &Path) -> Result<Self> {
+        read_toml_file(path)
+    }
+
+    /// The preset with the overrides applied, validated.
+    pub fn resolve(&self) -> Result<VehicleParams> {
+        let mut v = VehicleParams::preset(self.preset.as_deref().unwrap_or("thesis"))?;
+        self.apply_to(&mut v);
+        v.validate()?;
+        Ok(v)
+    }
+}
