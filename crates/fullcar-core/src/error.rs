@@ -19,6 +19,14 @@ pub enum Error {
         /// The offending value, formatted.
         value: String,
     },
+    /// A parameter was given that does not apply (e.g. `bandwidth_hz` for the ideal actuator).
+    #[error("{field} {reason}")]
+    InapplicableParameter {
+        /// Dotted path of the parameter.
+        field: String,
+        /// Why it does not apply.
+        reason: String,
+    },
     /// A TOML document could not be read (syntax error, unknown key, wrong type).
     #[error("{source_name}: {message}")]
     Toml {

@@ -159,6 +159,13 @@ impl Layout {
         self.body.len() + self.corners.len()
     }
 
+    /// Inertia of each generalised coordinate (kg or kg m^2), body DOFs first.
+    pub fn masses(&self) -> Vec<f64> {
+        let mut m: Vec<f64> = self.body.iter().map(|(_, m)| *m).collect();
+        m.extend(self.corners.iter().map(|c| c.unsprung_mass_kg));
+        m
+    }
+
     /// Whether any tyre has damping (then road rates are inputs).
     pub fn has_tyre_damping(&self) -> bool {
         self.corners.iter().any(|c| c.tyre_damping_ns_per_m > 0.0)

@@ -39,8 +39,7 @@ impl MechanicalMatrices {
         let nb = layout.body.len();
         let nc = layout.corners.len();
         let nq = nb + nc;
-        let mut masses: Vec<f64> = layout.body.iter().map(|(_, m)| *m).collect();
-        masses.extend(layout.corners.iter().map(|c| c.unsprung_mass_kg));
+        let masses = layout.masses();
         let s = Mat::from_fn(nc, nq, |i, j| {
             let c = &layout.corners[i];
             if j < nb {
@@ -56,7 +55,18 @@ impl MechanicalMatrices {
         let cs: Vec<f64> = layout.corners.iter().map(|c| c.damper_ns_per_m).collect();
         let kt: Vec<f64> = layout.corners.iter().map(|c| c.tyre_stiffness_n_per_m).collect();
         let ct: Vec<f64> = layout.corners.iter().map(|c| c.tyre_damping_ns_per_m).collect();
-        let quad = |p: &Mat<f64>, d: &[f64]| p.transpose() * diag(d) * p;
+        // P' diag(d) P summed corner by corner in a fixed order, without
+        // fused multiply-adds, so that mirrored corners cancel exactly and a
+        // symmetric car keeps roll at exactly zero on a symmetric road.
+        let quad = |p: &Mat<f64>, d: &[f64]| {
+            Mat::from_fn(nq, nq, |i, j| {
+                let mut acc = 0.0;
+                for (c, dc) in d.iter().enumerate() {
+                    acc += (p[(c, i)] * dc) * p[(c, j)];
+                }
+                acc
+            })
+        };
         let k = quad(&s, &ks) + quad(&w, &kt);
         let c = quad(&s, &cs) + quad(&w, &ct);
         Self { m: diag(&masses), c, k, s, w, ks, cs, kt, ct }

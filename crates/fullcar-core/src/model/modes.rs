@@ -15,25 +15,36 @@ pub struct Mode {
     pub damping_ratio: f64,
     /// Damped frequency `Im(pole) / 2 pi`, Hz (0 for a real pole).
     pub damped_frequency_hz: f64,
-    /// The state with the largest share of the mode's eigenvector, scaled so
-    /// that states of different units compare (each state's share is
-    /// `|v_i| * sqrt(energy weight)` for positions, `|v_i|` otherwise,
-    /// normalised per unit group).
+    /// The generalised coordinate with the largest share of the mode's
+    /// kinetic energy (`m_i |v_i|^2` over the velocity states), e.g. `heave`,
+    /// `pitch`, `wheel_z_fl`; for systems without masses, the state with the
+    /// largest eigenvector entry.
     pub dominant_state: String,
 }
 
 /// The modes of `sys`, sorted by natural frequency. Pairs are listed once.
+/// `masses` gives the inertia of each generalised coordinate of a
+/// mechanical model whose states start with `[q, q']` (as built by
+/// [`build_model`](super::build_model)); it labels each mode by its
+/// dominant coordinate. Without it the largest eigenvector entry is used.
 ///
 /// ```
-/// use fullcar_core::{params::{VehicleParams, Actuator}, model::{ModelKind, build_model, modes}};
-/// let sys = build_model(&VehicleParams::thesis(), ModelKind::Quarter, &Actuator::Ideal).unwrap();
-/// let m = modes(&sys).unwrap();
+/// use fullcar_core::{params::{VehicleParams, Actuator}, model::{ModelKind, build_model, modes, Layout}};
+/// let v = VehicleParams::thesis();
+/// let sys = build_model(&v, ModelKind::Quarter, &Actuator::Ideal).unwrap();
+/// let m = modes(&sys, Some(&Layout::new(&v, ModelKind::Quarter).masses())).unwrap();
 /// assert_eq!(m.len(), 2); // body bounce and wheel hop
+/// assert_eq!(m[0].dominant_state, "heave");
 /// assert!(m[0].natural_frequency_hz < 2.0 && m[1].natural_frequency_hz > 8.0);
 /// ```
-pub fn modes(sys: &StateSpace) -> Result<Vec<Mode>> {
+pub fn modes(sys: &StateSpace, masses: Option<&[f64]>) -> Result<Vec<Mode>> {
     if sys.nx() == 0 {
         return Ok(Vec::new());
+    }
+    if let Some(m) = masses {
+        if 2 * m.len() > sys.nx() {
+            return Err(Error::Dimension(format!("{} masses for a model of {} states", m.len(), sys.nx())));
+        }
     }
     let eig = sys
         .a
@@ -50,25 +61,21 @@ pub fn modes(sys: &StateSpace) -> Result<Vec<Mode>> {
             continue;
         }
         let mag = p.norm();
-        // Relative share of each state, normalised by the column's largest
-        // entry within states of the same family (positions vs rates differ
-        // by the factor |p|, which we remove).
-        let mut best = (0usize, -1.0f64);
-        for i in 0..n {
+        let share = |i: usize| {
             let v = vecs[(i, k)];
-            let mut w = (v.re * v.re + v.im * v.im).sqrt();
-            let name = &sys.state_names[i];
-            if name.ends_with("_rate") || name.starts_with("wheel_vel") {
-                w /= mag.max(1e-12);
+            v.re * v.re + v.im * v.im
+        };
+        let dominant = match masses {
+            Some(m) => {
+                let nq = m.len();
+                let best = (0..nq).max_by(|&i, &j| (m[i] * share(nq + i)).total_cmp(&(m[j] * share(nq + j))));
+                best.map(|i| sys.state_names[i].clone()).unwrap_or_default()
             }
-            if name.starts_with("valve") || name.starts_with("actuator_force") {
-                w = 0.0; // force-unit states are not comparable; label by motion
-            }
-            if w > best.1 {
-                best = (i, w);
-            }
-        }
-        let dominant = if best.1 > 0.0 { sys.state_names[best.0].clone() } else { "actuator".to_string() };
+            None => (0..n)
+                .max_by(|&i, &j| share(i).total_cmp(&share(j)))
+                .map(|i| sys.state_names[i].clone())
+                .unwrap_or_default(),
+        };
         out.push(Mode {
             pole: p,
             natural_frequency_hz: mag / (2.0 * std::f64::consts::PI),

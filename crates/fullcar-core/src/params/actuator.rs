@@ -239,10 +239,9 @@ impl ActuatorSpec {
             ("valve_time_constant_s", self.valve_time_constant_s),
         ];
         let reject = |name: &str| -> Result<Actuator> {
-            Err(Error::InvalidParameter {
+            Err(Error::InapplicableParameter {
                 field: format!("actuator.{name}"),
-                rule: format!("is not a parameter of the {} actuator", kind.name()),
-                value: "a value".into(),
+                reason: format!("is not a parameter of the {} actuator", kind.name()),
             })
         };
         if kind != ActuatorKind::ElectroHydraulic {
