@@ -9,3 +9,16 @@ pub mod check;
 mod statespace;
 
 pub use statespace::StateSpace;
+mod c2d;
+mod ctrb;
+mod dense;
+mod freqresp;
+mod hinf;
+
+pub use c2d::{c2d, expm};
+pub use ctrb::{
+    ctrb, is_detectable, is_stabilizable, numerical_rank, obsv, uncontrollable_modes, unobservable_modes,
+    PBH_DEFAULT_TOL,
+};
+pub use freqresp::freqresp;
+pub use hinf::{hinf_norm, HinfNorm};

@@ -1,0 +1,60 @@
+//! Small dense helpers shared by the LTI routines (block assembly, norms,
+//! real-to-complex conversion, eigenvalues with typed errors). Crate-private.
+
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// Induced 1-norm (largest absolute column sum).
+pub(crate) fn norm1(m: MatRef<'_, f64>) -> f64 {
+    (0..m.ncols())
+        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// `[a, b]` (same number of rows).
+pub(crate) fn hcat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let k = a.ncols();
+    Mat::from_fn(a.nrows(), k + b.ncols(), |i, j| if j < k { a[(i, j)] } else { b[(i, j - k)] })
+}
+
+/// `[a; b]` (same number of columns).
+pub(crate) fn vcat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let k = a.nrows();
+    Mat::from_fn(k + b.nrows(), a.ncols(), |i, j| if i < k { a[(i, j)] } else { b[(i - k, j)] })
+}
+
+/// `diag(a, b)`.
+pub(crate) fn blockdiag(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let (r, c) = (a.nrows(), a.ncols());
+    Mat::from_fn(r + b.nrows(), c + b.ncols(), |i, j| match (i < r, j < c) {
+        (true, true) => a[(i, j)],
+        (false, false) => b[(i - r, j - c)],
+        _ => 0.0,
+    })
+}
+
+/// The complex copy of a real matrix.
+pub(crate) fn to_complex(m: MatRef<'_, f64>) -> Mat<Complex64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| Complex64::new(m[(i, j)], 0.0))
+}
+
+/// Eigenvalues of a square real matrix (empty for order 0); `what` names it in errors.
+pub(crate) fn eigenvalues(what: &str, a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
+    if a.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    a.eigenvalues()
+        .map_err(|e| Error::Numerical(format!("eigenvalues of {what} did not converge: {e:?}")))
+}
+
+/// Singular values (nonincreasing) with a typed error; empty matrices have none.
+pub(crate) fn singular_values<T>(what: &str, m: MatRef<'_, T>) -> Result<Vec<f64>>
+where
+    T: faer::traits::ComplexField<Real = f64>,
+{
+    if m.nrows() == 0 || m.ncols() == 0 {
+        return Ok(Vec::new());
+    }
+    m.singular_values().map_err(|e| Error::Numerical(format!("SVD of {what} did not converge: {e:?}")))
+}
