@@ -7,7 +7,7 @@
 //! written here on faer; nalgebra's exponential is not used.
 
 use super::check;
-use super::dense::norm1;
+use super::dense::{continuous, norm1, validate};
 use super::StateSpace;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
@@ -147,9 +147,8 @@ pub fn c2d(sys: &StateSpace, dt_s: f64) -> Result<StateSpace> {
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(Error::invalid("dt_s", "must be finite and > 0", dt_s));
     }
-    if let Some(dt) = sys.dt_s {
-        return Err(Error::invalid("sys.dt_s", "must be None (a continuous-time system)", dt));
-    }
+    continuous(sys)?;
+    validate(sys)?;
     let (n, m) = (sys.nx(), sys.nu());
     let big = Mat::from_fn(n + m, n + m, |i, j| {
         if i >= n {

@@ -58,3 +58,25 @@ where
     }
     m.singular_values().map_err(|e| Error::Numerical(format!("SVD of {what} did not converge: {e:?}")))
 }
+
+/// Re-checks a system whose public fields may have been edited: conforming
+/// shapes and finite entries.
+pub(crate) fn validate(sys: &super::StateSpace) -> Result<()> {
+    let n = super::check::square("A", sys.a.as_ref())?;
+    let (nu, ny) = (sys.b.ncols(), sys.c.nrows());
+    super::check::shape("B", sys.b.as_ref(), n, nu)?;
+    super::check::shape("C", sys.c.as_ref(), ny, n)?;
+    super::check::shape("D", sys.d.as_ref(), ny, nu)?;
+    for (name, m) in [("A", &sys.a), ("B", &sys.b), ("C", &sys.c), ("D", &sys.d)] {
+        super::check::finite(name, m.as_ref())?;
+    }
+    Ok(())
+}
+
+/// Rejects a discrete-time system.
+pub(crate) fn continuous(sys: &super::StateSpace) -> Result<()> {
+    match sys.dt_s {
+        Some(dt) => Err(Error::invalid("sys.dt_s", "must be None (a continuous-time system)", dt)),
+        None => Ok(()),
+    }
+}

@@ -1,6 +1,6 @@
 //! Frequency response `G(j w) = C (j w I - A)^-1 B + D`.
 
-use super::dense::to_complex;
+use super::dense::{continuous, to_complex, validate};
 use super::StateSpace;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
@@ -55,9 +55,8 @@ pub(crate) fn eval_tf(sys: &StateSpace, s: Complex64) -> Result<Mat<Complex64>> 
 /// assert!((g[0][(0, 0)].re - 0.5).abs() < 1e-15 && (g[0][(0, 0)].im + 0.5).abs() < 1e-15);
 /// ```
 pub fn freqresp(sys: &StateSpace, omega_rad_s: &[f64]) -> Result<Vec<Mat<Complex64>>> {
-    if let Some(dt) = sys.dt_s {
-        return Err(Error::invalid("sys.dt_s", "must be None (a continuous-time system)", dt));
-    }
+    continuous(sys)?;
+    validate(sys)?;
     if let Some(k) = omega_rad_s.iter().position(|w| !w.is_finite()) {
         return Err(Error::NonFinite(format!("omega_rad_s[{k}]")));
     }

@@ -1,6 +1,6 @@
 //! H-infinity norm estimate by frequency sweep and local refinement.
 
-use super::dense::{eigenvalues, singular_values};
+use super::dense::{continuous, eigenvalues, singular_values, validate};
 use super::freqresp::eval_tf;
 use super::StateSpace;
 use crate::error::{Error, Result};
@@ -48,9 +48,8 @@ const REFINED_PEAKS: usize = 4;
 /// assert!((h.peak_frequency_rad_s - 2.0 * (1.0 - 2.0 * z * z).sqrt()).abs() < 1e-4);
 /// ```
 pub fn hinf_norm(sys: &StateSpace) -> Result<HinfNorm> {
-    if let Some(dt) = sys.dt_s {
-        return Err(Error::invalid("sys.dt_s", "must be None (a continuous-time system)", dt));
-    }
+    continuous(sys)?;
+    validate(sys)?;
     let poles = eigenvalues("A", sys.a.as_ref())?;
     if let Some(p) = poles.iter().find(|p| !(p.re < 0.0)) {
         return Err(Error::NoSolution(format!(

@@ -14,6 +14,7 @@ mod ctrb;
 mod dense;
 mod freqresp;
 mod hinf;
+mod minreal;
 
 pub use c2d::{c2d, expm};
 pub use ctrb::{
@@ -22,3 +23,4 @@ pub use ctrb::{
 };
 pub use freqresp::freqresp;
 pub use hinf::{hinf_norm, HinfNorm};
+pub use minreal::{minreal, MinrealResult};

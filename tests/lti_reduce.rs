@@ -1,0 +1,395 @@
+//! Tests of the LTI reduction toolbox: matrix exponential and ZOH
+//! discretisation, frequency response, H-infinity norm, controllability /
+//! observability, minimal realisation, gramians and balanced reduction.
+//!
+//! Every reference is computed independently of the code under test:
+//! closed forms, truncated series, RK4 integration, hand-written transfer
+//! functions, textbook bounds.
+
+use faer::{mat, Mat, MatRef};
+use fullcar::lti::*;
+use fullcar::Error;
+use num_complex::Complex64;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+// ---------------------------------------------------------------- helpers
+
+fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+fn random_mat(r: &mut ChaCha8Rng, rows: usize, cols: usize, scale: f64) -> Mat<f64> {
+    Mat::from_fn(rows, cols, |_, _| scale * r.random_range(-1.0..1.0))
+}
+
+fn max_diff(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
+    assert_eq!((a.nrows(), a.ncols()), (b.nrows(), b.ncols()));
+    let mut d = 0.0f64;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            d = d.max((a[(i, j)] - b[(i, j)]).abs());
+        }
+    }
+    d
+}
+
+/// `sum_{k=0}^{terms} M^k / k!` by plain accumulation (valid for small ||M||).
+fn taylor_exp(m: MatRef<'_, f64>, terms: usize) -> Mat<f64> {
+    let n = m.nrows();
+    let mut sum = Mat::<f64>::identity(n, n);
+    let mut term = Mat::<f64>::identity(n, n);
+    for k in 1..=terms {
+        term = (&term * m) * faer::Scale(1.0 / k as f64);
+        sum += &term;
+    }
+    sum
+}
+
+fn inv(m: MatRef<'_, f64>) -> Mat<f64> {
+    use faer::linalg::solvers::Solve;
+    m.full_piv_lu().solve(Mat::<f64>::identity(m.nrows(), m.nrows()))
+}
+
+/// A random well-conditioned similarity transform (I + small random part).
+fn random_similarity(r: &mut ChaCha8Rng, n: usize) -> Mat<f64> {
+    Mat::<f64>::identity(n, n) + random_mat(r, n, n, 0.4)
+}
+
+fn transformed(sys: &StateSpace, t: MatRef<'_, f64>) -> StateSpace {
+    let ti = inv(t);
+    StateSpace::new(&ti * &sys.a * t, &ti * &sys.b, &sys.c * t, sys.d.clone()).unwrap()
+}
+
+fn block_diag(blocks: &[Mat<f64>]) -> Mat<f64> {
+    let n: usize = blocks.iter().map(|b| b.nrows()).sum();
+    let mut out = Mat::<f64>::zeros(n, n);
+    let mut off = 0;
+    for b in blocks {
+        out.as_mut().submatrix_mut(off, off, b.nrows(), b.nrows()).copy_from(b);
+        off += b.nrows();
+    }
+    out
+}
+
+fn col(v: &[f64]) -> Mat<f64> {
+    Mat::from_fn(v.len(), 1, |i, _| v[i])
+}
+
+fn row(v: &[f64]) -> Mat<f64> {
+    Mat::from_fn(1, v.len(), |_, j| v[j])
+}
+
+fn has_close(list: &[Complex64], target: Complex64, tol: f64) -> bool {
+    list.iter().any(|z| (z - target).norm() < tol)
+}
+
+/// Largest relative difference of two systems' frequency responses.
+fn freq_rel_diff(a: &StateSpace, b: &StateSpace, omegas: &[f64]) -> f64 {
+    let ga = freqresp(a, omegas).unwrap();
+    let gb = freqresp(b, omegas).unwrap();
+    let mut worst = 0.0f64;
+    for (x, y) in ga.iter().zip(&gb) {
+        for j in 0..x.ncols() {
+            for i in 0..x.nrows() {
+                worst = worst.max((x[(i, j)] - y[(i, j)]).norm() / (1.0 + x[(i, j)].norm()));
+            }
+        }
+    }
+    worst
+}
+
+// ------------------------------------------------------------- expm / c2d
+
+#[test]
+fn expm_rotation_generator_is_cos_sin() {
+    for t in [1e-3, 0.3, 1.0, 2.5, 10.0, 40.0] {
+        let e = expm(mat![[0.0, t], [-t, 0.0]].as_ref()).unwrap();
+        let want = mat![[t.cos(), t.sin()], [-t.sin(), t.cos()]];
+        assert!(max_diff(e.as_ref(), want.as_ref()) < 1e-13 * t.max(1.0), "t = {t}");
+    }
+}
+
+#[test]
+fn expm_nilpotent_is_finite_series() {
+    // strictly upper triangular: N^4 = 0, e^N = I + N + N^2/2 + N^3/6 exactly
+    let n = mat![[0.0, 2.0, -1.0, 3.0], [0.0, 0.0, 4.0, 0.5], [0.0, 0.0, 0.0, -6.0], [0.0, 0.0, 0.0, 0.0]];
+    let n2 = &n * &n;
+    let n3 = &n2 * &n;
+    let want = Mat::<f64>::identity(4, 4) + &n + faer::Scale(0.5) * &n2 + faer::Scale(1.0 / 6.0) * &n3;
+    let e = expm(n.as_ref()).unwrap();
+    let scale = want.norm_max();
+    assert!(max_diff(e.as_ref(), want.as_ref()) < 1e-14 * scale);
+}
+
+#[test]
+fn expm_diagonal_is_elementwise_exp() {
+    let d = [-30.0, -3.0, 0.0, 0.5, 2.0, 7.0];
+    let a = Mat::from_fn(6, 6, |i, j| if i == j { d[i] } else { 0.0 });
+    let e = expm(a.as_ref()).unwrap();
+    // scaling and squaring is normwise accurate (error / ||e^A|| ~ eps); the
+    // tiny e^-30 beside e^7 is only accurate relative to the norm (the Pade
+    // numerator of a negative argument cancels), the others entrywise
+    let norm = 7f64.exp();
+    for (i, &di) in d.iter().enumerate() {
+        let tol = if di < -10.0 { 1e-15 * norm } else { 1e-14 * di.exp() };
+        assert!((e[(i, i)] - di.exp()).abs() <= tol, "{i}: {} vs {}", e[(i, i)], di.exp());
+        for j in 0..6 {
+            if j != i {
+                assert!(e[(i, j)].abs() < 1e-300);
+            }
+        }
+    }
+}
+
+#[test]
+fn c2d_matches_truncated_series() {
+    let mut r = rng(1);
+    for (n, m) in [(1, 1), (3, 2), (5, 1), (6, 3)] {
+        let a = random_mat(&mut r, n, n, 1.0);
+        let b = random_mat(&mut r, n, m, 1.0);
+        let c = random_mat(&mut r, 2, n, 1.0);
+        let d = random_mat(&mut r, 2, m, 1.0);
+        let sys = StateSpace::new(a.clone(), b.clone(), c.clone(), d.clone()).unwrap();
+        let dt = 0.2;
+        let big = Mat::from_fn(n + m, n + m, |i, j| {
+            if i >= n {
+                0.0
+            } else if j < n {
+                a[(i, j)] * dt
+            } else {
+                b[(i, j - n)] * dt
+            }
+        });
+        let e = taylor_exp(big.as_ref(), 40);
+        let ds = c2d(&sys, dt).unwrap();
+        assert!(max_diff(ds.a.as_ref(), e.as_ref().submatrix(0, 0, n, n)) < 1e-13);
+        assert!(max_diff(ds.b.as_ref(), e.as_ref().submatrix(0, n, n, m)) < 1e-13);
+        assert_eq!(ds.c, c);
+        assert_eq!(ds.d, d);
+        assert_eq!(ds.dt_s, Some(dt));
+        assert_eq!(ds.state_names, sys.state_names);
+    }
+}
+
+#[test]
+fn c2d_matches_rk4_of_forced_zoh_steps() {
+    // lightly damped oscillator + lag, two inputs held piecewise constant
+    let a = mat![[0.0, 1.0, 0.0], [-25.0, -0.6, 1.0], [0.0, 0.0, -3.0]];
+    let b = mat![[0.0, 0.0], [1.0, -0.5], [0.0, 2.0]];
+    let sys = StateSpace::new(a.clone(), b.clone(), Mat::identity(3, 3), Mat::zeros(3, 2)).unwrap();
+    let dt = 0.05;
+    let ds = c2d(&sys, dt).unwrap();
+    let inputs = [[1.0, 0.0], [0.0, 1.0], [-2.0, 0.5], [0.3, -1.0], [0.0, 0.0], [1.5, 1.5]];
+    let mut x_zoh = col(&[0.1, -0.2, 0.3]);
+    let mut x_rk = x_zoh.clone();
+    let f = |x: &Mat<f64>, u: &Mat<f64>| &a * x + &b * u;
+    let steps = 4000;
+    let h = dt / steps as f64;
+    for u in inputs {
+        let u = col(&u);
+        x_zoh = &ds.a * &x_zoh + &ds.b * &u;
+        for _ in 0..steps {
+            let k1 = f(&x_rk, &u);
+            let k2 = f(&(&x_rk + faer::Scale(h / 2.0) * &k1), &u);
+            let k3 = f(&(&x_rk + faer::Scale(h / 2.0) * &k2), &u);
+            let k4 = f(&(&x_rk + faer::Scale(h) * &k3), &u);
+            x_rk = &x_rk + faer::Scale(h / 6.0) * (&k1 + faer::Scale(2.0) * &k2 + faer::Scale(2.0) * &k3 + &k4);
+        }
+        let diff = max_diff(x_zoh.as_ref(), x_rk.as_ref());
+        assert!(diff < 1e-9, "ZOH vs RK4 differ by {diff:e}");
+    }
+}
+
+// --------------------------------------------------------------- freqresp
+
+#[test]
+fn freqresp_matches_hand_computed_second_order() {
+    // G(s) = (b1 s + b0) / (s^2 + a1 s + a0) in controllable canonical form
+    let (a0, a1, b0, b1, d) = (16.0, 0.8, 3.0, -2.0, 0.25);
+    let sys = StateSpace::new(mat![[0.0, 1.0], [-a0, -a1]], mat![[0.0], [1.0]], mat![[b0, b1]], mat![[d]]).unwrap();
+    let omegas = [0.0, 0.1, 1.0, 3.9, 4.0, 4.1, 10.0, 1e3];
+    let g = freqresp(&sys, &omegas).unwrap();
+    for (k, &w) in omegas.iter().enumerate() {
+        let s = Complex64::new(0.0, w);
+        let want = (b1 * s + b0) / (s * s + a1 * s + a0) + d;
+        assert!((g[k][(0, 0)] - want).norm() < 1e-13 * (1.0 + want.norm()), "w = {w}");
+    }
+}
+
+#[test]
+fn freqresp_at_a_pole_is_an_error() {
+    let sys = StateSpace::new(mat![[0.0, 1.0], [-4.0, 0.0]], mat![[0.0], [1.0]], mat![[1.0, 0.0]], mat![[0.0]]).unwrap();
+    assert!(matches!(freqresp(&sys, &[2.0]), Err(Error::NoSolution(_))));
+    assert!(matches!(freqresp(&sys, &[f64::NAN]), Err(Error::NonFinite(_))));
+}
+
+#[test]
+fn hinf_norm_of_second_order_and_mimo_diagonal() {
+    // |G(jw)| for G = wn^2 / (s^2 + 2 z wn s + wn^2) peaks at 1 / (2 z sqrt(1 - z^2))
+    for (wn, z) in [(2.0, 0.05), (50.0, 0.3), (0.1, 0.01)] {
+        let sys =
+            StateSpace::new(mat![[0.0, 1.0], [-wn * wn, -2.0 * z * wn]], mat![[0.0], [wn * wn]], mat![[1.0, 0.0]], mat![[0.0]])
+                .unwrap();
+        let h = hinf_norm(&sys).unwrap();
+        let want = 1.0 / (2.0 * z * (1.0f64 - z * z).sqrt());
+        assert!((h.value - want).abs() < 1e-8 * want, "wn {wn} z {z}: {} vs {want}", h.value);
+        let wpk = wn * (1.0f64 - 2.0 * z * z).sqrt();
+        assert!((h.peak_frequency_rad_s - wpk).abs() < 1e-3 * wpk);
+    }
+    // diag(1/(s+1), 3/(s+10)) has norm max(1, 0.3) = 1 at DC
+    let sys = StateSpace::new(mat![[-1.0, 0.0], [0.0, -10.0]], mat![[1.0, 0.0], [0.0, 3.0]], Mat::identity(2, 2), Mat::zeros(2, 2))
+        .unwrap();
+    let h = hinf_norm(&sys).unwrap();
+    assert!((h.value - 1.0).abs() < 1e-12 && h.peak_frequency_rad_s < 1e-6);
+    let unstable = StateSpace::new(mat![[0.5]], mat![[1.0]], mat![[1.0]], mat![[0.0]]).unwrap();
+    assert!(matches!(hinf_norm(&unstable), Err(Error::NoSolution(_))));
+}
+
+// ---------------------------------------------------- ctrb / PBH / minreal
+
+/// Modal model: a damped pair at -1 +- 2j, a real mode at `p3` and one at -0.5.
+fn modal_blocks(p3: f64) -> Mat<f64> {
+    block_diag(&[mat![[-1.0, 2.0], [-2.0, -1.0]], mat![[p3]], mat![[-0.5]]])
+}
+
+#[test]
+fn pbh_finds_known_uncontrollable_and_unobservable_modes() {
+    let mut r = rng(7);
+    let t = random_similarity(&mut r, 4);
+    let ti = inv(t.as_ref());
+    for p3 in [-3.0, 3.0] {
+        // the input does not reach mode p3; the output does not see mode -0.5
+        let a = &t * modal_blocks(p3) * &ti;
+        let b = &t * col(&[1.0, 1.0, 0.0, 1.0]);
+        let c = row(&[1.0, 0.0, 1.0, 0.0]) * &ti;
+        let unc = uncontrollable_modes(a.as_ref(), b.as_ref(), None).unwrap();
+        assert_eq!(unc.len(), 1, "{unc:?}");
+        assert!(has_close(&unc, Complex64::new(p3, 0.0), 1e-9));
+        let uno = unobservable_modes(a.as_ref(), c.as_ref(), None).unwrap();
+        assert_eq!(uno.len(), 1, "{uno:?}");
+        assert!(has_close(&uno, Complex64::new(-0.5, 0.0), 1e-9));
+        assert_eq!(is_stabilizable(a.as_ref(), b.as_ref(), None).unwrap(), p3 < 0.0);
+        assert!(is_detectable(a.as_ref(), c.as_ref(), None).unwrap());
+        let (rank_c, _) = numerical_rank(ctrb(a.as_ref(), b.as_ref()).unwrap().as_ref(), Some(1e-9)).unwrap();
+        assert_eq!(rank_c, 3);
+        let (rank_o, _) = numerical_rank(obsv(a.as_ref(), c.as_ref()).unwrap().as_ref(), Some(1e-9)).unwrap();
+        assert_eq!(rank_o, 3);
+    }
+}
+
+#[test]
+fn ctrb_obsv_structure_and_default_rank_tolerance() {
+    let a = mat![[1.0, 2.0], [3.0, 4.0]];
+    let b = mat![[1.0], [0.0]];
+    let c = ctrb(a.as_ref(), b.as_ref()).unwrap();
+    assert_eq!(c, mat![[1.0, 1.0], [0.0, 3.0]]);
+    let o = obsv(a.as_ref(), row(&[0.0, 1.0]).as_ref()).unwrap();
+    assert_eq!(o, mat![[0.0, 1.0], [3.0, 4.0]]);
+    let (rank, tol) = numerical_rank(mat![[1.0, 2.0, 3.0], [2.0, 4.0, 6.0]].as_ref(), None).unwrap();
+    assert_eq!(rank, 1);
+    // default: max(m, n) eps sigma_max, sigma_max = sqrt(70)
+    assert!((tol - 3.0 * f64::EPSILON * 70f64.sqrt()).abs() < 1e-25);
+}
+
+/// A 3-state plant (oscillator + lag) with a 4th state that duplicates the lag.
+fn plant_with_duplicate() -> (StateSpace, StateSpace) {
+    let a3 = mat![[0.0, 1.0, 0.0], [-9.0, -0.6, 2.0], [0.0, 0.0, -5.0]];
+    let b3 = mat![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    let c3 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 1.0]];
+    let d = mat![[0.0, 0.0], [0.1, 0.0]];
+    let base = StateSpace::new(a3.clone(), b3.clone(), c3.clone(), d.clone()).unwrap();
+    // x4 = copy of x3 (same dynamics, same input); the output splits x3's weight
+    let a4 = mat![[0.0, 1.0, 0.0, 0.0], [-9.0, -0.6, 1.0, 1.0], [0.0, 0.0, -5.0, 0.0], [0.0, 0.0, 0.0, -5.0]];
+    let b4 = mat![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 1.0]];
+    let c4 = mat![[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.25, 0.75]];
+    let mut dup = StateSpace::new(a4, b4, c4, d).unwrap();
+    dup.input_names = vec!["force".into(), "road".into()];
+    dup.output_names = vec!["pos".into(), "vel".into()];
+    (base, dup)
+}
+
+#[test]
+fn minreal_removes_duplicated_state_and_names_the_mode() {
+    let (base, dup) = plant_with_duplicate();
+    let omegas = [0.0, 0.3, 2.9, 3.0, 10.0, 100.0];
+    for seed in [0u64, 1, 2] {
+        let sys = if seed == 0 { dup.clone() } else {
+            let mut s = transformed(&dup, random_similarity(&mut rng(seed), 4).as_ref());
+            s.input_names = dup.input_names.clone();
+            s.output_names = dup.output_names.clone();
+            s
+        };
+        let m = minreal(&sys, None).unwrap();
+        assert_eq!(m.sys.nx(), 3, "seed {seed}");
+        let removed: Vec<Complex64> = m.removed_uncontrollable.iter().chain(&m.removed_unobservable).copied().collect();
+        assert_eq!(removed.len(), 1);
+        assert!(has_close(&removed, Complex64::new(-5.0, 0.0), 1e-9), "{removed:?}");
+        // the duplicate is driven like x3, so x3 - x4 is uncontrollable
+        assert_eq!(m.removed_uncontrollable.len(), 1);
+        assert!(freq_rel_diff(&base, &m.sys, &omegas) < 1e-12);
+        assert_eq!(m.sys.state_names, vec!["x0", "x1", "x2"]);
+        assert_eq!(m.sys.input_names, dup.input_names);
+        assert_eq!(m.sys.output_names, dup.output_names);
+        // idempotent: nothing more to remove, returned unchanged
+        let again = minreal(&m.sys, None).unwrap();
+        assert_eq!(again.sys, m.sys);
+        assert!(again.removed_uncontrollable.is_empty() && again.removed_unobservable.is_empty());
+    }
+}
+
+#[test]
+fn minreal_reports_uncontrollable_and_unobservable_modes() {
+    let mut r = rng(11);
+    let t = random_similarity(&mut r, 4);
+    let ti = inv(t.as_ref());
+    let a = &t * modal_blocks(-3.0) * &ti;
+    let b = &t * col(&[1.0, 1.0, 0.0, 1.0]);
+    let c = row(&[1.0, 0.0, 1.0, 0.0]) * &ti;
+    let sys = StateSpace::new(a, b, c, mat![[0.0]]).unwrap();
+    let m = minreal(&sys, None).unwrap();
+    assert_eq!(m.sys.nx(), 2);
+    assert_eq!(m.removed_uncontrollable.len(), 1);
+    assert!(has_close(&m.removed_uncontrollable, Complex64::new(-3.0, 0.0), 1e-9));
+    assert_eq!(m.removed_unobservable.len(), 1);
+    assert!(has_close(&m.removed_unobservable, Complex64::new(-0.5, 0.0), 1e-9));
+    let poles = m.sys.poles().unwrap();
+    assert!(has_close(&poles, Complex64::new(-1.0, 2.0), 1e-9) && has_close(&poles, Complex64::new(-1.0, -2.0), 1e-9));
+    // the kept part has the transfer function of the pair alone: y = x1 of the
+    // modal pair driven by [1; 1]
+    let pair = StateSpace::new(mat![[-1.0, 2.0], [-2.0, -1.0]], col(&[1.0, 1.0]), row(&[1.0, 0.0]), mat![[0.0]]).unwrap();
+    assert!(freq_rel_diff(&pair, &m.sys, &[0.0, 0.5, 2.0, 7.0]) < 1e-12);
+    // a minimal system is returned unchanged, names included
+    let mut named = pair.clone();
+    named.state_names = vec!["p".into(), "q".into()];
+    assert_eq!(minreal(&named, None).unwrap().sys, named);
+}
+
+// ------------------------------------------------------------- bad inputs
+
+#[test]
+fn bad_inputs_give_typed_errors() {
+    let good = StateSpace::new(mat![[-1.0, 0.0], [1.0, -2.0]], mat![[1.0], [0.0]], mat![[0.0, 1.0]], mat![[0.0]]).unwrap();
+    let mut nan = good.clone();
+    nan.a[(1, 0)] = f64::NAN;
+    assert!(matches!(c2d(&nan, 0.1), Err(Error::NonFinite(_))));
+    assert!(matches!(minreal(&nan, None), Err(Error::NonFinite(_))));
+    assert!(matches!(hinf_norm(&nan), Err(Error::NonFinite(_))));
+    assert!(matches!(expm(mat![[1.0, f64::INFINITY], [0.0, 1.0]].as_ref()), Err(Error::NonFinite(_))));
+    for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(c2d(&good, dt), Err(Error::InvalidParameter { .. })), "dt = {dt}");
+    }
+    let discrete = c2d(&good, 0.1).unwrap();
+    assert!(matches!(c2d(&discrete, 0.1), Err(Error::InvalidParameter { .. })));
+    assert!(matches!(freqresp(&discrete, &[1.0]), Err(Error::InvalidParameter { .. })));
+    let mut shape = good.clone();
+    shape.b = Mat::zeros(3, 1);
+    assert!(matches!(minreal(&shape, None), Err(Error::Dimension(_))));
+    assert!(matches!(freqresp(&shape, &[1.0]), Err(Error::Dimension(_))));
+    assert!(matches!(expm(Mat::<f64>::zeros(2, 3).as_ref()), Err(Error::Dimension(_))));
+    assert!(matches!(ctrb(good.a.as_ref(), Mat::<f64>::zeros(3, 1).as_ref()), Err(Error::Dimension(_))));
+    assert!(matches!(obsv(good.a.as_ref(), Mat::<f64>::zeros(1, 3).as_ref()), Err(Error::Dimension(_))));
+    assert!(matches!(uncontrollable_modes(good.a.as_ref(), Mat::<f64>::zeros(1, 1).as_ref(), None), Err(Error::Dimension(_))));
+    assert!(matches!(numerical_rank(mat![[f64::NAN]].as_ref(), None), Err(Error::NonFinite(_))));
+    assert!(matches!(minreal(&good, Some(-1.0)), Err(Error::InvalidParameter { .. })));
+}
