@@ -7,5 +7,9 @@
 
 pub mod check;
 mod statespace;
+pub mod lyap;
+pub mod schur;
 
+pub use lyap::{dlyap, lyap, LyapSolution};
+pub use schur::{complex_schur, complex_schur_cplx, ComplexSchur};
 pub use statespace::StateSpace;

@@ -1,0 +1,202 @@
+//! Complex Schur decomposition `A = Z T Z^H` with eigenvalue reordering.
+//!
+//! `Z` is unitary and `T` upper triangular with the eigenvalues of `A` on its
+//! diagonal. faer has no public Schur routine, so the form is obtained from
+//! its complex QZ algorithm applied to the pencil `(A, I)`: QZ gives
+//! `Q^H A Z = S` and `Q^H I Z = P` (both upper triangular), hence
+//! `A Z = Z (P^-1 S)`, i.e. a Schur form. `T` is then formed as `Z^H A Z`
+//! and its strictly lower part (rounding level) is checked and discarded.
+//!
+//! [`ComplexSchur::reorder`] moves selected eigenvalues to the leading block
+//! by adjacent swaps with complex Givens rotations (LAPACK `ztrexc`), keeping
+//! `A = Z T Z^H`; the first `k` columns of `Z` then span the invariant
+//! subspace of the selected eigenvalues.
+//!
+//! ```
+//! use faer::mat;
+//! use fullcar_core::lti::complex_schur;
+//!
+//! let a = mat![[1.0, 2.0], [-3.0, -4.0]]; // eigenvalues -1 and -2
+//! let mut s = complex_schur(a.as_ref()).unwrap();
+//! let k = s.reorder(|l| l.re < -1.5);
+//! assert_eq!(k, 1);
+//! assert!((s.eigenvalues()[0].re + 2.0).abs() < 1e-12);
+//! ```
+
+use crate::error::{Error, Result};
+use crate::lti::check;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::evd::ComputeEigenvectors;
+use faer::linalg::gevd::gen_hessenberg::{
+    generalized_hessenberg, generalized_hessenberg_scratch, GeneralizedHessenbergParams,
+};
+use faer::linalg::gevd::qz_cplx::{hessenberg_to_qz, hessenberg_to_qz_scratch};
+use faer::linalg::gevd::GeneralizedSchurParams;
+use faer::{Auto, Col, Mat, MatRef, Par};
+use num_complex::Complex64;
+
+/// A complex Schur form `A = Z T Z^H`.
+#[derive(Debug, Clone)]
+pub struct ComplexSchur {
+    /// Upper triangular factor; its diagonal holds the eigenvalues.
+    pub t: Mat<Complex64>,
+    /// Unitary factor (Schur vectors in its columns).
+    pub z: Mat<Complex64>,
+}
+
+/// Complex Schur decomposition of a real square matrix.
+///
+/// Errors: [`Error::Dimension`] if `a` is not square, [`Error::NonFinite`]
+/// for NaN/inf entries, [`Error::Numerical`] if QZ did not converge.
+pub fn complex_schur(a: MatRef<'_, f64>) -> Result<ComplexSchur> {
+    check::square("A", a)?;
+    check::finite("A", a)?;
+    complex_schur_cplx(to_complex(a).as_ref())
+}
+
+/// Complex Schur decomposition of a complex square matrix (see [`complex_schur`]).
+pub fn complex_schur_cplx(a: MatRef<'_, Complex64>) -> Result<ComplexSchur> {
+    if a.nrows() != a.ncols() {
+        return Err(Error::Dimension(format!(
+            "A must be square, got {}x{}",
+            a.nrows(),
+            a.ncols()
+        )));
+    }
+    let n = a.nrows();
+    for j in 0..n {
+        for i in 0..n {
+            if !(a[(i, j)].re.is_finite() && a[(i, j)].im.is_finite()) {
+                return Err(Error::NonFinite(format!("A[{i}, {j}]")));
+            }
+        }
+    }
+    let mut s = a.to_owned();
+    let mut p = Mat::<Complex64>::identity(n, n);
+    let mut q = Mat::<Complex64>::identity(n, n);
+    let mut z = Mat::<Complex64>::identity(n, n);
+    if n > 0 {
+        let hp: GeneralizedHessenbergParams = Auto::<Complex64>::auto();
+        let qp: GeneralizedSchurParams = Auto::<Complex64>::auto();
+        let req = StackReq::any_of(&[
+            generalized_hessenberg_scratch::<Complex64>(n, hp),
+            hessenberg_to_qz_scratch::<Complex64>(n, Par::Seq, qp),
+        ]);
+        let mut buf = MemBuffer::new(req);
+        let stack = MemStack::new(&mut buf);
+        generalized_hessenberg(
+            s.as_mut(),
+            p.as_mut(),
+            Some(q.as_mut()),
+            Some(z.as_mut()),
+            Par::Seq,
+            stack,
+            hp,
+        );
+        let mut alpha = Col::<Complex64>::zeros(n);
+        let mut beta = Col::<Complex64>::zeros(n);
+        hessenberg_to_qz(
+            s.as_mut(),
+            p.as_mut(),
+            Some(q.as_mut()),
+            Some(z.as_mut()),
+            alpha.as_mut(),
+            beta.as_mut(),
+            ComputeEigenvectors::Yes,
+            Par::Seq,
+            qp,
+            stack,
+        );
+    }
+    let mut t = z.adjoint() * a * &z;
+    let scale = a.norm_l2().max(f64::MIN_POSITIVE);
+    let mut lower = 0.0f64;
+    for j in 0..n {
+        for i in j + 1..n {
+            lower = lower.max(t[(i, j)].norm());
+            t[(i, j)] = Complex64::new(0.0, 0.0);
+        }
+    }
+    if !(lower <= 1e-8 * scale) {
+        return Err(Error::Numerical(format!(
+            "complex Schur form did not converge (subdiagonal {lower:e}, ||A|| = {scale:e})"
+        )));
+    }
+    Ok(ComplexSchur { t, z })
+}
+
+impl ComplexSchur {
+    /// The eigenvalues, i.e. the diagonal of `T`, in their current order.
+    pub fn eigenvalues(&self) -> Vec<Complex64> {
+        (0..self.t.nrows()).map(|i| self.t[(i, i)]).collect()
+    }
+
+    /// Reorders the form so that the eigenvalues for which `select` is true
+    /// come first (in their original relative order); returns how many were
+    /// selected. `A = Z T Z^H` is preserved.
+    pub fn reorder(&mut self, select: impl Fn(Complex64) -> bool) -> usize {
+        let n = self.t.nrows();
+        let chosen: Vec<bool> = self.eigenvalues().into_iter().map(&select).collect();
+        let mut ks = 0;
+        for (k, &c) in chosen.iter().enumerate() {
+            if c {
+                for j in (ks..k).rev() {
+                    self.swap(j);
+                }
+                ks += 1;
+            }
+        }
+        debug_assert!(ks <= n);
+        ks
+    }
+
+    /// Swaps the diagonal entries `j` and `j + 1` by a unitary similarity.
+    fn swap(&mut self, j: usize) {
+        let (t11, t22) = (self.t[(j, j)], self.t[(j + 1, j + 1)]);
+        // (f, g) is an eigenvector of the 2x2 block for t22.
+        let (f, g) = (self.t[(j, j + 1)], t22 - t11);
+        let r = f.norm().hypot(g.norm());
+        if r == 0.0 {
+            return; // equal eigenvalues, diagonal block: nothing to do.
+        }
+        let (c1, c2) = (f / r, g / r);
+        // W = [[c1, -conj(c2)], [c2, conj(c1)]] is unitary; T <- W^H T W, Z <- Z W.
+        let n = self.t.nrows();
+        for col in 0..n {
+            let (x, y) = (self.t[(j, col)], self.t[(j + 1, col)]);
+            self.t[(j, col)] = c1.conj() * x + c2.conj() * y;
+            self.t[(j + 1, col)] = -c2 * x + c1 * y;
+        }
+        for m in [&mut self.t, &mut self.z] {
+            for row in 0..n {
+                let (x, y) = (m[(row, j)], m[(row, j + 1)]);
+                m[(row, j)] = x * c1 + y * c2;
+                m[(row, j + 1)] = -x * c2.conj() + y * c1.conj();
+            }
+        }
+        self.t[(j, j)] = t22;
+        self.t[(j + 1, j + 1)] = t11;
+        self.t[(j + 1, j)] = Complex64::new(0.0, 0.0);
+    }
+}
+
+/// A real matrix as a complex one.
+pub(crate) fn to_complex(a: MatRef<'_, f64>) -> Mat<Complex64> {
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| Complex64::new(a[(i, j)], 0.0))
+}
+
+/// Formats a number compactly: up to 6 decimals, trailing zeros dropped.
+pub(crate) fn fmt_num(x: f64) -> String {
+    let s = format!("{:.6}", x);
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { &s };
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
+/// Formats an eigenvalue as `re`, or `re +- |im|i` for a conjugate pair.
+pub(crate) fn fmt_mode(l: Complex64) -> String {
+    if l.im.abs() > 1e-12 * l.norm() {
+        format!("{} +- {}i", fmt_num(l.re), fmt_num(l.im.abs()))
+    } else {
+        fmt_num(l.re)
+    }
+}
