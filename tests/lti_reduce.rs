@@ -393,3 +393,254 @@ fn bad_inputs_give_typed_errors() {
     assert!(matches!(numerical_rank(mat![[f64::NAN]].as_ref(), None), Err(Error::NonFinite(_))));
     assert!(matches!(minreal(&good, Some(-1.0)), Err(Error::InvalidParameter { .. })));
 }
+
+// ------------------------------------------------ gramians and reduction
+
+/// Solves `A X + X A' + Q = 0` by the Kronecker form
+/// `(I (x) A + A (x) I) vec X = -vec Q` (dense LU; independent of `lyap`).
+fn lyap_kron(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Mat<f64> {
+    use faer::linalg::solvers::Solve;
+    let n = a.nrows();
+    let k = Mat::from_fn(n * n, n * n, |r, c| {
+        let (i, j) = (r % n, r / n); // vec index of X[i, j]
+        let (p, l) = (c % n, c / n);
+        let mut v = 0.0;
+        if l == j {
+            v += a[(i, p)];
+        }
+        if p == i {
+            v += a[(j, l)];
+        }
+        v
+    });
+    let rhs = Mat::from_fn(n * n, 1, |r, _| -q[(r % n, r / n)]);
+    let x = k.full_piv_lu().solve(&rhs);
+    Mat::from_fn(n, n, |i, j| x[(i + j * n, 0)])
+}
+
+/// HSVs as `sqrt(eig(P Q))` with Kronecker-solved gramians, descending.
+fn hsv_reference(sys: &StateSpace) -> Vec<f64> {
+    let p = lyap_kron(sys.a.as_ref(), (&sys.b * sys.b.transpose()).as_ref());
+    let q = lyap_kron(sys.a.transpose(), (sys.c.transpose() * &sys.c).as_ref());
+    let mut h: Vec<f64> = (&p * &q).eigenvalues().unwrap().iter().map(|l| l.re.max(0.0).sqrt()).collect();
+    h.sort_by(|x, y| y.total_cmp(x));
+    h
+}
+
+/// A stable 9-state, 2-input, 2-output system with poles spread over three
+/// decades, in random (non-modal) coordinates.
+fn stable_test_system(seed: u64) -> StateSpace {
+    let mut r = rng(seed);
+    let modal = block_diag(&[
+        mat![[-0.5]],
+        mat![[-1.0, 3.0], [-3.0, -1.0]],
+        mat![[-2.0]],
+        mat![[-8.0, 20.0], [-20.0, -8.0]],
+        mat![[-30.0]],
+        mat![[-100.0, 5.0], [-5.0, -100.0]],
+    ]);
+    let t = random_similarity(&mut r, 9);
+    let b = random_mat(&mut r, 9, 2, 1.0);
+    let c = random_mat(&mut r, 2, 9, 1.0);
+    let d = random_mat(&mut r, 2, 2, 0.1);
+    transformed(&StateSpace::new(modal, b, c, d).unwrap(), t.as_ref())
+}
+
+/// `G1 - G2` as one state-space system.
+fn difference(g1: &StateSpace, g2: &StateSpace) -> StateSpace {
+    let (n1, n2) = (g1.nx(), g2.nx());
+    let a = block_diag(&[g1.a.clone(), g2.a.clone()]);
+    let b = Mat::from_fn(n1 + n2, g1.nu(), |i, j| if i < n1 { g1.b[(i, j)] } else { g2.b[(i - n1, j)] });
+    let c = Mat::from_fn(g1.ny(), n1 + n2, |i, j| if j < n1 { g1.c[(i, j)] } else { -g2.c[(i, j - n1)] });
+    StateSpace::new(a, b, c, &g1.d - &g2.d).unwrap()
+}
+
+fn dc_gain(sys: &StateSpace) -> Mat<f64> {
+    use faer::linalg::solvers::Solve;
+    &sys.d - &sys.c * sys.a.full_piv_lu().solve(&sys.b)
+}
+
+#[test]
+fn gram_of_diagonal_system_matches_closed_form() {
+    // A = diag(a), P_ij = -b_i b_j / (a_i + a_j)
+    let a = [-1.0, -2.5, -7.0];
+    let b = [1.0, -2.0, 0.5];
+    let sys = StateSpace::new(
+        Mat::from_fn(3, 3, |i, j| if i == j { a[i] } else { 0.0 }),
+        col(&b),
+        row(&[0.3, 1.0, -1.0]),
+        mat![[0.0]],
+    )
+    .unwrap();
+    let p = gram(&sys, GramKind::Controllability).unwrap();
+    let want = Mat::from_fn(3, 3, |i, j| -b[i] * b[j] / (a[i] + a[j]));
+    assert!(max_diff(p.as_ref(), want.as_ref()) < 1e-14);
+    let l = gram_factor(&sys, GramKind::Observability).unwrap();
+    let q = gram(&sys, GramKind::Observability).unwrap();
+    assert!(max_diff((&l * l.transpose()).as_ref(), q.as_ref()) < 1e-14);
+    let unstable = StateSpace::new(mat![[-1.0, 0.0], [0.0, 0.2]], mat![[1.0], [1.0]], mat![[1.0, 1.0]], mat![[0.0]]).unwrap();
+    match gram(&unstable, GramKind::Controllability) {
+        Err(Error::NoSolution(msg)) => assert!(msg.contains("0.2"), "{msg}"),
+        other => panic!("expected NoSolution, got {other:?}"),
+    }
+}
+
+#[test]
+fn hsv_match_sqrt_eig_pq_and_are_similarity_invariant() {
+    let sys = stable_test_system(21);
+    let h = hsvd(&sys).unwrap();
+    let want = hsv_reference(&sys);
+    assert_eq!(h.len(), 9);
+    for (x, y) in h.iter().zip(&want) {
+        assert!((x - y).abs() < 1e-10 * want[0], "{h:?} vs {want:?}");
+    }
+    assert!(h.windows(2).all(|w| w[0] >= w[1]));
+    for seed in [3u64, 4] {
+        let t = random_similarity(&mut rng(seed), 9);
+        let ht = hsvd(&transformed(&sys, t.as_ref())).unwrap();
+        for (x, y) in h.iter().zip(&ht) {
+            assert!((x - y).abs() < 1e-10 * h[0], "seed {seed}: {h:?} vs {ht:?}");
+        }
+    }
+}
+
+#[test]
+fn balanced_truncation_error_is_between_the_hankel_bounds() {
+    let sys = stable_test_system(21);
+    for method in [BalredMethod::Truncate, BalredMethod::MatchDc] {
+        for r in [1usize, 3, 5, 7] {
+            let red = balred(&sys, ReductionOrder::Order(r), method).unwrap();
+            assert_eq!((red.order, red.sys.nx(), red.n_unstable), (r, r, 0));
+            let bound: f64 = 2.0 * red.hsv[r..].iter().sum::<f64>();
+            assert!((red.error_bound - bound).abs() <= 1e-14 * bound);
+            let err = hinf_norm(&difference(&sys, &red.sys)).unwrap().value;
+            // Glover: sigma_{r+1} <= ||G - G_r||_inf <= 2 sum_{i > r} sigma_i
+            assert!(err <= red.error_bound * (1.0 + 1e-8), "{method:?} r {r}: {err:e} > {:e}", red.error_bound);
+            assert!(err >= red.hsv[r] * (1.0 - 1e-8), "{method:?} r {r}: {err:e} < {:e}", red.hsv[r]);
+            // projections: T_left T_right = I
+            let tt = &red.t_left * &red.t_right;
+            assert!(max_diff(tt.as_ref(), Mat::<f64>::identity(r, r).as_ref()) < 1e-9);
+            assert_eq!(red.sys.state_names[0], "xr0");
+            assert_eq!(red.sys.input_names, sys.input_names);
+            assert_eq!(red.sys.output_names, sys.output_names);
+            if method == BalredMethod::Truncate {
+                let ar = &red.t_left * &sys.a * &red.t_right;
+                assert!(max_diff(ar.as_ref(), red.sys.a.as_ref()) < 1e-9 * sys.a.norm_max());
+            }
+        }
+    }
+}
+
+#[test]
+fn reduced_step_response_stays_within_the_bound() {
+    // peak-to-peak: |y - y_r|_inf <= ||g - g_r||_L1 |u|_inf, and for balanced
+    // truncation ||g - g_r||_L1 <= 4 sum_{i > r} sigma_i = 2 error_bound
+    // (Glover, Curtain & Partington 1988; Lam & Anderson 1992)
+    let sys = stable_test_system(22);
+    let red = balred(&sys, ReductionOrder::Order(4), BalredMethod::Truncate).unwrap();
+    let dt = 0.01;
+    let (full_d, red_d) = (c2d(&sys, dt).unwrap(), c2d(&red.sys, dt).unwrap());
+    let u = col(&[1.0, 0.0]);
+    let mut x = Mat::<f64>::zeros(9, 1);
+    let mut xr = Mat::<f64>::zeros(4, 1);
+    let mut worst = 0.0f64;
+    for _ in 0..1000 {
+        let y = &full_d.c * &x + &full_d.d * &u;
+        let yr = &red_d.c * &xr + &red_d.d * &u;
+        worst = worst.max(max_diff(y.as_ref(), yr.as_ref()));
+        x = &full_d.a * &x + &full_d.b * &u;
+        xr = &red_d.a * &xr + &red_d.b * &u;
+    }
+    assert!(worst > 0.0 && worst <= 2.0 * red.error_bound, "{worst:e} vs {:e}", red.error_bound);
+}
+
+#[test]
+fn match_dc_preserves_the_dc_gain() {
+    let sys = stable_test_system(23);
+    let want = dc_gain(&sys);
+    for r in [0usize, 1, 2, 4, 8] {
+        let red = balred(&sys, ReductionOrder::Order(r), BalredMethod::MatchDc).unwrap();
+        let got = if r == 0 { red.sys.d.clone() } else { dc_gain(&red.sys) };
+        assert!(max_diff(got.as_ref(), want.as_ref()) < 1e-10 * want.norm_max(), "r = {r}");
+    }
+    // truncation does not (the test can tell the two apart)
+    let tr = balred(&sys, ReductionOrder::Order(2), BalredMethod::Truncate).unwrap();
+    assert!(max_diff(dc_gain(&tr.sys).as_ref(), want.as_ref()) > 1e-6);
+}
+
+#[test]
+fn unstable_poles_are_kept_exactly() {
+    let stable = stable_test_system(24);
+    let mut r = rng(25);
+    // append unstable modes +0.5 and 0.2 +- 1j, then mix everything
+    let a = block_diag(&[stable.a.clone(), mat![[0.5]], mat![[0.2, 1.0], [-1.0, 0.2]]]);
+    let bu = random_mat(&mut r, 3, 2, 1.0);
+    let cu = random_mat(&mut r, 2, 3, 1.0);
+    let b = Mat::from_fn(12, 2, |i, j| if i < 9 { stable.b[(i, j)] } else { bu[(i - 9, j)] });
+    let c = Mat::from_fn(2, 12, |i, j| if j < 9 { stable.c[(i, j)] } else { cu[(i, j - 9)] });
+    let t = random_similarity(&mut r, 12);
+    let sys = transformed(&StateSpace::new(a, b, c, stable.d.clone()).unwrap(), t.as_ref());
+
+    // HSVs are those of the stable part alone
+    let h = hsvd(&sys).unwrap();
+    let want = hsv_reference(&stable);
+    assert_eq!(h.len(), 9);
+    for (x, y) in h.iter().zip(&want) {
+        assert!((x - y).abs() < 1e-9 * want[0], "{h:?} vs {want:?}");
+    }
+
+    for method in [BalredMethod::Truncate, BalredMethod::MatchDc] {
+        let red = balred(&sys, ReductionOrder::Order(7), method).unwrap();
+        assert_eq!((red.order, red.n_unstable, red.sys.nx()), (7, 3, 7));
+        let poles = red.sys.poles().unwrap();
+        for p in [Complex64::new(0.5, 0.0), Complex64::new(0.2, 1.0), Complex64::new(0.2, -1.0)] {
+            assert!(has_close(&poles, p, 1e-9), "{p} not among {poles:?}");
+        }
+        assert_eq!(poles.iter().filter(|p| p.re >= 0.0).count(), 3);
+        // G - G_r = G_s - G_s,r: compare with the same reduction of the stable part alone
+        let red_s = balred(&stable, ReductionOrder::Order(4), method).unwrap();
+        let omegas: Vec<f64> = (0..60).map(|k| 10f64.powf(-2.0 + 5.0 * k as f64 / 59.0)).collect();
+        let g = freqresp(&sys, &omegas).unwrap();
+        let gr = freqresp(&red.sys, &omegas).unwrap();
+        let gs = freqresp(&stable, &omegas).unwrap();
+        let gsr = freqresp(&red_s.sys, &omegas).unwrap();
+        for k in 0..omegas.len() {
+            let e = &g[k] - &gr[k];
+            let es = &gs[k] - &gsr[k];
+            let sigma = e.singular_values().unwrap()[0];
+            assert!(sigma <= red.error_bound * (1.0 + 1e-8));
+            for j in 0..2 {
+                for i in 0..2 {
+                    assert!((e[(i, j)] - es[(i, j)]).norm() < 1e-8 * (1.0 + gs[k].norm_max()));
+                }
+            }
+        }
+        let tt = &red.t_left * &red.t_right;
+        assert!(max_diff(tt.as_ref(), Mat::<f64>::identity(7, 7).as_ref()) < 1e-8);
+    }
+    // an order below the number of unstable poles is rejected
+    assert!(matches!(
+        balred(&sys, ReductionOrder::Order(2), BalredMethod::Truncate),
+        Err(Error::InvalidParameter { .. })
+    ));
+}
+
+#[test]
+fn hsv_threshold_and_order_errors() {
+    let sys = stable_test_system(26);
+    let h = hsvd(&sys).unwrap();
+    let t = 0.5 * (h[2] + h[3]);
+    let red = balred(&sys, ReductionOrder::HsvThreshold(t), BalredMethod::Truncate).unwrap();
+    assert_eq!(red.order, 3);
+    for bad in [ReductionOrder::Order(10), ReductionOrder::HsvThreshold(f64::NAN), ReductionOrder::HsvThreshold(-1.0)] {
+        assert!(matches!(balred(&sys, bad, BalredMethod::Truncate), Err(Error::InvalidParameter { .. })), "{bad:?}");
+    }
+    let mut nan = sys.clone();
+    nan.c[(0, 0)] = f64::NAN;
+    assert!(matches!(balred(&nan, ReductionOrder::Order(2), BalredMethod::Truncate), Err(Error::NonFinite(_))));
+    assert!(matches!(hsvd(&nan), Err(Error::NonFinite(_))));
+    assert!(matches!(gram(&nan, GramKind::Observability), Err(Error::NonFinite(_))));
+    let mut shape = sys.clone();
+    shape.d = Mat::zeros(1, 1);
+    assert!(matches!(balred(&shape, ReductionOrder::Order(2), BalredMethod::MatchDc), Err(Error::Dimension(_))));
+}

@@ -34,10 +34,7 @@ pub(crate) fn blockdiag(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     })
 }
 
-/// The complex copy of a real matrix.
-pub(crate) fn to_complex(m: MatRef<'_, f64>) -> Mat<Complex64> {
-    Mat::from_fn(m.nrows(), m.ncols(), |i, j| Complex64::new(m[(i, j)], 0.0))
-}
+pub(crate) use super::schur::to_complex;
 
 /// Eigenvalues of a square real matrix (empty for order 0); `what` names it in errors.
 pub(crate) fn eigenvalues(what: &str, a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {

@@ -13,18 +13,22 @@ pub mod schur;
 pub use lyap::{dlyap, lyap, LyapSolution};
 pub use schur::{complex_schur, complex_schur_cplx, ComplexSchur};
 pub use statespace::StateSpace;
+mod balred;
 mod c2d;
 mod ctrb;
 mod dense;
 mod freqresp;
+mod gram;
 mod hinf;
 mod minreal;
 
+pub use balred::{balred, hsvd, BalredMethod, BalredResult, ReductionOrder, HSV_RANK_TOL, STABILITY_MARGIN};
 pub use c2d::{c2d, expm};
 pub use ctrb::{
     ctrb, is_detectable, is_stabilizable, numerical_rank, obsv, uncontrollable_modes, unobservable_modes,
     PBH_DEFAULT_TOL,
 };
 pub use freqresp::freqresp;
+pub use gram::{gram, gram_factor, GramKind};
 pub use hinf::{hinf_norm, HinfNorm};
 pub use minreal::{minreal, MinrealResult};

@@ -1,0 +1,310 @@
+//! Balanced truncation / singular-perturbation reduction (square-root
+//! method), with the unstable part split off and kept exactly.
+
+use super::dense::{blockdiag, continuous, hcat, validate, vcat};
+use super::gram::{gram_of, psd_factor, GramKind};
+use super::schur::complex_schur;
+use super::StateSpace;
+use crate::error::{Error, Result};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// How many states to keep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReductionOrder {
+    /// Keep `r` states in total (stable reduced states plus all unstable
+    /// ones); `n_unstable <= r <= nx`.
+    Order(usize),
+    /// Keep the stable states whose Hankel singular value is `> t`, plus all
+    /// unstable ones.
+    HsvThreshold(f64),
+}
+
+/// How the discarded balanced states are treated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BalredMethod {
+    /// Balanced truncation: the discarded states are set to zero (exact at
+    /// high frequency).
+    Truncate,
+    /// Singular perturbation of the balanced realisation: the discarded
+    /// states are at their quasi-steady state, `dx2/dt = 0` (exact DC gain).
+    MatchDc,
+}
+
+/// A reduced model and how it relates to the full one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BalredResult {
+    /// The reduced system; states `xr0..`, input and output names kept.
+    pub sys: StateSpace,
+    /// Hankel singular values of the stable part, descending.
+    pub hsv: Vec<f64>,
+    /// Number of states of `sys` (stable reduced plus unstable).
+    pub order: usize,
+    /// `2 * sum` of the discarded Hankel singular values: an upper bound of
+    /// `||G - G_r||_inf` (Enns / Glover); the unstable part adds no error.
+    pub error_bound: f64,
+    /// `order x nx`: the reduced state is `x_r = T_left x`.
+    pub t_left: Mat<f64>,
+    /// `nx x order`: the full state is approximately `x ~= T_right x_r`
+    /// (for [`BalredMethod::MatchDc`] with the discarded states at their
+    /// quasi-steady state for `u = 0`). `T_left T_right = I`.
+    pub t_right: Mat<f64>,
+    /// Number of poles with `Re >= -STABILITY_MARGIN (1 + |p|)`, kept exactly.
+    pub n_unstable: usize,
+}
+
+/// Poles with `Re p >= -STABILITY_MARGIN * (1 + |p|)` count as unstable and
+/// are kept exactly (this includes poles on or numerically near the
+/// imaginary axis, whose gramians would be unbounded).
+pub const STABILITY_MARGIN: f64 = 1e-9;
+
+/// Hankel singular values below `HSV_RANK_TOL * hsv[0]` are treated as zero:
+/// their states are never kept (the balancing transform would divide by them).
+pub const HSV_RANK_TOL: f64 = 1e-12;
+
+fn is_stable(p: Complex64) -> bool {
+    p.re < -STABILITY_MARGIN * (1.0 + p.norm())
+}
+
+/// `x = T z` with `z = [z_s; z_u]` and `T^-1 A T = diag(A_s, A_u)`.
+struct Split {
+    s: StateSpace,
+    u: StateSpace,
+    /// `[V_s, V_u]`, `n x n`.
+    t: Mat<f64>,
+    /// `T^-1`.
+    t_inv: Mat<f64>,
+}
+
+/// An orthonormal real basis (`n x k`) of the invariant subspace of the
+/// eigenvalues for which `select` holds; `k` is how many there are.
+fn real_invariant_basis(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) -> Result<Mat<f64>> {
+    let n = a.nrows();
+    let mut schur = complex_schur(a)?;
+    let k = schur.reorder(select);
+    if k == 0 {
+        return Ok(Mat::zeros(n, 0));
+    }
+    // the subspace is closed under conjugation, so its orthogonal projector
+    // Z Z^H is real and equals W W' for W = [Re Z, Im Z]: W has exactly k
+    // singular values 1 and k zeros, and its left singular vectors are a
+    // real orthonormal basis
+    let z = &schur.z;
+    let w = Mat::from_fn(n, 2 * k, |i, j| if j < k { z[(i, j)].re } else { z[(i, j - k)].im });
+    let svd = w.svd().map_err(|e| Error::Numerical(format!("SVD of an invariant subspace basis: {e:?}")))?;
+    let s = svd.S();
+    let next = if k < n.min(2 * k) { s[k] } else { 0.0 };
+    if !(s[k - 1] > 0.5 && next < 1e-6) {
+        return Err(Error::Numerical(
+            "the stable/unstable split is ill-conditioned (a conjugate pair straddles the stability margin)".into(),
+        ));
+    }
+    Ok(svd.U().submatrix(0, 0, n, k).to_owned())
+}
+
+fn split(sys: &StateSpace) -> Result<Split> {
+    let n = sys.nx();
+    let vs = real_invariant_basis(sys.a.as_ref(), is_stable)?;
+    let ns = vs.ncols();
+    let (t, t_inv) = if ns == n || ns == 0 {
+        (Mat::<f64>::identity(n, n), Mat::<f64>::identity(n, n))
+    } else {
+        let vu = real_invariant_basis(sys.a.as_ref(), |p| !is_stable(p))?;
+        if vu.ncols() != n - ns {
+            return Err(Error::Numerical("stable and unstable subspaces do not add up to the state space".into()));
+        }
+        let t = hcat(vs.as_ref(), vu.as_ref());
+        let sv = t.singular_values().map_err(|e| Error::Numerical(format!("SVD of the split transform: {e:?}")))?;
+        if !(sv[n - 1] > 1e-10 * sv[0]) {
+            return Err(Error::Numerical(format!(
+                "stable and unstable invariant subspaces are nearly parallel (condition {:e})",
+                sv[0] / sv[n - 1]
+            )));
+        }
+        let t_inv = t.full_piv_lu().solve(Mat::<f64>::identity(n, n));
+        (t, t_inv)
+    };
+    let part = |r0: usize, k: usize| -> Result<StateSpace> {
+        let ti = t_inv.as_ref().submatrix(r0, 0, k, n);
+        let tc = t.as_ref().submatrix(0, r0, n, k);
+        StateSpace::new(ti * &sys.a * tc, ti * &sys.b, &sys.c * tc, sys.d.clone())
+    };
+    Ok(Split { s: part(0, ns)?, u: part(ns, n - ns)?, t, t_inv })
+}
+
+/// Square-root balancing data of a stable system: `Lo' Lc = U diag(hsv) V'`.
+struct Balancing {
+    lc: Mat<f64>,
+    lo: Mat<f64>,
+    u: Mat<f64>,
+    v: Mat<f64>,
+    hsv: Vec<f64>,
+}
+
+fn balancing(s: &StateSpace) -> Result<Balancing> {
+    let n = s.nx();
+    if n == 0 {
+        let z = Mat::zeros(0, 0);
+        return Ok(Balancing { lc: z.clone(), lo: z.clone(), u: z.clone(), v: z, hsv: Vec::new() });
+    }
+    let lc = psd_factor(gram_of(s.a.as_ref(), s.b.as_ref(), GramKind::Controllability)?.as_ref())?;
+    let lo = psd_factor(gram_of(s.a.as_ref(), s.c.as_ref(), GramKind::Observability)?.as_ref())?;
+    let m = lo.transpose() * &lc;
+    let svd = m.svd().map_err(|e| Error::Numerical(format!("SVD of Lo' Lc: {e:?}")))?;
+    let hsv = (0..n).map(|i| svd.S()[i]).collect();
+    Ok(Balancing { u: svd.U().to_owned(), v: svd.V().to_owned(), lc, lo, hsv })
+}
+
+/// The Hankel singular values of the stable part, descending.
+///
+/// python-control's `hsvd` rejects unstable systems; here the poles with
+/// `Re p >= -STABILITY_MARGIN (1 + |p|)` are split off exactly (stable /
+/// unstable invariant subspaces from a reordered complex Schur form) and
+/// the HSVs of the stable part are returned (`nx - n_unstable` values).
+/// Square-root method: `hsv = svd(Lo' Lc)` with `P = Lc Lc'`, `Q = Lo Lo'`.
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::{hsvd, StateSpace};
+/// // G = 1/(s+1): P = Q = 1/2, hsv = 1/2; the unstable pole +3 is not counted
+/// let sys = StateSpace::new(mat![[-1.0, 0.0], [0.0, 3.0]], mat![[1.0], [1.0]],
+///                           mat![[1.0, 1.0]], mat![[0.0]]).unwrap();
+/// let h = hsvd(&sys).unwrap();
+/// assert_eq!(h.len(), 1);
+/// assert!((h[0] - 0.5).abs() < 1e-14);
+/// ```
+pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
+    validate(sys)?;
+    continuous(sys)?;
+    Ok(balancing(&split(sys)?.s)?.hsv)
+}
+
+/// Model reduction by balancing (square-root method, Tombs & Postlethwaite
+/// 1987; Laub et al. 1987).
+///
+/// 1. The unstable part (poles with `Re p >= -STABILITY_MARGIN (1 + |p|)`) is
+///    split off exactly by a block-diagonalising transform `T = [V_s, V_u]`
+///    built from real orthonormal bases of the stable and unstable invariant
+///    subspaces (two reordered complex Schur forms) and kept unchanged.
+/// 2. For the stable part, `P = Lc Lc'`, `Q = Lo Lo'` ([`crate::lti::gram_factor`]
+///    factors), `Lo' Lc = U diag(hsv) V'`; the balancing projections are
+///    `T_l = S^-1/2 U' Lo'`, `T_r = Lc V S^-1/2`.
+/// 3. [`BalredMethod::Truncate`] keeps the first `r_s` balanced states;
+///    [`BalredMethod::MatchDc`] balances the whole minimal part (HSVs above
+///    `HSV_RANK_TOL hsv[0]`) and eliminates the others by singular
+///    perturbation: `Ar = A11 - A12 A22^-1 A21`, `Br = B1 - A12 A22^-1 B2`,
+///    `Cr = C1 - C2 A22^-1 A21`, `Dr = D - C2 A22^-1 B2`.
+///
+/// The reduced state is `[stable reduced; unstable]`, named `xr0..`;
+/// `t_left` / `t_right` compose the split and the balancing. If the stable
+/// part has fewer HSVs above `HSV_RANK_TOL hsv[0]` than requested, fewer
+/// states are kept (`order` says how many). `error_bound = 2 sum` of the
+/// discarded HSVs.
+///
+/// Errors: `Order(r)` with `r > nx` or `r < n_unstable`, a negative or
+/// non-finite threshold ([`Error::InvalidParameter`]); a discrete-time
+/// system; an ill-conditioned stable/unstable split ([`Error::Numerical`]);
+/// invalid matrices.
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::{balred, BalredMethod, ReductionOrder, StateSpace};
+/// let sys = StateSpace::new(mat![[-1.0, 0.0], [0.0, -50.0]], mat![[1.0], [0.5]],
+///                           mat![[1.0, 1.0]], mat![[0.0]]).unwrap();
+/// let r = balred(&sys, ReductionOrder::Order(1), BalredMethod::MatchDc).unwrap();
+/// assert_eq!(r.sys.nx(), 1);
+/// // DC gain 1 + 0.01 preserved
+/// let dc = -r.sys.c[(0, 0)] * r.sys.b[(0, 0)] / r.sys.a[(0, 0)] + r.sys.d[(0, 0)];
+/// assert!((dc - 1.01).abs() < 1e-12);
+/// ```
+pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> Result<BalredResult> {
+    validate(sys)?;
+    continuous(sys)?;
+    let n = sys.nx();
+    if let ReductionOrder::Order(r) = spec {
+        if r > n {
+            return Err(Error::invalid("order", &format!("must be <= nx = {n}"), r as f64));
+        }
+    }
+    let sp = split(sys)?;
+    let (ns, n_unstable) = (sp.s.nx(), sp.u.nx());
+    let bal = balancing(&sp.s)?;
+    let hsv = bal.hsv.clone();
+    let rank = hsv.iter().filter(|&&h| h > HSV_RANK_TOL * hsv[0]).count();
+    let wanted = match spec {
+        ReductionOrder::Order(r) => {
+            if r < n_unstable {
+                return Err(Error::invalid(
+                    "order",
+                    &format!("must be >= the number of unstable poles ({n_unstable}), which are kept exactly"),
+                    r as f64,
+                ));
+            }
+            r - n_unstable
+        }
+        ReductionOrder::HsvThreshold(t) => {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(Error::invalid("hsv_threshold", "must be finite and >= 0", t));
+            }
+            hsv.iter().filter(|&&h| h > t).count()
+        }
+    };
+    let rs = wanted.min(rank);
+    let error_bound = 2.0 * hsv[rs..].iter().sum::<f64>();
+    // balancing projections of the first k balanced states
+    let proj = |k: usize| -> (Mat<f64>, Mat<f64>) {
+        let tl = Mat::from_fn(k, ns, |i, j| {
+            (0..ns).map(|l| bal.u[(l, i)] * bal.lo[(j, l)]).sum::<f64>() / hsv[i].sqrt()
+        });
+        let tr = Mat::from_fn(ns, k, |i, j| {
+            (0..ns).map(|l| bal.lc[(i, l)] * bal.v[(l, j)]).sum::<f64>() / hsv[j].sqrt()
+        });
+        (tl, tr)
+    };
+    let s = &sp.s;
+    let (tl, tr, ar, br, cr, dr) = match method {
+        BalredMethod::Truncate => {
+            let (tl, tr) = proj(rs);
+            let (ar, br, cr) = (&tl * &s.a * &tr, &tl * &s.b, &s.c * &tr);
+            (tl, tr, ar, br, cr, sys.d.clone())
+        }
+        BalredMethod::MatchDc => {
+            let (tl, tr) = proj(rank);
+            let (ab, bb, cb) = (&tl * &s.a * &tr, &tl * &s.b, &s.c * &tr);
+            let k2 = rank - rs;
+            let a12 = ab.as_ref().submatrix(0, rs, rs, k2);
+            let a22 = ab.as_ref().submatrix(rs, rs, k2, k2);
+            let c2 = cb.as_ref().submatrix(0, rs, cb.nrows(), k2);
+            let rhs = hcat(ab.as_ref().submatrix(rs, 0, k2, rs), bb.as_ref().submatrix(rs, 0, k2, bb.ncols()));
+            let x = if k2 == 0 { Mat::zeros(0, rhs.ncols()) } else { a22.partial_piv_lu().solve(&rhs) };
+            if !x.as_ref().is_all_finite() {
+                return Err(Error::Numerical("A22 of the balanced realisation is singular".into()));
+            }
+            let (xa, xb) = (x.as_ref().submatrix(0, 0, k2, rs), x.as_ref().submatrix(0, rs, k2, bb.ncols()));
+            let ar = ab.as_ref().submatrix(0, 0, rs, rs) - a12 * xa;
+            let br = bb.as_ref().submatrix(0, 0, rs, bb.ncols()) - a12 * xb;
+            let cr = cb.as_ref().submatrix(0, 0, cb.nrows(), rs) - c2 * xa;
+            let dr = &sys.d - c2 * xb;
+            let tl1 = tl.as_ref().submatrix(0, 0, rs, ns).to_owned();
+            let tr1 = tr.as_ref().submatrix(0, 0, ns, rs) - tr.as_ref().submatrix(0, rs, ns, k2) * xa;
+            (tl1, tr1, ar, br, cr, dr)
+        }
+    };
+    let order = rs + n_unstable;
+    let t_inv_s = sp.t_inv.as_ref().submatrix(0, 0, ns, n);
+    let t_inv_u = sp.t_inv.as_ref().submatrix(ns, 0, n_unstable, n);
+    let t_left = vcat((&tl * t_inv_s).as_ref(), t_inv_u);
+    let t_right = hcat((sp.t.as_ref().submatrix(0, 0, n, ns) * &tr).as_ref(), sp.t.as_ref().submatrix(0, ns, n, n_unstable));
+    let mut reduced = StateSpace::with_names(
+        blockdiag(ar.as_ref(), sp.u.a.as_ref()),
+        vcat(br.as_ref(), sp.u.b.as_ref()),
+        hcat(cr.as_ref(), sp.u.c.as_ref()),
+        dr,
+        (0..order).map(|i| format!("xr{i}")).collect(),
+        sys.input_names.clone(),
+        sys.output_names.clone(),
+    )?;
+    reduced.dt_s = None;
+    Ok(BalredResult { sys: reduced, hsv, order, error_bound, t_left, t_right, n_unstable })
+}

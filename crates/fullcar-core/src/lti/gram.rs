@@ -1,0 +1,96 @@
+//! Controllability and observability gramians and their square-root factors.
+
+use super::dense::{continuous, eigenvalues, validate};
+use super::lyap::lyap;
+use super::schur::fmt_mode;
+use super::StateSpace;
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef, Side};
+
+/// Which gramian.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GramKind {
+    /// `P`: `A P + P A' + B B' = 0`.
+    Controllability,
+    /// `Q`: `A' Q + Q A + C' C = 0`.
+    Observability,
+}
+
+/// The gramian of `(A, M)` where `M = B` (controllability) or `M = C`
+/// (observability); `A` must have all poles in `Re < 0`.
+pub(crate) fn gram_of(a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
+    if let Some(p) = eigenvalues("A", a)?.into_iter().find(|p| !(p.re < 0.0)) {
+        return Err(Error::NoSolution(format!(
+            "gramians need a stable system: pole {} has Re >= 0",
+            fmt_mode(p)
+        )));
+    }
+    let sol = match kind {
+        GramKind::Controllability => lyap(a, (m * m.transpose()).as_ref())?,
+        GramKind::Observability => lyap(a.transpose(), (m.transpose() * m).as_ref())?,
+    };
+    Ok(sol.x)
+}
+
+/// The controllability gramian `P` (`A P + P A' + B B' = 0`) or the
+/// observability gramian `Q` (`A' Q + Q A + C' C = 0`) of a stable
+/// continuous-time system, by [`crate::lti::lyap`] (python-control's `gram`
+/// with `'c'` / `'o'`).
+///
+/// Errors: a pole with `Re >= 0` ([`Error::NoSolution`] naming it), a
+/// discrete-time system ([`Error::InvalidParameter`]), invalid matrices.
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::{gram, GramKind, StateSpace};
+/// // dx/dt = -x + u: P = 1/2
+/// let sys = StateSpace::new(mat![[-1.0]], mat![[1.0]], mat![[2.0]], mat![[0.0]]).unwrap();
+/// assert!((gram(&sys, GramKind::Controllability).unwrap()[(0, 0)] - 0.5).abs() < 1e-15);
+/// assert!((gram(&sys, GramKind::Observability).unwrap()[(0, 0)] - 2.0).abs() < 1e-15);
+/// ```
+pub fn gram(sys: &StateSpace, kind: GramKind) -> Result<Mat<f64>> {
+    validate(sys)?;
+    continuous(sys)?;
+    match kind {
+        GramKind::Controllability => gram_of(sys.a.as_ref(), sys.b.as_ref(), kind),
+        GramKind::Observability => gram_of(sys.a.as_ref(), sys.c.as_ref(), kind),
+    }
+}
+
+/// A square factor `L` with `W ~= L L'` of a symmetric positive semidefinite
+/// `W`, from its symmetric eigendecomposition `W = U diag(l) U'`:
+/// `L = U diag(sqrt(max(l, 0)))`. Eigenvalues that rounding made slightly
+/// negative are clipped to zero, so `L L'` is the nearest PSD matrix to
+/// `W` (sym. part); `L` is not triangular (a "Cholesky-like" factor that
+/// also exists for singular `W`).
+pub(crate) fn psd_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = w.nrows();
+    if n == 0 {
+        return Ok(Mat::zeros(0, 0));
+    }
+    let sym = super::check::symmetrize(w);
+    let evd = sym
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| Error::Numerical(format!("eigendecomposition of a gramian: {e:?}")))?;
+    let (u, s) = (evd.U(), evd.S());
+    Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
+}
+
+/// The square-root factor `L` (`W ~= L L'`) of the gramian `W` of `kind`,
+/// for square-root balancing: see [`gram`] for `W` and the errors. `L` is
+/// `U diag(sqrt(max(l, 0)))` from the symmetric eigendecomposition
+/// `W = U diag(l) U'`, tiny negative eigenvalues (rounding) clipped to zero.
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::{gram, gram_factor, GramKind, StateSpace};
+/// let sys = StateSpace::new(mat![[-1.0, 1.0], [0.0, -2.0]], mat![[0.0], [1.0]],
+///                           mat![[1.0, 0.0]], mat![[0.0]]).unwrap();
+/// let p = gram(&sys, GramKind::Controllability).unwrap();
+/// let l = gram_factor(&sys, GramKind::Controllability).unwrap();
+/// let e = &l * l.transpose() - &p;
+/// assert!(e.norm_max() < 1e-14);
+/// ```
+pub fn gram_factor(sys: &StateSpace, kind: GramKind) -> Result<Mat<f64>> {
+    psd_factor(gram(sys, kind)?.as_ref())
+}
