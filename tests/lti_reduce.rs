@@ -644,3 +644,26 @@ fn hsv_threshold_and_order_errors() {
     shape.d = Mat::zeros(1, 1);
     assert!(matches!(balred(&shape, ReductionOrder::Order(2), BalredMethod::MatchDc), Err(Error::Dimension(_))));
 }
+
+#[test]
+fn degenerate_sizes_and_all_unstable() {
+    // all poles unstable: nothing to reduce, no HSVs, the system is kept
+    let sys = StateSpace::new(mat![[0.5, 1.0], [0.0, 2.0]], mat![[1.0], [1.0]], mat![[1.0, 0.0]], mat![[0.0]]).unwrap();
+    assert!(hsvd(&sys).unwrap().is_empty());
+    let red = balred(&sys, ReductionOrder::Order(2), BalredMethod::Truncate).unwrap();
+    assert_eq!((red.order, red.n_unstable, red.error_bound), (2, 2, 0.0));
+    assert!(max_diff(red.sys.a.as_ref(), sys.a.as_ref()) == 0.0);
+    // a static gain (no states)
+    let gain = StateSpace::new(Mat::zeros(0, 0), Mat::zeros(0, 1), Mat::zeros(1, 0), mat![[2.0]]).unwrap();
+    assert!(hsvd(&gain).unwrap().is_empty());
+    let g = freqresp(&gain, &[1.0]).unwrap();
+    assert_eq!(g[0][(0, 0)], Complex64::new(2.0, 0.0));
+    assert_eq!(minreal(&gain, None).unwrap().sys, gain);
+    assert_eq!(c2d(&gain, 0.1).unwrap().d, gain.d);
+    assert_eq!(balred(&gain, ReductionOrder::Order(0), BalredMethod::MatchDc).unwrap().sys.d, gain.d);
+    // no inputs: everything is uncontrollable
+    let free = StateSpace::new(mat![[-1.0]], Mat::zeros(1, 0), mat![[1.0]], Mat::zeros(1, 0)).unwrap();
+    let m = minreal(&free, None).unwrap();
+    assert_eq!(m.sys.nx(), 0);
+    assert_eq!(m.removed_uncontrollable, vec![Complex64::new(-1.0, 0.0)]);
+}

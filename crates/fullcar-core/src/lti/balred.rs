@@ -1,7 +1,7 @@
 //! Balanced truncation / singular-perturbation reduction (square-root
 //! method), with the unstable part split off and kept exactly.
 
-use super::dense::{blockdiag, continuous, hcat, validate, vcat};
+use super::dense::{blockdiag, continuous, eigenvalues, hcat, validate, vcat};
 use super::gram::{gram_of, psd_factor, GramKind};
 use super::schur::complex_schur;
 use super::StateSpace;
@@ -105,11 +105,12 @@ fn real_invariant_basis(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) 
 
 fn split(sys: &StateSpace) -> Result<Split> {
     let n = sys.nx();
-    let vs = real_invariant_basis(sys.a.as_ref(), is_stable)?;
-    let ns = vs.ncols();
-    let (t, t_inv) = if ns == n || ns == 0 {
-        (Mat::<f64>::identity(n, n), Mat::<f64>::identity(n, n))
+    let n_stable = eigenvalues("A", sys.a.as_ref())?.into_iter().filter(|&p| is_stable(p)).count();
+    let (ns, t, t_inv) = if n_stable == n || n_stable == 0 {
+        (n_stable, Mat::<f64>::identity(n, n), Mat::<f64>::identity(n, n))
     } else {
+        let vs = real_invariant_basis(sys.a.as_ref(), is_stable)?;
+        let ns = vs.ncols();
         let vu = real_invariant_basis(sys.a.as_ref(), |p| !is_stable(p))?;
         if vu.ncols() != n - ns {
             return Err(Error::Numerical("stable and unstable subspaces do not add up to the state space".into()));
@@ -123,7 +124,7 @@ fn split(sys: &StateSpace) -> Result<Split> {
             )));
         }
         let t_inv = t.full_piv_lu().solve(Mat::<f64>::identity(n, n));
-        (t, t_inv)
+        (ns, t, t_inv)
     };
     let part = |r0: usize, k: usize| -> Result<StateSpace> {
         let ti = t_inv.as_ref().submatrix(r0, 0, k, n);
@@ -224,7 +225,7 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
     let n = sys.nx();
     if let ReductionOrder::Order(r) = spec {
         if r > n {
-            return Err(Error::invalid("order", &format!("must be <= nx = {n}"), r as f64));
+            return Err(Error::invalid("order", format!("must be <= nx = {n}"), r as f64));
         }
     }
     let sp = split(sys)?;
@@ -237,7 +238,7 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
             if r < n_unstable {
                 return Err(Error::invalid(
                     "order",
-                    &format!("must be >= the number of unstable poles ({n_unstable}), which are kept exactly"),
+                    format!("must be >= the number of unstable poles ({n_unstable}), which are kept exactly"),
                     r as f64,
                 ));
             }
@@ -296,7 +297,7 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
     let t_inv_u = sp.t_inv.as_ref().submatrix(ns, 0, n_unstable, n);
     let t_left = vcat((&tl * t_inv_s).as_ref(), t_inv_u);
     let t_right = hcat((sp.t.as_ref().submatrix(0, 0, n, ns) * &tr).as_ref(), sp.t.as_ref().submatrix(0, ns, n, n_unstable));
-    let mut reduced = StateSpace::with_names(
+    let reduced = StateSpace::with_names(
         blockdiag(ar.as_ref(), sp.u.a.as_ref()),
         vcat(br.as_ref(), sp.u.b.as_ref()),
         hcat(cr.as_ref(), sp.u.c.as_ref()),
@@ -305,6 +306,5 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         sys.input_names.clone(),
         sys.output_names.clone(),
     )?;
-    reduced.dt_s = None;
     Ok(BalredResult { sys: reduced, hsv, order, error_bound, t_left, t_right, n_unstable })
 }

@@ -49,7 +49,7 @@ const PADE13: [f64; 14] = [
 /// `theta_m` of Higham 2005, Table 2.3 (double precision).
 const THETA: [(f64, &[f64]); 4] = [
     (1.495585217958292e-2, &PADE3),
-    (2.539398330063230e-1, &PADE5),
+    (2.53939833006323e-1, &PADE5),
     (9.504178996162932e-1, &PADE7),
     (2.097847961257068e0, &PADE9),
 ];

@@ -19,7 +19,7 @@ pub enum GramKind {
 /// The gramian of `(A, M)` where `M = B` (controllability) or `M = C`
 /// (observability); `A` must have all poles in `Re < 0`.
 pub(crate) fn gram_of(a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
-    if let Some(p) = eigenvalues("A", a)?.into_iter().find(|p| !(p.re < 0.0)) {
+    if let Some(p) = eigenvalues("A", a)?.into_iter().find(|p| p.re >= 0.0) {
         return Err(Error::NoSolution(format!(
             "gramians need a stable system: pole {} has Re >= 0",
             fmt_mode(p)
@@ -34,7 +34,7 @@ pub(crate) fn gram_of(a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) ->
 
 /// The controllability gramian `P` (`A P + P A' + B B' = 0`) or the
 /// observability gramian `Q` (`A' Q + Q A + C' C = 0`) of a stable
-/// continuous-time system, by [`crate::lti::lyap`] (python-control's `gram`
+/// continuous-time system, by [`lyap()`](crate::lti::lyap()) (python-control's `gram`
 /// with `'c'` / `'o'`).
 ///
 /// Errors: a pole with `Re >= 0` ([`Error::NoSolution`] naming it), a

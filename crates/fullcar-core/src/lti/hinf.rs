@@ -51,7 +51,7 @@ pub fn hinf_norm(sys: &StateSpace) -> Result<HinfNorm> {
     continuous(sys)?;
     validate(sys)?;
     let poles = eigenvalues("A", sys.a.as_ref())?;
-    if let Some(p) = poles.iter().find(|p| !(p.re < 0.0)) {
+    if let Some(p) = poles.iter().find(|p| p.re >= 0.0) {
         return Err(Error::NoSolution(format!(
             "the H-infinity norm needs a stable system; pole {p} has Re >= 0"
         )));
