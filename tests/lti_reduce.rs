@@ -667,3 +667,24 @@ fn degenerate_sizes_and_all_unstable() {
     assert_eq!(m.sys.nx(), 0);
     assert_eq!(m.removed_uncontrollable, vec![Complex64::new(-1.0, 0.0)]);
 }
+
+#[test]
+fn full_car_model_reduces_within_the_bound() {
+    use fullcar::model::{build_model, ModelKind};
+    use fullcar::params::{Actuator, VehicleParams};
+    let sys = build_model(&VehicleParams::thesis(), ModelKind::Full, &Actuator::Ideal).unwrap();
+    let n = sys.nx();
+    let h = hsvd(&sys).unwrap();
+    assert_eq!(h.len(), n);
+    // HSVs vs the independent sqrt(eig(P Q)) on this badly scaled physical model
+    let want = hsv_reference(&sys);
+    for (x, y) in h.iter().zip(&want) {
+        assert!((x - y).abs() < 1e-8 * want[0], "{h:?} vs {want:?}");
+    }
+    for method in [BalredMethod::Truncate, BalredMethod::MatchDc] {
+        let red = balred(&sys, ReductionOrder::Order(8), method).unwrap();
+        let err = hinf_norm(&difference(&sys, &red.sys)).unwrap().value;
+        assert!(err <= red.error_bound * (1.0 + 1e-6) && err >= red.hsv[8] * (1.0 - 1e-6), "{method:?}: {err:e} bound {:e}", red.error_bound);
+        assert_eq!(red.sys.input_names, sys.input_names);
+    }
+}
