@@ -1,0 +1,79 @@
+//! Small dense helpers shared by the LTI routines (block assembly, norms,
+//! real-to-complex conversion, eigenvalues with typed errors). Crate-private.
+
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// Induced 1-norm (largest absolute column sum).
+pub(crate) fn norm1(m: MatRef<'_, f64>) -> f64 {
+    (0..m.ncols())
+        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// `[a, b]` (same number of rows).
+pub(crate) fn hcat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let k = a.ncols();
+    Mat::from_fn(a.nrows(), k + b.ncols(), |i, j| if j < k { a[(i, j)] } else { b[(i, j - k)] })
+}
+
+/// `[a; b]` (same number of columns).
+pub(crate) fn vcat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let k = a.nrows();
+    Mat::from_fn(k + b.nrows(), a.ncols(), |i, j| if i < k { a[(i, j)] } else { b[(i - k, j)] })
+}
+
+/// `diag(a, b)`.
+pub(crate) fn blockdiag(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let (r, c) = (a.nrows(), a.ncols());
+    Mat::from_fn(r + b.nrows(), c + b.ncols(), |i, j| match (i < r, j < c) {
+        (true, true) => a[(i, j)],
+        (false, false) => b[(i - r, j - c)],
+        _ => 0.0,
+    })
+}
+
+pub(crate) use super::schur::to_complex;
+
+/// Eigenvalues of a square real matrix (empty for order 0); `what` names it in errors.
+pub(crate) fn eigenvalues(what: &str, a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
+    if a.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    a.eigenvalues()
+        .map_err(|e| Error::Numerical(format!("eigenvalues of {what} did not converge: {e:?}")))
+}
+
+/// Singular values (nonincreasing) with a typed error; empty matrices have none.
+pub(crate) fn singular_values<T>(what: &str, m: MatRef<'_, T>) -> Result<Vec<f64>>
+where
+    T: faer::traits::ComplexField<Real = f64>,
+{
+    if m.nrows() == 0 || m.ncols() == 0 {
+        return Ok(Vec::new());
+    }
+    m.singular_values().map_err(|e| Error::Numerical(format!("SVD of {what} did not converge: {e:?}")))
+}
+
+/// Re-checks a system whose public fields may have been edited: conforming
+/// shapes and finite entries.
+pub(crate) fn validate(sys: &super::StateSpace) -> Result<()> {
+    let n = super::check::square("A", sys.a.as_ref())?;
+    let (nu, ny) = (sys.b.ncols(), sys.c.nrows());
+    super::check::shape("B", sys.b.as_ref(), n, nu)?;
+    super::check::shape("C", sys.c.as_ref(), ny, n)?;
+    super::check::shape("D", sys.d.as_ref(), ny, nu)?;
+    for (name, m) in [("A", &sys.a), ("B", &sys.b), ("C", &sys.c), ("D", &sys.d)] {
+        super::check::finite(name, m.as_ref())?;
+    }
+    Ok(())
+}
+
+/// Rejects a discrete-time system.
+pub(crate) fn continuous(sys: &super::StateSpace) -> Result<()> {
+    match sys.dt_s {
+        Some(dt) => Err(Error::invalid("sys.dt_s", "must be None (a continuous-time system)", dt)),
+        None => Ok(()),
+    }
+}
