@@ -133,7 +133,7 @@ fn dlyap_random_matches_kronecker_and_residual() {
     for n in 1..=30 {
         let mut a = rand_mat(&mut rng, n, n);
         let rho = a.eigenvalues().unwrap().iter().map(|l| l.norm()).fold(0.0, f64::max);
-        a = a * faer::Scale(0.9 / rho);
+        a *= faer::Scale(0.9 / rho);
         let q = rand_sym(&mut rng, n);
         let s = dlyap(a.as_ref(), q.as_ref()).unwrap();
         let r = (&a * &s.x * a.transpose() - &s.x + &q).norm_l2()
@@ -174,4 +174,268 @@ fn lyap_bad_input() {
     assert_eq!(e, Error::NonFinite("A[0, 0]".into()));
     let e = dlyap((&i2 * faer::Scale(0.5)).as_ref(), mat![[1.0, 2.0], [0.0, 1.0]].as_ref()).unwrap_err();
     assert!(matches!(&e, Error::NotDefinite(m) if m.contains("Q must be symmetric")), "{e}");
+}
+
+// ---------------------------------------------------------------- Riccati helpers
+
+/// Relative CARE residual computed here from the equation.
+fn care_residual(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, n: &Mat<f64>, x: &Mat<f64>) -> f64 {
+    let xbn = x * b + n;
+    let quad = &xbn * r.partial_piv_lu().solve(xbn.transpose().to_owned());
+    let res = a.transpose() * x + x * a - &quad + q;
+    res.norm_l2() / (q.norm_l2() + 2.0 * a.norm_l2() * x.norm_l2() + quad.norm_l2())
+}
+
+/// Relative DARE residual computed here from the equation.
+fn dare_residual(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, n: &Mat<f64>, x: &Mat<f64>) -> f64 {
+    let axbn = a.transpose() * x * b + n;
+    let s = r + b.transpose() * x * b;
+    let quad = &axbn * s.partial_piv_lu().solve(axbn.transpose().to_owned());
+    let res = a.transpose() * x * a - x - &quad + q;
+    res.norm_l2() / (q.norm_l2() + (a.norm_l2().powi(2) + 1.0) * x.norm_l2() + quad.norm_l2())
+}
+
+fn zeros(r: usize, c: usize) -> Mat<f64> {
+    Mat::zeros(r, c)
+}
+
+fn eye(n: usize) -> Mat<f64> {
+    Mat::identity(n, n)
+}
+
+fn no_solution(e: Error) -> String {
+    match e {
+        Error::NoSolution(m) => m,
+        other => panic!("expected NoSolution, got {other:?}"),
+    }
+}
+
+// ---------------------------------------------------------------- CARE
+
+#[test]
+fn care_scalar_analytic() {
+    for (a, b, q, r) in [(1.0, 1.0, 1.0, 1.0), (-2.0, 0.5, 3.0, 0.1), (5.0, 2.0, 0.0, 4.0), (0.0, 1.0, 1.0, 1.0)] {
+        let s = care(mat![[a]].as_ref(), mat![[b]].as_ref(), mat![[q]].as_ref(), mat![[r]].as_ref(), None).unwrap();
+        let x = (a + (a * a + b * b * q / r).sqrt()) * r / (b * b);
+        assert!((s.x[(0, 0)] - x).abs() <= 1e-13 * x.abs().max(1.0), "{a} {b} {q} {r}: {} vs {x}", s.x[(0, 0)]);
+        assert!((s.k[(0, 0)] - b * x / r).abs() <= 1e-12 * (b * x / r).abs().max(1.0));
+        assert!(s.closed_loop_poles[0].re < 0.0);
+        assert_eq!(s.status, RiccatiStatus::Solved);
+    }
+}
+
+#[test]
+fn care_double_integrator() {
+    let a = mat![[0.0, 1.0], [0.0, 0.0]];
+    let b = mat![[0.0], [1.0]];
+    let s = care(a.as_ref(), b.as_ref(), eye(2).as_ref(), mat![[1.0]].as_ref(), None).unwrap();
+    let r3 = 3f64.sqrt();
+    assert!(rel(s.x.as_ref(), mat![[r3, 1.0], [1.0, r3]].as_ref()) < 1e-14, "{:?}", s.x);
+    assert!(rel(s.k.as_ref(), mat![[1.0, r3]].as_ref()) < 1e-14);
+    assert!(s.residual < 1e-14);
+}
+
+#[test]
+fn care_singular_q_detectable() {
+    // Only the position is weighted: X = [[sqrt2, 1], [1, sqrt2]], K = [1, sqrt2].
+    let a = mat![[0.0, 1.0], [0.0, 0.0]];
+    let b = mat![[0.0], [1.0]];
+    let q = mat![[1.0, 0.0], [0.0, 0.0]];
+    let s = care(a.as_ref(), b.as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None).unwrap();
+    let r2 = 2f64.sqrt();
+    assert!(rel(s.x.as_ref(), mat![[r2, 1.0], [1.0, r2]].as_ref()) < 1e-14, "{:?}", s.x);
+    assert!(rel(s.k.as_ref(), mat![[1.0, r2]].as_ref()) < 1e-14);
+}
+
+/// [[Q, N], [N', R]] = W W' + diag(0, I): PSD with R PD.
+fn joint_weights(rng: &mut ChaCha8Rng, n: usize, m: usize) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let w = rand_mat(rng, n + m, n + m);
+    let j = &w * w.transpose();
+    let q = j.as_ref().submatrix(0, 0, n, n).to_owned();
+    let nn = j.as_ref().submatrix(0, n, n, m).to_owned();
+    let r = j.as_ref().submatrix(n, n, m, m).to_owned() + eye(m);
+    (q, nn, r)
+}
+
+#[test]
+fn care_and_dare_cross_term_reduce_analytically() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    for (n, m) in [(2, 1), (4, 2), (7, 3)] {
+        let a = rand_mat(&mut rng, n, n);
+        let b = rand_mat(&mut rng, n, m);
+        let (q, nn, r) = joint_weights(&mut rng, n, m);
+        let rinv = r.partial_piv_lu().solve(eye(m));
+        let a_n = &a - &b * &rinv * nn.transpose();
+        let q_n = &q - &nn * &rinv * nn.transpose();
+        let q_n = Mat::from_fn(n, n, |i, j| 0.5 * (q_n[(i, j)] + q_n[(j, i)]));
+        for discrete in [false, true] {
+            let solve = if discrete { dare } else { care };
+            let with = solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(nn.as_ref())).unwrap();
+            let without = solve(a_n.as_ref(), b.as_ref(), q_n.as_ref(), r.as_ref(), None).unwrap();
+            assert!(rel(with.x.as_ref(), without.x.as_ref()) < 1e-10, "n={n} discrete={discrete}");
+            // K_N = K_0 + R^-1 N' (for DARE: S^-1 (B'XB R^-1 N' + N') with S = R + B'XB).
+            let k = &without.k + &rinv * nn.transpose();
+            assert!(rel(with.k.as_ref(), k.as_ref()) < 1e-10, "n={n} discrete={discrete}");
+            let res = if discrete { dare_residual } else { care_residual };
+            assert!(res(&a, &b, &q, &r, &nn, &with.x) < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn care_rejects_uncontrollable_unstable_mode() {
+    let mut a = zeros(3, 3);
+    a[(0, 1)] = 3.2;
+    a[(1, 0)] = -3.2;
+    a[(2, 2)] = -1.0;
+    let b = mat![[0.0], [0.0], [1.0]];
+    let e = care(a.as_ref(), b.as_ref(), eye(3).as_ref(), mat![[1.0]].as_ref(), None).unwrap_err();
+    let m = no_solution(e);
+    assert!(m.contains("(A, B) is not stabilisable") && m.contains("mode 0 +- 3.2i"), "{m}");
+    // An uncontrollable *stable* mode is fine.
+    a[(0, 0)] = -0.5;
+    a[(1, 1)] = -0.5;
+    let s = care(a.as_ref(), b.as_ref(), eye(3).as_ref(), mat![[1.0]].as_ref(), None).unwrap();
+    assert!(care_residual(&a, &b, &eye(3), &mat![[1.0]], &zeros(3, 1), &s.x) < 1e-13);
+}
+
+#[test]
+fn care_rejects_undetectable_mode_on_axis() {
+    let a = mat![[0.0, 1.0], [-1.0, 0.0]];
+    let b = mat![[0.0], [1.0]];
+    let e = care(a.as_ref(), b.as_ref(), zeros(2, 2).as_ref(), mat![[1.0]].as_ref(), None).unwrap_err();
+    let m = no_solution(e);
+    assert!(m.contains("undetectable") && m.contains("0 +- 1i") && m.contains("imaginary axis"), "{m}");
+}
+
+/// A random system with `m` inputs and weights Q = C'C (singular for odd n
+/// > 2, otherwise + 0.1 I), R random PD.
+fn random_lq(rng: &mut ChaCha8Rng, n: usize) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    let m = 1 + n % 3 + n / 4;
+    let p = 1 + n % 4;
+    let a = rand_mat(rng, n, n) * faer::Scale(2.0 / (n as f64).sqrt());
+    let b = rand_mat(rng, n, m);
+    let c = rand_mat(rng, p.max(n / 3), n);
+    let w = rand_mat(rng, m, m);
+    let q = c.transpose() * &c + eye(n) * faer::Scale([0.1, 0.0][n % 2]);
+    (a, b, q, &w * w.transpose() + eye(m) * faer::Scale(0.5))
+}
+
+/// Random stabilisable systems of orders 2..=30: closed loop stable, X PSD,
+/// residual (computed here) < 1e-12 when the condition estimate is < 1e6.
+fn random_systems(discrete: bool, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut checked = 0;
+    for n in 2..=30 {
+        let (a, b, q, r) = random_lq(&mut rng, n);
+        let solve = if discrete { dare } else { care };
+        let s = solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap_or_else(|e| panic!("n={n}: {e}"));
+        let residual = if discrete { dare_residual } else { care_residual };
+        let res = residual(&a, &b, &q, &r, &zeros(n, b.ncols()), &s.x);
+        let poles = (&a - &b * &s.k).eigenvalues().unwrap();
+        let stable = |l: &Complex64| if discrete { l.norm() < 1.0 } else { l.re < 0.0 };
+        assert!(poles.iter().all(stable), "n={n}: closed loop unstable");
+        let xmin = s.x.self_adjoint_eigenvalues(faer::Side::Lower).unwrap()[0];
+        assert!(xmin >= -1e-10 * s.x.norm_l2(), "n={n}: X not PSD ({xmin:e})");
+        if s.condition < 1e6 {
+            assert!(res < 1e-12, "n={n}: residual {res:e} (cond {:e})", s.condition);
+            assert_eq!(s.status, RiccatiStatus::Solved);
+            checked += 1;
+        }
+        assert!(res < 1e-10, "n={n}: residual {res:e}");
+    }
+    assert!(checked >= 20, "only {checked} well-conditioned cases");
+}
+
+#[test]
+fn care_random_systems() {
+    random_systems(false, 31);
+}
+
+// ---------------------------------------------------------------- DARE
+
+#[test]
+fn dare_scalar_analytic() {
+    for (a, b, q, r) in [(2.0, 1.0, 1.0, 1.0), (0.5, 2.0, 3.0, 0.1), (-1.5, 0.3, 0.0, 2.0), (0.0, 1.0, 1.0, 1.0)] {
+        let s = dare(mat![[a]].as_ref(), mat![[b]].as_ref(), mat![[q]].as_ref(), mat![[r]].as_ref(), None).unwrap();
+        let c = (a * a - 1.0) * r + q * b * b;
+        let x = (c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
+        assert!((s.x[(0, 0)] - x).abs() <= 1e-13 * x.abs().max(1.0), "{a} {b} {q} {r}: {} vs {x}", s.x[(0, 0)]);
+        let k = b * x * a / (r + b * b * x);
+        assert!((s.k[(0, 0)] - k).abs() <= 1e-13 * k.abs().max(1.0));
+        assert!(s.closed_loop_poles[0].norm() < 1.0);
+    }
+}
+
+/// Value iteration of the Riccati difference equation from X = 0 (independent reference).
+fn riccati_iteration(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>) -> Mat<f64> {
+    let mut x = zeros(a.nrows(), a.nrows());
+    for _ in 0..5000 {
+        let s = r + b.transpose() * &x * b;
+        let bxa = b.transpose() * &x * a;
+        x = a.transpose() * &x * a - bxa.transpose() * s.partial_piv_lu().solve(&bxa) + q;
+    }
+    x
+}
+
+#[test]
+fn dare_singular_a() {
+    // A = 0: X = Q, K = 0.
+    let q = mat![[2.0, 0.5], [0.5, 1.0]];
+    let s = dare(zeros(2, 2).as_ref(), mat![[1.0], [0.0]].as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None).unwrap();
+    assert!(rel(s.x.as_ref(), q.as_ref()) < 1e-15 && s.k.norm_l2() < 1e-15);
+    // Nilpotent and rank-deficient A against value iteration.
+    let a = mat![[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]];
+    let a2 = mat![[1.2, 0.6, 0.0], [0.4, 0.2, 0.0], [1.0, 0.5, 0.0]]; // rank 1
+    for (a, b) in [(a, mat![[0.0], [0.0], [1.0]]), (a2, mat![[1.0], [0.0], [0.0]])] {
+        let (q, r) = (eye(3), mat![[0.5]]);
+        let s = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap();
+        let xr = riccati_iteration(&a, &b, &q, &r);
+        assert!(rel(s.x.as_ref(), xr.as_ref()) < 1e-12, "{:?} vs {:?}", s.x, xr);
+        assert!(dare_residual(&a, &b, &q, &r, &zeros(3, 1), &s.x) < 1e-14);
+    }
+}
+
+#[test]
+fn dare_random_systems() {
+    random_systems(true, 41);
+}
+
+#[test]
+fn dare_rejects_uncontrollable_unstable_and_unit_circle_modes() {
+    let a = mat![[1.5, 0.0], [0.0, 0.5]];
+    let b = mat![[0.0], [1.0]];
+    let m = no_solution(dare(a.as_ref(), b.as_ref(), eye(2).as_ref(), mat![[1.0]].as_ref(), None).unwrap_err());
+    assert!(m.contains("not stabilisable") && m.contains("mode 1.5 "), "{m}");
+    let a = mat![[0.0, 1.0], [-1.0, 0.0]]; // eigenvalues +-i on the unit circle, Q = 0
+    let m = no_solution(dare(a.as_ref(), b.as_ref(), zeros(2, 2).as_ref(), mat![[1.0]].as_ref(), None).unwrap_err());
+    assert!(m.contains("undetectable") && m.contains("unit circle"), "{m}");
+}
+
+// ---------------------------------------------------------------- bad input
+
+#[test]
+fn riccati_bad_input_is_typed() {
+    let a = mat![[0.0, 1.0], [0.0, 0.0]];
+    let b = mat![[0.0], [1.0]];
+    let (q, r) = (eye(2), mat![[1.0]]);
+    for solve in [care, dare] {
+        let mut an = a.clone();
+        an[(1, 0)] = f64::NAN;
+        assert_eq!(solve(an.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap_err(), Error::NonFinite("A[1, 0]".into()));
+        let e = solve(a.as_ref(), zeros(3, 1).as_ref(), q.as_ref(), r.as_ref(), None).unwrap_err();
+        assert!(matches!(&e, Error::Dimension(m) if m.contains("B must have 2 rows")), "{e}");
+        let e = solve(a.as_ref(), b.as_ref(), q.as_ref(), eye(2).as_ref(), None).unwrap_err();
+        assert!(matches!(&e, Error::Dimension(m) if m.contains("R must be 1x1")), "{e}");
+        let e = solve(a.as_ref(), b.as_ref(), q.as_ref(), mat![[0.0]].as_ref(), None).unwrap_err();
+        assert!(matches!(&e, Error::NotDefinite(m) if m.contains("R must be positive definite")), "{e}");
+        let e = solve(a.as_ref(), b.as_ref(), mat![[1.0, 0.3], [0.0, 1.0]].as_ref(), r.as_ref(), None).unwrap_err();
+        assert!(matches!(&e, Error::NotDefinite(m) if m.contains("Q must be symmetric")), "{e}");
+        let e = solve(a.as_ref(), b.as_ref(), mat![[1.0, 0.0], [0.0, -1.0]].as_ref(), r.as_ref(), None).unwrap_err();
+        assert!(matches!(&e, Error::NotDefinite(m) if m.contains("Q must be positive semidefinite")), "{e}");
+        let e = solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(mat![[3.0], [0.0]].as_ref())).unwrap_err();
+        assert!(matches!(&e, Error::NotDefinite(m) if m.contains("[[Q, N], [N', R]]")), "{e}");
+        let e = solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(zeros(1, 1).as_ref())).unwrap_err();
+        assert!(matches!(&e, Error::Dimension(m) if m.contains("N must be 2x1")), "{e}");
+    }
 }

@@ -91,7 +91,7 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
     let xc = u * &y * u.adjoint();
     let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re).as_ref());
     let residual = residual(a, q, x.as_ref(), kind);
-    if !(residual <= 1e-8) {
+    if residual.is_nan() || residual > 1e-8 {
         return Err(Error::NoSolution(format!(
             "the {} Lyapunov equation is numerically singular (relative residual {residual:e})",
             if kind == Kind::Continuous { "continuous" } else { "discrete" }
@@ -141,7 +141,7 @@ fn triangular_solve(
                 r -= alpha * t[(i, k)] * y[(k, j)];
             }
             let pivot = alpha * t[(i, i)] + beta;
-            if !(pivot.norm() > SINGULAR_TOL * scale) {
+            if pivot.norm().is_nan() || pivot.norm() <= SINGULAR_TOL * scale {
                 return Err(singular(t[(i, i)], d, kind));
             }
             y[(i, j)] = r / pivot;

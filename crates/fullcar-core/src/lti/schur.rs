@@ -117,7 +117,7 @@ pub fn complex_schur_cplx(a: MatRef<'_, Complex64>) -> Result<ComplexSchur> {
             t[(i, j)] = Complex64::new(0.0, 0.0);
         }
     }
-    if !(lower <= 1e-8 * scale) {
+    if lower.is_nan() || lower > 1e-8 * scale {
         return Err(Error::Numerical(format!(
             "complex Schur form did not converge (subdiagonal {lower:e}, ||A|| = {scale:e})"
         )));

@@ -1,0 +1,308 @@
+//! Shared part of the Riccati solvers [`care`](crate::lti::care) and
+//! [`dare`](crate::lti::dare): the result type, the status, input validation,
+//! the cross-term-free reduction, the PBH tests that name unstabilisable or
+//! undetectable modes, and the Newton refinement loop.
+//!
+//! With a cross term `N` both equations are reduced to the form without it:
+//! `A_N = A - B R^-1 N'`, `Q_N = Q - N R^-1 N'`, `G = B R^-1 B'`.
+
+use crate::error::{Error, Result};
+use crate::lti::check;
+use crate::lti::schur::{fmt_mode, to_complex};
+use faer::linalg::solvers::{Llt, Solve};
+use faer::{Mat, MatRef, Side};
+use num_complex::Complex64;
+
+/// How trustworthy a [`RiccatiSolution`] is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RiccatiStatus {
+    /// Relative residual <= 1e-10 and condition estimate <= 1e12.
+    Solved,
+    /// Relative residual in (1e-10, 1e-6]: usable, but check it.
+    /// (A residual above 1e-6 is an [`Error::Numerical`] instead.)
+    SolvedInaccurate {
+        /// The relative residual achieved.
+        residual: f64,
+    },
+    /// Small residual, but the condition estimate exceeds 1e12, so the
+    /// relative forward error of `X` may be as large as `condition * 1e-16`.
+    IllConditioned {
+        /// The condition estimate.
+        condition: f64,
+    },
+}
+
+/// The stabilising solution of an algebraic Riccati equation.
+#[derive(Debug, Clone)]
+pub struct RiccatiSolution {
+    /// The symmetric positive semidefinite stabilising solution `X`.
+    pub x: Mat<f64>,
+    /// The state-feedback gain `K` (`u = -K x`), see [`care`](crate::lti::care)
+    /// and [`dare`](crate::lti::dare) for its formula.
+    pub k: Mat<f64>,
+    /// Eigenvalues of `A - B K`.
+    pub closed_loop_poles: Vec<Complex64>,
+    /// Relative residual `||Res(X)||_F / (sum of the Frobenius norms of the
+    /// terms of Res)`, formula given on each solver.
+    pub residual: f64,
+    /// Condition estimate (Kenney-Hewer style), formula given on each solver.
+    pub condition: f64,
+    /// Accuracy verdict.
+    pub status: RiccatiStatus,
+    /// Number of Newton refinement steps that were kept.
+    pub refinement_steps: usize,
+}
+
+/// Validated inputs plus the cross-term-free reduction.
+pub(crate) struct Problem {
+    pub a: Mat<f64>,
+    pub b: Mat<f64>,
+    pub q: Mat<f64>,
+    pub r: Mat<f64>,
+    pub n: Mat<f64>,
+    pub a_n: Mat<f64>,
+    pub q_n: Mat<f64>,
+    pub g: Mat<f64>,
+    r_llt: Llt<f64>,
+}
+
+/// Relative symmetry / semidefiniteness tolerance for the inputs.
+const INPUT_TOL: f64 = 1e-10;
+/// Relative tolerance of the PBH tests (smallest singular value).
+const PBH_TOL: f64 = 1e-9;
+/// Relative distance to the stability boundary counted as "on" it.
+pub(crate) const BOUNDARY_TOL: f64 = 1e-8;
+
+impl Problem {
+    pub fn new(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        n: Option<MatRef<'_, f64>>,
+    ) -> Result<Self> {
+        let nx = check::square("A", a)?;
+        if b.nrows() != nx {
+            return Err(Error::Dimension(format!(
+                "B must have {nx} rows (the order of A), got {}x{}",
+                b.nrows(),
+                b.ncols()
+            )));
+        }
+        let nu = b.ncols();
+        check::shape("Q", q, nx, nx)?;
+        check::shape("R", r, nu, nu)?;
+        let nm = n.map(|m| m.to_owned()).unwrap_or_else(|| Mat::zeros(nx, nu));
+        check::shape("N", nm.as_ref(), nx, nu)?;
+        for (name, m) in [("A", a), ("B", b), ("Q", q), ("R", r), ("N", nm.as_ref())] {
+            check::finite(name, m)?;
+        }
+        check::positive_semidefinite("Q", q, INPUT_TOL)?;
+        check::positive_definite("R", r, INPUT_TOL)?;
+        let joint = Mat::from_fn(nx + nu, nx + nu, |i, j| match (i < nx, j < nx) {
+            (true, true) => q[(i, j)],
+            (true, false) => nm[(i, j - nx)],
+            (false, true) => nm[(j, i - nx)],
+            (false, false) => r[(i - nx, j - nx)],
+        });
+        if n.is_some() {
+            check::positive_semidefinite("[[Q, N], [N', R]]", joint.as_ref(), INPUT_TOL)?;
+        }
+        let r_llt = check::symmetrize(r)
+            .llt(Side::Lower)
+            .map_err(|e| Error::NotDefinite(format!("R must be positive definite ({e:?})")))?;
+        let rinv_nt = r_llt.solve(nm.transpose());
+        let rinv_bt = r_llt.solve(b.transpose());
+        let a_n = a - b * &rinv_nt;
+        let q_n = check::symmetrize((q - &nm * &rinv_nt).as_ref());
+        let g = check::symmetrize((b * &rinv_bt).as_ref());
+        Ok(Problem {
+            a: a.to_owned(),
+            b: b.to_owned(),
+            q: q.to_owned(),
+            r: r.to_owned(),
+            n: nm,
+            a_n,
+            q_n,
+            g,
+            r_llt,
+        })
+    }
+
+    /// `R^-1 m`.
+    pub fn r_solve(&self, m: MatRef<'_, f64>) -> Mat<f64> {
+        self.r_llt.solve(m)
+    }
+
+    /// Fails with a named mode unless `(A, B)` is stabilisable and `(Q_N, A_N)`
+    /// has no unobservable mode on the stability boundary. `unstable(l, s)`
+    /// says whether eigenvalue `l` is not strictly stable (`s` = `||A||_F`),
+    /// `boundary(l, s)` whether it is on the boundary.
+    pub fn require_well_posed(
+        &self,
+        unstable: impl Fn(Complex64, f64) -> bool,
+        boundary: impl Fn(Complex64, f64) -> bool,
+        region: &str,
+    ) -> Result<()> {
+        if let Some(l) = uncontrollable_mode(self.a.as_ref(), self.b.as_ref(), &unstable)? {
+            return Err(Error::NoSolution(format!(
+                "(A, B) is not stabilisable: mode {} is uncontrollable",
+                fmt_mode(l)
+            )));
+        }
+        let at = self.a_n.transpose().to_owned();
+        if let Some(l) = uncontrollable_mode(at.as_ref(), self.q_n.as_ref(), &boundary)? {
+            return Err(Error::NoSolution(format!(
+                "(Q, A) has an undetectable mode {} {region}: no stabilising solution exists",
+                fmt_mode(l)
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Eigenvalues of `m` (empty for an empty matrix).
+pub(crate) fn eigenvalues(m: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
+    if m.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    m.eigenvalues().map_err(|e| Error::Numerical(format!("eigenvalues did not converge: {e:?}")))
+}
+
+/// The first eigenvalue `l` of `a` with `select(l)` for which
+/// `[a - l I, b']` loses rank (PBH test), `b` scaled to the norm of `a`.
+fn uncontrollable_mode(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    select: &impl Fn(Complex64, f64) -> bool,
+) -> Result<Option<Complex64>> {
+    let n = a.nrows();
+    let na = a.norm_l2();
+    let s = if na > 0.0 { na } else { 1.0 };
+    let nb = b.norm_l2();
+    let bs = if nb > 0.0 { s / nb } else { 1.0 };
+    let ac = to_complex(a);
+    for l in eigenvalues(a)? {
+        if l.im < 0.0 || !select(l, s) {
+            continue;
+        }
+        let m = Mat::from_fn(n, n + b.ncols(), |i, j| {
+            if j < n {
+                ac[(i, j)] - if i == j { l } else { Complex64::new(0.0, 0.0) }
+            } else {
+                Complex64::new(b[(i, j - n)] * bs, 0.0)
+            }
+        });
+        let sv = m
+            .singular_values()
+            .map_err(|e| Error::Numerical(format!("PBH test: SVD did not converge: {e:?}")))?;
+        let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+        if smin <= PBH_TOL * s {
+            return Ok(Some(l));
+        }
+    }
+    Ok(None)
+}
+
+/// One evaluation of a Riccati equation at `X`.
+pub(crate) struct Eval {
+    /// The gain at `X`.
+    pub k: Mat<f64>,
+    /// The (symmetrised) residual matrix.
+    pub res: Mat<f64>,
+    /// The relative residual.
+    pub rel: f64,
+}
+
+/// What distinguishes CARE from DARE in the refinement loop.
+pub(crate) trait Equation {
+    /// The validated problem.
+    fn problem(&self) -> &Problem;
+    /// Gain and residual at `x`.
+    fn evaluate(&self, x: MatRef<'_, f64>) -> Result<Eval>;
+    /// Solves the closed-loop equation `L(D) + rhs = 0` with
+    /// `L(D) = Acl' D + D Acl` (CARE) resp. `Acl' D Acl - D` (DARE): the
+    /// linearisation of the Riccati operator at the current `X`.
+    fn closed_loop_lyap(&self, acl: MatRef<'_, f64>, rhs: MatRef<'_, f64>) -> Result<Mat<f64>>;
+    /// `s(||X||)` in `condition = ||H||_2 (||Q_N||_F / ||X||_F + s(||X||_F))`.
+    fn condition_slope(&self, x_norm: f64) -> f64;
+    /// Whether a closed-loop pole is strictly stable.
+    fn stable(&self, l: Complex64) -> bool;
+}
+
+/// The condition estimate: `||H||_2 (||Q_N||_F / ||X||_F + s(||X||_F))` with
+/// `L(H) + I = 0` (see [`Equation`]).
+fn condition(eq: &impl Equation, acl: MatRef<'_, f64>, x: MatRef<'_, f64>) -> Result<f64> {
+    let n = acl.nrows();
+    let h = norm2_sym(eq.closed_loop_lyap(acl, Mat::<f64>::identity(n, n).as_ref())?.as_ref())?;
+    let nx = x.norm_l2();
+    let qterm = if nx > 0.0 { eq.problem().q_n.norm_l2() / nx } else { 0.0 };
+    Ok(h * (qterm + eq.condition_slope(nx)))
+}
+
+/// Most Newton refinement steps.
+const MAX_REFINE: usize = 4;
+
+/// Refines `x0` by Newton steps kept while the residual decreases, then
+/// checks closed-loop stability and classifies the result.
+pub(crate) fn refine_and_finish(eq: &impl Equation, x0: Mat<f64>) -> Result<RiccatiSolution> {
+    let p = eq.problem();
+    let mut x = x0;
+    let mut ev = eq.evaluate(x.as_ref())?;
+    let mut steps = 0;
+    while steps < MAX_REFINE && ev.rel > 2.0 * f64::EPSILON {
+        let acl = &p.a - &p.b * &ev.k;
+        let Ok(d) = eq.closed_loop_lyap(acl.as_ref(), ev.res.as_ref()) else { break };
+        let x1 = check::symmetrize((&x + &d).as_ref());
+        let ev1 = eq.evaluate(x1.as_ref())?;
+        if ev1.rel.is_nan() || ev1.rel >= ev.rel {
+            break;
+        }
+        (x, ev, steps) = (x1, ev1, steps + 1);
+    }
+    let acl = &p.a - &p.b * &ev.k;
+    let poles = eigenvalues(acl.as_ref())?;
+    if let Some(l) = poles.iter().find(|l| !eq.stable(**l)) {
+        return Err(Error::NoSolution(format!(
+            "no stabilising solution found: closed-loop pole {} is not stable \
+             (the Riccati equation is ill-posed or too ill-conditioned)",
+            fmt_mode(*l)
+        )));
+    }
+    if ev.rel.is_nan() || ev.rel > 1e-6 {
+        return Err(Error::Numerical(format!(
+            "Riccati solution inaccurate: relative residual {:e}",
+            ev.rel
+        )));
+    }
+    let condition = condition(eq, acl.as_ref(), x.as_ref()).unwrap_or(f64::INFINITY);
+    let status = if ev.rel > 1e-10 {
+        RiccatiStatus::SolvedInaccurate { residual: ev.rel }
+    } else if condition.is_nan() || condition > 1e12 {
+        RiccatiStatus::IllConditioned { condition }
+    } else {
+        RiccatiStatus::Solved
+    };
+    Ok(RiccatiSolution {
+        x,
+        k: ev.k,
+        closed_loop_poles: poles,
+        residual: ev.rel,
+        condition,
+        status,
+        refinement_steps: steps,
+    })
+}
+
+/// Largest eigenvalue of a symmetric PSD matrix (its 2-norm).
+fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
+    let ev = check::symmetrize(h)
+        .self_adjoint_eigenvalues(Side::Lower)
+        .map_err(|e| Error::Numerical(format!("eigenvalues: {e:?}")))?;
+    Ok(ev.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+}
+
+/// `num / den`, or `num` when `den` is 0.
+pub(crate) fn ratio(num: f64, den: f64) -> f64 {
+    if den > 0.0 { num / den } else { num }
+}
