@@ -439,3 +439,75 @@ fn riccati_bad_input_is_typed() {
         assert!(matches!(&e, Error::Dimension(m) if m.contains("N must be 2x1")), "{e}");
     }
 }
+
+// ---------------------------------------------------------------- more Schur / Sylvester / edge cases
+
+#[test]
+fn schur_complex_input_and_repeated_eigenvalues() {
+    // Jordan block at 2 plus a simple eigenvalue 2 and -1: swaps with equal eigenvalues.
+    let a = mat![[2.0, 1.0, 0.0, 0.5], [0.0, 2.0, 0.0, 0.0], [0.0, 0.0, 2.0, 1.0], [0.0, 0.0, 0.0, -1.0]];
+    let mut s = complex_schur(a.as_ref()).unwrap();
+    assert_eq!(s.reorder(|l| l.re < 0.0), 1);
+    assert!((s.t[(0, 0)] - Complex64::new(-1.0, 0.0)).norm() < 1e-7);
+    let back = (&s.z * &s.t * s.z.adjoint() - cplx(a.as_ref())).norm_l2() / a.norm_l2();
+    assert!(back < 1e-13, "{back:e}");
+    // A genuinely complex matrix.
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let n = 9;
+    let ac = Mat::from_fn(n, n, |_, _| Complex64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)));
+    let mut s = complex_schur_cplx(ac.as_ref()).unwrap();
+    let k = s.reorder(|l| l.im > 0.0);
+    assert!(s.eigenvalues()[..k].iter().all(|l| l.im > 0.0));
+    let back = (&s.z * &s.t * s.z.adjoint() - &ac).norm_l2() / ac.norm_l2();
+    assert!(back < 1e-13, "{back:e}");
+    let e = complex_schur(Mat::<f64>::zeros(2, 3).as_ref()).unwrap_err();
+    assert!(matches!(e, Error::Dimension(_)));
+}
+
+#[test]
+fn sylvester_matches_kronecker() {
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for (m, n) in [(1, 1), (2, 5), (6, 3), (8, 8)] {
+        let a = stable_mat(&mut rng, m, 0.2);
+        let b = stable_mat(&mut rng, n, 0.2);
+        let c = rand_mat(&mut rng, m, n);
+        let s = sylvester(a.as_ref(), b.as_ref(), c.as_ref()).unwrap();
+        // (I_n (x) A + B' (x) I_m) vec X = vec C, column-major vec.
+        let k = Mat::from_fn(m * n, m * n, |r, col| {
+            let (i, j, p, q) = (r % m, r / m, col % m, col / m);
+            (if j == q { a[(i, p)] } else { 0.0 }) + (if i == p { b[(q, j)] } else { 0.0 })
+        });
+        let v = k.partial_piv_lu().solve(Mat::from_fn(m * n, 1, |r, _| c[(r % m, r / m)]));
+        let xr = Mat::from_fn(m, n, |i, j| v[(i + j * m, 0)]);
+        assert!(rel(s.x.as_ref(), xr.as_ref()) < 1e-10, "{m}x{n}");
+        assert!(s.residual < 1e-13, "{m}x{n}: {:e}", s.residual);
+    }
+    let e = sylvester(mat![[1.0]].as_ref(), mat![[-1.0]].as_ref(), mat![[1.0]].as_ref()).unwrap_err();
+    assert!(matches!(&e, Error::NoSolution(m) if m.contains("eigenvalue 1 of A and -1 of B")), "{e}");
+}
+
+#[test]
+fn care_badly_scaled_double_integrator() {
+    // x = D x0 with D = diag(1e4, 1e-4): A = D A0 D^-1, B = D B0, Q = D^-1 Q0 D^-1,
+    // so X = D^-1 X0 D^-1 = [[sqrt3 1e-8, 1], [1, sqrt3 1e8]], K = K0 D^-1 = [1e-4, sqrt3 1e4].
+    let r3 = 3f64.sqrt();
+    let a = mat![[0.0, 1e8], [0.0, 0.0]];
+    let b = mat![[0.0], [1e-4]];
+    let q = mat![[1e-8, 0.0], [0.0, 1e8]];
+    let s = care(a.as_ref(), b.as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None).unwrap();
+    let want = [[r3 * 1e-8, 1.0], [1.0, r3 * 1e8]];
+    for (i, row) in want.iter().enumerate() {
+        for (j, w) in row.iter().enumerate() {
+            assert!((s.x[(i, j)] - w).abs() <= 1e-10 * w.abs(), "X[{i},{j}] = {:e}", s.x[(i, j)]);
+        }
+    }
+    assert!((s.k[(0, 0)] - 1e-4).abs() < 1e-14 && (s.k[(0, 1)] - r3 * 1e4).abs() < 1e-8);
+}
+
+#[test]
+fn empty_and_inputless_cases() {
+    let s = lyap(Mat::<f64>::zeros(0, 0).as_ref(), Mat::<f64>::zeros(0, 0).as_ref()).unwrap();
+    assert_eq!((s.x.nrows(), s.residual), (0, 0.0));
+    let e = care(eye(2).as_ref(), zeros(2, 0).as_ref(), eye(2).as_ref(), zeros(0, 0).as_ref(), None).unwrap_err();
+    assert!(matches!(&e, Error::Dimension(m) if m.contains("at least one")), "{e}");
+}

@@ -6,7 +6,8 @@
 //! plane) with the gain `K = R^-1 (B'X + N')`.
 //!
 //! Method: after validation and PBH tests, the state is scaled by a diagonal
-//! matrix of powers of 2 that balances `A` (Parlett-Reinsch); the Schur
+//! matrix of powers of 2 that balances the Hamiltonian symplectically
+//! (see [`balance`](crate::lti::balance)); the Schur
 //! method (Laub) is applied to the Hamiltonian
 //! `H = [[A_N, -G], [-Q_N, -A_N']]`: its complex Schur form is reordered so
 //! that the `n` stable eigenvalues come first, the leading Schur vectors
@@ -34,6 +35,7 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::lti::balance::hamiltonian;
 use crate::lti::check;
 use crate::lti::lyap::lyap;
 use crate::lti::riccati::{
@@ -106,14 +108,8 @@ impl Equation for Care {
 /// original coordinates.
 fn schur_method(p: &Problem) -> Result<Mat<f64>> {
     let n = p.a.nrows();
-    let d = balance(p.a_n.as_ref());
-    // x = D x~: A~ = D^-1 A D, G~ = D^-1 G D^-1, Q~ = D Q D.
-    let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => p.a_n[(i, j)] * d[j] / d[i],
-        (true, false) => -p.g[(i, j - n)] / (d[i] * d[j - n]),
-        (false, true) => -p.q_n[(i - n, j)] * d[i - n] * d[j],
-        (false, false) => -p.a_n[(j - n, i - n)] * d[i - n] / d[j - n],
-    });
+    let d = &p.d;
+    let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref(), d);
     let mut s = complex_schur(h.as_ref())?;
     let tol = BOUNDARY_TOL * h.norm_l2();
     if let Some(l) = s.eigenvalues().into_iter().find(|l| l.re.abs() <= tol) {
@@ -146,43 +142,4 @@ fn schur_method(p: &Problem) -> Result<Mat<f64>> {
     // X = D^-1 X~ D^-1, X~ = (X~^H)^H, real part.
     let x = Mat::from_fn(n, n, |i, j| xh[(j, i)].re / (d[i] * d[j]));
     Ok(check::symmetrize(x.as_ref()))
-}
-
-/// Diagonal `d` (powers of 2) such that `D^-1 A D` has balanced row and
-/// column norms (Parlett-Reinsch, LAPACK `dgebal` without permutation).
-pub(crate) fn balance(a: MatRef<'_, f64>) -> Vec<f64> {
-    let n = a.nrows();
-    let mut m = a.to_owned();
-    let mut d = vec![1.0f64; n];
-    for _sweep in 0..100 {
-        let mut done = true;
-        for i in 0..n {
-            let c: f64 = (0..n).filter(|&j| j != i).map(|j| m[(j, i)].abs()).sum();
-            let r: f64 = (0..n).filter(|&j| j != i).map(|j| m[(i, j)].abs()).sum();
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            let (s, mut cc, mut f) = (c + r, c, 1.0f64);
-            while cc < r / 2.0 && f < 1e150 {
-                f *= 2.0;
-                cc *= 4.0;
-            }
-            while cc >= 2.0 * r && f > 1e-150 {
-                f /= 2.0;
-                cc /= 4.0;
-            }
-            if (cc + r) / f < 0.95 * s {
-                done = false;
-                d[i] *= f;
-                for j in 0..n {
-                    m[(i, j)] /= f;
-                    m[(j, i)] *= f;
-                }
-            }
-        }
-        if done {
-            break;
-        }
-    }
-    d
 }

@@ -26,6 +26,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::check;
+use crate::lti::riccati::ratio;
 use crate::lti::schur::{complex_schur, fmt_mode, to_complex};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
@@ -78,6 +79,53 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<LyapSolution> {
     solve(a, q, Kind::Discrete)
 }
 
+/// Solves the Sylvester equation `A X + X B = C` (scipy's
+/// `solve_sylvester` convention) for `A` `m x m`, `B` `n x n`, `C` `m x n`.
+///
+/// With `A = U T1 U^H` and `B' = W T2 W^H` the equation becomes
+/// `T1 Y + Y T2^H = U^H C W`, `X = U Y W^H`. The residual reported is
+/// `||A X + X B - C||_F / ((||A||_F + ||B||_F) ||X||_F + ||C||_F)`.
+/// Singular when `lambda_i(A) + lambda_j(B) = 0` ([`Error::NoSolution`]).
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::sylvester;
+///
+/// let s = sylvester(mat![[1.0]].as_ref(), mat![[2.0, 0.0], [0.0, 3.0]].as_ref(),
+///                   mat![[3.0, 8.0]].as_ref()).unwrap();
+/// assert!((s.x[(0, 0)] - 1.0).abs() < 1e-15 && (s.x[(0, 1)] - 2.0).abs() < 1e-15);
+/// ```
+pub fn sylvester(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Result<LyapSolution> {
+    let m = check::square("A", a)?;
+    let n = check::square("B", b)?;
+    check::shape("C", c, m, n)?;
+    for (name, x) in [("A", a), ("B", b), ("C", c)] {
+        check::finite(name, x)?;
+    }
+    let (sa, sb) = (complex_schur(a)?, complex_schur(b.transpose())?);
+    let rhs = -(sa.z.adjoint() * to_complex(c) * &sb.z);
+    let scale = a.norm_l2() + b.norm_l2();
+    let y = triangular_solve(sa.t.as_ref(), sb.t.as_ref(), rhs.as_ref(), Kind::Continuous, scale)
+        .map_err(|(li, lj)| {
+            Error::NoSolution(format!(
+                "the Sylvester equation A X + X B = C is singular: eigenvalue {} of A and {} of B \
+                 satisfy lambda_i + lambda_j ~ 0",
+                fmt_mode(li),
+                fmt_mode(lj)
+            ))
+        })?;
+    let xc = &sa.z * &y * sb.z.adjoint();
+    let x = Mat::from_fn(m, n, |i, j| xc[(i, j)].re);
+    let num = (a * &x + &x * b - c).norm_l2();
+    let residual = ratio(num, scale * x.norm_l2() + c.norm_l2());
+    if residual.is_nan() || residual > 1e-8 {
+        return Err(Error::NoSolution(format!(
+            "the Sylvester equation A X + X B = C is numerically singular (relative residual {residual:e})"
+        )));
+    }
+    Ok(LyapSolution { x, residual })
+}
+
 fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolution> {
     let n = check::square("A", a)?;
     check::shape("Q", q, n, n)?;
@@ -87,7 +135,13 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
     let schur = complex_schur(a)?;
     let (t, u) = (&schur.t, &schur.z);
     let c = u.adjoint() * to_complex(q) * u;
-    let y = triangular_solve(t.as_ref(), c.as_ref(), kind, a.norm_l2())?;
+    let na = a.norm_l2();
+    let scale = match kind {
+        Kind::Continuous => 2.0 * na,
+        Kind::Discrete => 1.0 + na * na,
+    };
+    let y = triangular_solve(t.as_ref(), t.as_ref(), c.as_ref(), kind, scale)
+        .map_err(|(li, lj)| singular(li, lj, kind))?;
     let xc = u * &y * u.adjoint();
     let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re).as_ref());
     let residual = residual(a, q, x.as_ref(), kind);
@@ -100,30 +154,28 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
     Ok(LyapSolution { x, residual })
 }
 
-/// Solves `T Y + Y T^H = -C` (continuous) or `T Y T^H - Y = -C` (discrete)
-/// for upper triangular `T`. Column `j` satisfies
-/// `(alpha T + beta I) y_j = rhs_j` with `d = conj(t_jj)` and
+/// Solves `T1 Y + Y T2^H = -C` (continuous) or `T1 Y T2^H - Y = -C`
+/// (discrete) for upper triangular `T1` (`m x m`), `T2` (`n x n`). Column `j`
+/// satisfies `(alpha T1 + beta I) y_j = rhs_j` with `d = conj(t2_jj)` and
 /// continuous: `alpha = 1, beta = d, rhs = -c_j - s`,
-/// discrete: `alpha = d, beta = -1, rhs = -c_j - T s`,
-/// where `s = sum_{k > j} conj(t_jk) y_k`.
+/// discrete: `alpha = d, beta = -1, rhs = -c_j - T1 s`,
+/// where `s = sum_{k > j} conj(t2_jk) y_k`. `scale` sets the singularity
+/// threshold of the pivots; a zero pivot returns the pair `(t1_ii, d)`.
 fn triangular_solve(
-    t: MatRef<'_, Complex64>,
+    t1: MatRef<'_, Complex64>,
+    t2: MatRef<'_, Complex64>,
     c: MatRef<'_, Complex64>,
     kind: Kind,
-    norm_a: f64,
-) -> Result<Mat<Complex64>> {
-    let n = t.nrows();
+    scale: f64,
+) -> std::result::Result<Mat<Complex64>, (Complex64, Complex64)> {
+    let (m, n) = (t1.nrows(), t2.nrows());
     let one = Complex64::new(1.0, 0.0);
-    let scale = match kind {
-        Kind::Continuous => 2.0 * norm_a,
-        Kind::Discrete => 1.0 + norm_a * norm_a,
-    };
-    let mut y = Mat::<Complex64>::zeros(n, n);
+    let mut y = Mat::<Complex64>::zeros(m, n);
     for j in (0..n).rev() {
-        let d = t[(j, j)].conj();
-        let mut s = vec![Complex64::new(0.0, 0.0); n];
+        let d = t2[(j, j)].conj();
+        let mut s = vec![Complex64::new(0.0, 0.0); m];
         for k in j + 1..n {
-            let w = t[(j, k)].conj();
+            let w = t2[(j, k)].conj();
             for (i, si) in s.iter_mut().enumerate() {
                 *si += w * y[(i, k)];
             }
@@ -131,18 +183,18 @@ fn triangular_solve(
         let (alpha, beta) = match kind {
             Kind::Continuous => (one, d),
             Kind::Discrete => {
-                s = (0..n).map(|i| (i..n).map(|k| t[(i, k)] * s[k]).sum()).collect();
+                s = (0..m).map(|i| (i..m).map(|k| t1[(i, k)] * s[k]).sum()).collect();
                 (d, -one)
             }
         };
-        for i in (0..n).rev() {
+        for i in (0..m).rev() {
             let mut r = -c[(i, j)] - s[i];
-            for k in i + 1..n {
-                r -= alpha * t[(i, k)] * y[(k, j)];
+            for k in i + 1..m {
+                r -= alpha * t1[(i, k)] * y[(k, j)];
             }
-            let pivot = alpha * t[(i, i)] + beta;
+            let pivot = alpha * t1[(i, i)] + beta;
             if pivot.norm().is_nan() || pivot.norm() <= SINGULAR_TOL * scale {
-                return Err(singular(t[(i, i)], d, kind));
+                return Err((t1[(i, i)], d));
             }
             y[(i, j)] = r / pivot;
         }
@@ -169,6 +221,5 @@ fn residual(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: MatRef<'_, f64>, kind: Ki
         Kind::Continuous => (a * x + x * a.transpose() + q, 2.0 * na * nx + nq),
         Kind::Discrete => (a * x * a.transpose() - x + q, (na * na + 1.0) * nx + nq),
     };
-    let num = r.norm_l2();
-    if den > 0.0 { num / den } else { num }
+    ratio(r.norm_l2(), den)
 }

@@ -7,6 +7,7 @@
 //! `A_N = A - B R^-1 N'`, `Q_N = Q - N R^-1 N'`, `G = B R^-1 B'`.
 
 use crate::error::{Error, Result};
+use crate::lti::balance::state_scaling;
 use crate::lti::check;
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
@@ -63,6 +64,8 @@ pub(crate) struct Problem {
     pub a_n: Mat<f64>,
     pub q_n: Mat<f64>,
     pub g: Mat<f64>,
+    /// Symplectic state scaling ([`state_scaling`]) of `(A_N, G, Q_N)`.
+    pub d: Vec<f64>,
     r_llt: Llt<f64>,
 }
 
@@ -90,6 +93,11 @@ impl Problem {
             )));
         }
         let nu = b.ncols();
+        if nx == 0 || nu == 0 {
+            return Err(Error::Dimension(format!(
+                "A and B must have at least one state and one input, got A {nx}x{nx}, B {nx}x{nu}"
+            )));
+        }
         check::shape("Q", q, nx, nx)?;
         check::shape("R", r, nu, nu)?;
         let nm = n.map(|m| m.to_owned()).unwrap_or_else(|| Mat::zeros(nx, nu));
@@ -116,6 +124,7 @@ impl Problem {
         let a_n = a - b * &rinv_nt;
         let q_n = check::symmetrize((q - &nm * &rinv_nt).as_ref());
         let g = check::symmetrize((b * &rinv_bt).as_ref());
+        let d = state_scaling(a_n.as_ref(), g.as_ref(), q_n.as_ref());
         Ok(Problem {
             a: a.to_owned(),
             b: b.to_owned(),
@@ -125,6 +134,7 @@ impl Problem {
             a_n,
             q_n,
             g,
+            d,
             r_llt,
         })
     }
@@ -144,14 +154,19 @@ impl Problem {
         boundary: impl Fn(Complex64, f64) -> bool,
         region: &str,
     ) -> Result<()> {
-        if let Some(l) = uncontrollable_mode(self.a.as_ref(), self.b.as_ref(), &unstable)? {
+        // In the scaled coordinates, where the blocks have comparable size.
+        let d = &self.d;
+        let a = Mat::from_fn(d.len(), d.len(), |i, j| self.a[(i, j)] * d[j] / d[i]);
+        let b = Mat::from_fn(d.len(), self.b.ncols(), |i, j| self.b[(i, j)] / d[i]);
+        if let Some(l) = uncontrollable_mode(a.as_ref(), b.as_ref(), &unstable)? {
             return Err(Error::NoSolution(format!(
                 "(A, B) is not stabilisable: mode {} is uncontrollable",
                 fmt_mode(l)
             )));
         }
-        let at = self.a_n.transpose().to_owned();
-        if let Some(l) = uncontrollable_mode(at.as_ref(), self.q_n.as_ref(), &boundary)? {
+        let at = Mat::from_fn(d.len(), d.len(), |i, j| self.a_n[(j, i)] * d[i] / d[j]);
+        let q = Mat::from_fn(d.len(), d.len(), |i, j| self.q_n[(i, j)] * d[i] * d[j]);
+        if let Some(l) = uncontrollable_mode(at.as_ref(), q.as_ref(), &boundary)? {
             return Err(Error::NoSolution(format!(
                 "(Q, A) has an undetectable mode {} {region}: no stabilising solution exists",
                 fmt_mode(l)
