@@ -511,3 +511,49 @@ fn empty_and_inputless_cases() {
     let e = care(eye(2).as_ref(), zeros(2, 0).as_ref(), eye(2).as_ref(), zeros(0, 0).as_ref(), None).unwrap_err();
     assert!(matches!(&e, Error::Dimension(m) if m.contains("at least one")), "{e}");
 }
+
+// ---------------------------------------------------------------- the project's own models
+
+/// Eigenvalues after Osborne balancing (the vehicle models mix N, m and m/s,
+/// and unbalanced eigenvalues of such matrices are wrong in the leading digits).
+fn osborne_eigenvalues(mut m: Mat<f64>) -> Vec<Complex64> {
+    let n = m.nrows();
+    for _ in 0..200 {
+        for i in 0..n {
+            let c: f64 = (0..n).filter(|&j| j != i).map(|j| m[(j, i)].abs()).sum();
+            let r: f64 = (0..n).filter(|&j| j != i).map(|j| m[(i, j)].abs()).sum();
+            if c > 0.0 && r > 0.0 {
+                let f = (r / c).sqrt();
+                for j in 0..n {
+                    m[(j, i)] *= f;
+                    m[(i, j)] /= f;
+                }
+            }
+        }
+    }
+    m.eigenvalues().unwrap()
+}
+
+#[test]
+fn care_on_vehicle_models() {
+    use fullcar::model::{build_model, ModelKind};
+    use fullcar::params::{Actuator, ActuatorKind, VehicleParams};
+    let v = VehicleParams::thesis();
+    for kind in [ModelKind::Quarter, ModelKind::Half, ModelKind::Full] {
+        for act in [ActuatorKind::Ideal, ActuatorKind::FirstOrder, ActuatorKind::ElectroHydraulic] {
+            let sys = build_model(&v, kind, &Actuator::default_of(act)).unwrap();
+            let names: Vec<String> = sys.input_names.iter().filter(|n| !n.starts_with("road")).cloned().collect();
+            let names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+            let ctl = sys.select_inputs(&names).unwrap();
+            let (n, m) = (ctl.nx(), ctl.nu());
+            let q = ctl.c.transpose() * &ctl.c + eye(n) * faer::Scale(1e-3);
+            let r = eye(m) * faer::Scale(1e-8);
+            let s = care(ctl.a.as_ref(), ctl.b.as_ref(), q.as_ref(), r.as_ref(), None)
+                .unwrap_or_else(|e| panic!("{kind:?}/{act:?}: {e}"));
+            let res = care_residual(&ctl.a, &ctl.b, &q, &r, &zeros(n, m), &s.x);
+            let poles = osborne_eigenvalues(&ctl.a - &ctl.b * &s.k);
+            assert!(poles.iter().all(|l| l.re < 0.0), "{kind:?}/{act:?}: {poles:?}");
+            assert!(res < 1e-12, "{kind:?}/{act:?} n={n}: residual {res:e}, cond {:e}, {:?}", s.condition, s.status);
+        }
+    }
+}

@@ -64,18 +64,17 @@ pub fn balance(m: MatRef<'_, f64>) -> Vec<f64> {
 /// `(A, G, Q)`, see the module docs.
 pub fn state_scaling(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Vec<f64> {
     let n = a.nrows();
-    let ones = vec![1.0; n];
-    let e = balance(hamiltonian(a, g, q, &ones).as_ref());
+    let e = balance(hamiltonian(a, g, q).as_ref());
     (0..n).map(|i| (0.5 * (e[i] / e[n + i]).log2()).round().exp2()).collect()
 }
 
-/// The Hamiltonian `[[A~, -G~], [-Q~, -A~']]` of the problem scaled by `d`.
-pub(crate) fn hamiltonian(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>, d: &[f64]) -> Mat<f64> {
+/// The Hamiltonian `[[A, -G], [-Q, -A']]`.
+pub(crate) fn hamiltonian(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Mat<f64> {
     let n = a.nrows();
     Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => a[(i, j)] * d[j] / d[i],
-        (true, false) => -g[(i, j - n)] / (d[i] * d[j - n]),
-        (false, true) => -q[(i - n, j)] * d[i - n] * d[j],
-        (false, false) => -a[(j - n, i - n)] * d[i - n] / d[j - n],
+        (true, true) => a[(i, j)],
+        (true, false) => -g[(i, j - n)],
+        (false, true) => -q[(i - n, j)],
+        (false, false) => -a[(j - n, i - n)],
     })
 }

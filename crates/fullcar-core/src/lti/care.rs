@@ -39,7 +39,7 @@ use crate::lti::balance::hamiltonian;
 use crate::lti::check;
 use crate::lti::lyap::lyap;
 use crate::lti::riccati::{
-    ratio, refine_and_finish, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
+    ratio, solve, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
 };
 use crate::lti::schur::{complex_schur, fmt_mode};
 use faer::linalg::solvers::Solve;
@@ -64,13 +64,14 @@ pub fn care(
     n_cross: Option<MatRef<'_, f64>>,
 ) -> Result<RiccatiSolution> {
     let p = Problem::new(a, b, q, r, n_cross)?;
-    p.require_well_posed(
+    let ps = p.scaled()?;
+    ps.require_well_posed(
         |l, s| l.re >= -BOUNDARY_TOL * s,
         |l, s| l.re.abs() <= BOUNDARY_TOL * s,
         "on the imaginary axis",
     )?;
-    let x0 = schur_method(&p)?;
-    refine_and_finish(&Care(p), x0)
+    let x0 = schur_method(&ps)?;
+    solve(&Care(p), &Care(ps), x0)
 }
 
 struct Care(Problem);
@@ -104,12 +105,10 @@ impl Equation for Care {
     }
 }
 
-/// Laub's Schur method on the balanced Hamiltonian; returns `X` in the
-/// original coordinates.
+/// Laub's Schur method on the Hamiltonian of `p` (already scaled).
 fn schur_method(p: &Problem) -> Result<Mat<f64>> {
     let n = p.a.nrows();
-    let d = &p.d;
-    let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref(), d);
+    let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref());
     let mut s = complex_schur(h.as_ref())?;
     let tol = BOUNDARY_TOL * h.norm_l2();
     if let Some(l) = s.eigenvalues().into_iter().find(|l| l.re.abs() <= tol) {
@@ -139,7 +138,7 @@ fn schur_method(p: &Problem) -> Result<Mat<f64>> {
         )));
     }
     let xh = u11.adjoint().partial_piv_lu().solve(u21.adjoint().to_owned());
-    // X = D^-1 X~ D^-1, X~ = (X~^H)^H, real part.
-    let x = Mat::from_fn(n, n, |i, j| xh[(j, i)].re / (d[i] * d[j]));
+    let x = Mat::from_fn(n, n, |i, j| xh[(j, i)].re); // X = (X^H)^H, real part
+
     Ok(check::symmetrize(x.as_ref()))
 }

@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::lti::check;
 use crate::lti::lyap::dlyap;
 use crate::lti::riccati::{
-    eigenvalues, ratio, refine_and_finish, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
+    eigenvalues, ratio, solve, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
 };
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
@@ -54,17 +54,18 @@ pub fn dare(
     n_cross: Option<MatRef<'_, f64>>,
 ) -> Result<RiccatiSolution> {
     let p = Problem::new(a, b, q, r, n_cross)?;
+    let ps = p.scaled()?;
     let s1 = |s: f64| BOUNDARY_TOL * s.max(1.0);
-    p.require_well_posed(
+    ps.require_well_posed(
         |l, s| l.norm() >= 1.0 - s1(s),
         |l, s| (l.norm() - 1.0).abs() <= s1(s),
         "on the unit circle",
     )?;
-    let x0 = match doubling(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref()) {
-        Ok(x) if stabilising(&p, x.as_ref())? => x,
-        _ => hewer(&p)?,
+    let x0 = match doubling(ps.a_n.as_ref(), ps.g.as_ref(), ps.q_n.as_ref()) {
+        Ok(x) if stabilising(&ps, x.as_ref())? => x,
+        _ => hewer(&ps)?,
     };
-    refine_and_finish(&Dare(p), x0)
+    solve(&Dare(p), &Dare(ps), x0)
 }
 
 struct Dare(Problem);

@@ -3,7 +3,10 @@
 //! * [`lyap`] solves the continuous equation `A X + X A' + Q = 0`,
 //! * [`dlyap`] solves the discrete (Stein) equation `A X A' - X + Q = 0`,
 //!
-//! (python-control conventions). With `A = U T U^H` ([`complex_schur`]) and
+//! (python-control conventions). `A` is first balanced by a diagonal
+//! similarity `D^-1 A D` (powers of 2, [`balance`]); with `Q`
+//! transformed to `D^-1 Q D^-1` the equation keeps its form and `X = D X~ D`.
+//! With `A = U T U^H` ([`complex_schur`]) and
 //! `Y = U^H X U`, `C = U^H Q U` the equations become triangular,
 //! `T Y + Y T^H = -C` resp. `T Y T^H - Y = -C`, and are solved column by
 //! column from the last one. The solution is real and symmetric for real
@@ -25,6 +28,7 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::lti::balance::balance;
 use crate::lti::check;
 use crate::lti::riccati::ratio;
 use crate::lti::schur::{complex_schur, fmt_mode, to_complex};
@@ -132,10 +136,14 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
     check::finite("A", a)?;
     check::finite("Q", q)?;
     check::symmetric("Q", q, 1e-10)?;
-    let schur = complex_schur(a)?;
+    // Balance: X = D Y D with A~ = D^-1 A D, Q~ = D^-1 Q D^-1 (same equation).
+    let d = balance(a);
+    let ab = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+    let qb = Mat::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
+    let schur = complex_schur(ab.as_ref())?;
     let (t, u) = (&schur.t, &schur.z);
-    let c = u.adjoint() * to_complex(q) * u;
-    let na = a.norm_l2();
+    let c = u.adjoint() * to_complex(qb.as_ref()) * u;
+    let na = ab.norm_l2();
     let scale = match kind {
         Kind::Continuous => 2.0 * na,
         Kind::Discrete => 1.0 + na * na,
@@ -143,7 +151,7 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
     let y = triangular_solve(t.as_ref(), t.as_ref(), c.as_ref(), kind, scale)
         .map_err(|(li, lj)| singular(li, lj, kind))?;
     let xc = u * &y * u.adjoint();
-    let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re).as_ref());
+    let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re * d[i] * d[j]).as_ref());
     let residual = residual(a, q, x.as_ref(), kind);
     if residual.is_nan() || residual > 1e-8 {
         return Err(Error::NoSolution(format!(

@@ -116,27 +116,43 @@ impl Problem {
         if n.is_some() {
             check::positive_semidefinite("[[Q, N], [N', R]]", joint.as_ref(), INPUT_TOL)?;
         }
-        let r_llt = check::symmetrize(r)
+        Self::assemble(a.to_owned(), b.to_owned(), q.to_owned(), r.to_owned(), nm, None)
+    }
+
+    /// Builds the derived matrices; `d = None` computes the state scaling.
+    fn assemble(
+        a: Mat<f64>,
+        b: Mat<f64>,
+        q: Mat<f64>,
+        r: Mat<f64>,
+        n: Mat<f64>,
+        d: Option<Vec<f64>>,
+    ) -> Result<Self> {
+        let r_llt = check::symmetrize(r.as_ref())
             .llt(Side::Lower)
             .map_err(|e| Error::NotDefinite(format!("R must be positive definite ({e:?})")))?;
-        let rinv_nt = r_llt.solve(nm.transpose());
+        let rinv_nt = r_llt.solve(n.transpose());
         let rinv_bt = r_llt.solve(b.transpose());
-        let a_n = a - b * &rinv_nt;
-        let q_n = check::symmetrize((q - &nm * &rinv_nt).as_ref());
-        let g = check::symmetrize((b * &rinv_bt).as_ref());
-        let d = state_scaling(a_n.as_ref(), g.as_ref(), q_n.as_ref());
-        Ok(Problem {
-            a: a.to_owned(),
-            b: b.to_owned(),
-            q: q.to_owned(),
-            r: r.to_owned(),
-            n: nm,
-            a_n,
-            q_n,
-            g,
-            d,
-            r_llt,
-        })
+        let a_n = &a - &b * &rinv_nt;
+        let q_n = check::symmetrize((&q - &n * &rinv_nt).as_ref());
+        let g = check::symmetrize((&b * &rinv_bt).as_ref());
+        let d = d.unwrap_or_else(|| state_scaling(a_n.as_ref(), g.as_ref(), q_n.as_ref()));
+        Ok(Problem { a, b, q, r, n, a_n, q_n, g, d, r_llt })
+    }
+
+    /// The problem in the scaled state `x = D x~` (`D = diag(d)`):
+    /// `A~ = D^-1 A D`, `B~ = D^-1 B`, `Q~ = D Q D`, `N~ = D N`; its own
+    /// scaling is the identity.
+    pub fn scaled(&self) -> Result<Self> {
+        let (d, nx, nu) = (&self.d, self.a.nrows(), self.b.ncols());
+        Self::assemble(
+            Mat::from_fn(nx, nx, |i, j| self.a[(i, j)] * d[j] / d[i]),
+            Mat::from_fn(nx, nu, |i, j| self.b[(i, j)] / d[i]),
+            Mat::from_fn(nx, nx, |i, j| self.q[(i, j)] * d[i] * d[j]),
+            self.r.clone(),
+            Mat::from_fn(nx, nu, |i, j| self.n[(i, j)] * d[i]),
+            Some(vec![1.0; nx]),
+        )
     }
 
     /// `R^-1 m`.
@@ -145,7 +161,8 @@ impl Problem {
     }
 
     /// Fails with a named mode unless `(A, B)` is stabilisable and `(Q_N, A_N)`
-    /// has no unobservable mode on the stability boundary. `unstable(l, s)`
+    /// has no unobservable mode on the stability boundary (call it on the
+    /// [`scaled`](Self::scaled) problem, where the blocks have comparable size). `unstable(l, s)`
     /// says whether eigenvalue `l` is not strictly stable (`s` = `||A||_F`),
     /// `boundary(l, s)` whether it is on the boundary.
     pub fn require_well_posed(
@@ -154,19 +171,14 @@ impl Problem {
         boundary: impl Fn(Complex64, f64) -> bool,
         region: &str,
     ) -> Result<()> {
-        // In the scaled coordinates, where the blocks have comparable size.
-        let d = &self.d;
-        let a = Mat::from_fn(d.len(), d.len(), |i, j| self.a[(i, j)] * d[j] / d[i]);
-        let b = Mat::from_fn(d.len(), self.b.ncols(), |i, j| self.b[(i, j)] / d[i]);
-        if let Some(l) = uncontrollable_mode(a.as_ref(), b.as_ref(), &unstable)? {
+        if let Some(l) = uncontrollable_mode(self.a.as_ref(), self.b.as_ref(), &unstable)? {
             return Err(Error::NoSolution(format!(
                 "(A, B) is not stabilisable: mode {} is uncontrollable",
                 fmt_mode(l)
             )));
         }
-        let at = Mat::from_fn(d.len(), d.len(), |i, j| self.a_n[(j, i)] * d[i] / d[j]);
-        let q = Mat::from_fn(d.len(), d.len(), |i, j| self.q_n[(i, j)] * d[i] * d[j]);
-        if let Some(l) = uncontrollable_mode(at.as_ref(), q.as_ref(), &boundary)? {
+        let at = self.a_n.transpose().to_owned();
+        if let Some(l) = uncontrollable_mode(at.as_ref(), self.q_n.as_ref(), &boundary)? {
             return Err(Error::NoSolution(format!(
                 "(Q, A) has an undetectable mode {} {region}: no stabilising solution exists",
                 fmt_mode(l)
@@ -258,18 +270,22 @@ fn condition(eq: &impl Equation, acl: MatRef<'_, f64>, x: MatRef<'_, f64>) -> Re
 /// Most Newton refinement steps.
 const MAX_REFINE: usize = 4;
 
-/// Refines `x0` by Newton steps kept while the residual decreases, then
-/// checks closed-loop stability and classifies the result.
-pub(crate) fn refine_and_finish(eq: &impl Equation, x0: Mat<f64>) -> Result<RiccatiSolution> {
-    let p = eq.problem();
+/// Refines `x0` (a solution of the `scaled` problem) by Newton steps kept
+/// while the residual decreases, checks closed-loop stability, maps the
+/// result back to the coordinates of `original` and classifies it. The
+/// reported residual is that of the original equation; the status uses the
+/// worse of the original and the scaled residual, the condition estimate is
+/// that of the scaled problem.
+pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Result<RiccatiSolution> {
+    let p = scaled.problem();
     let mut x = x0;
-    let mut ev = eq.evaluate(x.as_ref())?;
+    let mut ev = scaled.evaluate(x.as_ref())?;
     let mut steps = 0;
     while steps < MAX_REFINE && ev.rel > 2.0 * f64::EPSILON {
         let acl = &p.a - &p.b * &ev.k;
-        let Ok(d) = eq.closed_loop_lyap(acl.as_ref(), ev.res.as_ref()) else { break };
+        let Ok(d) = scaled.closed_loop_lyap(acl.as_ref(), ev.res.as_ref()) else { break };
         let x1 = check::symmetrize((&x + &d).as_ref());
-        let ev1 = eq.evaluate(x1.as_ref())?;
+        let ev1 = scaled.evaluate(x1.as_ref())?;
         if ev1.rel.is_nan() || ev1.rel >= ev.rel {
             break;
         }
@@ -277,36 +293,32 @@ pub(crate) fn refine_and_finish(eq: &impl Equation, x0: Mat<f64>) -> Result<Ricc
     }
     let acl = &p.a - &p.b * &ev.k;
     let poles = eigenvalues(acl.as_ref())?;
-    if let Some(l) = poles.iter().find(|l| !eq.stable(**l)) {
+    if let Some(l) = poles.iter().find(|l| !scaled.stable(**l)) {
         return Err(Error::NoSolution(format!(
             "no stabilising solution found: closed-loop pole {} is not stable \
              (the Riccati equation is ill-posed or too ill-conditioned)",
             fmt_mode(*l)
         )));
     }
-    if ev.rel.is_nan() || ev.rel > 1e-6 {
+    let condition = condition(scaled, acl.as_ref(), x.as_ref()).unwrap_or(f64::INFINITY);
+    let d = &original.problem().d;
+    let x = Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]));
+    let k = Mat::from_fn(ev.k.nrows(), ev.k.ncols(), |i, j| ev.k[(i, j)] / d[j]);
+    let residual = original.evaluate(x.as_ref())?.rel;
+    let worst = residual.max(ev.rel);
+    if worst.is_nan() || worst > 1e-6 {
         return Err(Error::Numerical(format!(
-            "Riccati solution inaccurate: relative residual {:e}",
-            ev.rel
+            "Riccati solution inaccurate: relative residual {worst:e}"
         )));
     }
-    let condition = condition(eq, acl.as_ref(), x.as_ref()).unwrap_or(f64::INFINITY);
-    let status = if ev.rel > 1e-10 {
-        RiccatiStatus::SolvedInaccurate { residual: ev.rel }
+    let status = if worst > 1e-10 {
+        RiccatiStatus::SolvedInaccurate { residual: worst }
     } else if condition.is_nan() || condition > 1e12 {
         RiccatiStatus::IllConditioned { condition }
     } else {
         RiccatiStatus::Solved
     };
-    Ok(RiccatiSolution {
-        x,
-        k: ev.k,
-        closed_loop_poles: poles,
-        residual: ev.rel,
-        condition,
-        status,
-        refinement_steps: steps,
-    })
+    Ok(RiccatiSolution { x, k, closed_loop_poles: poles, residual, condition, status, refinement_steps: steps })
 }
 
 /// Largest eigenvalue of a symmetric PSD matrix (its 2-norm).

@@ -1,11 +1,14 @@
 //! Complex Schur decomposition `A = Z T Z^H` with eigenvalue reordering.
 //!
 //! `Z` is unitary and `T` upper triangular with the eigenvalues of `A` on its
-//! diagonal. faer has no public Schur routine, so the form is obtained from
-//! its complex QZ algorithm applied to the pencil `(A, I)`: QZ gives
-//! `Q^H A Z = S` and `Q^H I Z = P` (both upper triangular), hence
-//! `A Z = Z (P^-1 S)`, i.e. a Schur form. `T` is then formed as `Z^H A Z`
-//! and its strictly lower part (rounding level) is checked and discarded.
+//! diagonal. faer has no public Schur routine; the form is computed by
+//! Householder reduction to Hessenberg form and the complex single-shift QR
+//! algorithm (crate-internal `hessenberg_qr`). Should that not converge,
+//! faer's complex QZ on the pencil `(A, I)` is tried: it gives
+//! `Q^H A Z = S`, `Q^H I Z = P` (upper triangular), hence `A Z = Z (P^-1 S)`.
+//! Either way `T` is then formed as `Z^H A Z` and its strictly lower part
+//! (rounding level) is checked and discarded, so a non-converged result is
+//! reported as [`Error::Numerical`], never returned.
 //!
 //! [`ComplexSchur::reorder`] moves selected eigenvalues to the leading block
 //! by adjacent swaps with complex Givens rotations (LAPACK `ztrexc`), keeping
@@ -24,7 +27,7 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::lti::check;
+use crate::lti::{check, hessenberg_qr};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::evd::ComputeEigenvectors;
 use faer::linalg::gevd::gen_hessenberg::{
@@ -71,6 +74,31 @@ pub fn complex_schur_cplx(a: MatRef<'_, Complex64>) -> Result<ComplexSchur> {
             }
         }
     }
+    let mut h = a.to_owned();
+    let z = match hessenberg_qr::schur_in_place(&mut h) {
+        Some(z) => z,
+        None => qz(a),
+    };
+    let mut t = z.adjoint() * a * &z;
+    let scale = a.norm_l2().max(f64::MIN_POSITIVE);
+    let mut lower = 0.0f64;
+    for j in 0..n {
+        for i in j + 1..n {
+            lower = lower.max(t[(i, j)].norm());
+            t[(i, j)] = Complex64::new(0.0, 0.0);
+        }
+    }
+    if lower.is_nan() || lower > 1e-8 * scale {
+        return Err(Error::Numerical(format!(
+            "complex Schur form did not converge (subdiagonal {lower:e}, ||A|| = {scale:e})"
+        )));
+    }
+    Ok(ComplexSchur { t, z })
+}
+
+/// Schur vectors from faer's complex QZ on the pencil `(A, I)` (fallback).
+fn qz(a: MatRef<'_, Complex64>) -> Mat<Complex64> {
+    let n = a.nrows();
     let mut s = a.to_owned();
     let mut p = Mat::<Complex64>::identity(n, n);
     let mut q = Mat::<Complex64>::identity(n, n);
@@ -108,21 +136,7 @@ pub fn complex_schur_cplx(a: MatRef<'_, Complex64>) -> Result<ComplexSchur> {
             stack,
         );
     }
-    let mut t = z.adjoint() * a * &z;
-    let scale = a.norm_l2().max(f64::MIN_POSITIVE);
-    let mut lower = 0.0f64;
-    for j in 0..n {
-        for i in j + 1..n {
-            lower = lower.max(t[(i, j)].norm());
-            t[(i, j)] = Complex64::new(0.0, 0.0);
-        }
-    }
-    if lower.is_nan() || lower > 1e-8 * scale {
-        return Err(Error::Numerical(format!(
-            "complex Schur form did not converge (subdiagonal {lower:e}, ||A|| = {scale:e})"
-        )));
-    }
-    Ok(ComplexSchur { t, z })
+    z
 }
 
 impl ComplexSchur {
@@ -198,5 +212,30 @@ pub(crate) fn fmt_mode(l: Complex64) -> String {
         format!("{} +- {}i", fmt_num(l.re), fmt_num(l.im.abs()))
     } else {
         fmt_num(l.re)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Both Schur paths (own QR and the QZ fallback) give `Z` unitary with
+    /// `Z^H A Z` upper triangular.
+    #[test]
+    fn qr_and_qz_paths_agree_on_structure() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for n in [1, 4, 17, 40] {
+            let a = Mat::from_fn(n, n, |_, _| Complex64::new(rng.random_range(-1.0..1.0), 0.0));
+            let mut h = a.clone();
+            let z_qr = hessenberg_qr::schur_in_place(&mut h).expect("QR converges");
+            for z in [z_qr, qz(a.as_ref())] {
+                let unit = (z.adjoint() * &z - Mat::<Complex64>::identity(n, n)).norm_l2();
+                assert!(unit < 1e-13 * n as f64);
+                let t = z.adjoint() * &a * &z;
+                let lower: f64 = (0..n).flat_map(|j| (j + 1..n).map(move |i| (i, j))).map(|(i, j)| t[(i, j)].norm()).fold(0.0, f64::max);
+                assert!(lower < 1e-13 * a.norm_l2(), "n={n}: {lower:e}");
+            }
+        }
     }
 }
