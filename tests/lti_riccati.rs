@@ -38,7 +38,7 @@ fn rel(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
 #[test]
 fn schur_is_unitary_similarity_and_reorders() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    for n in [1, 2, 3, 5, 8, 13, 21, 40] {
+    for n in [1, 2, 3, 5, 8, 13, 21, 40, 120] {
         let a = rand_mat(&mut rng, n, n);
         let ac = cplx(a.as_ref());
         let mut s = complex_schur(a.as_ref()).unwrap();

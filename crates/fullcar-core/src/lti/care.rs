@@ -16,6 +16,11 @@
 //! (`Acl' D + D Acl + Res(X) = 0`, `X <- X + D`), kept only while the residual
 //! decreases.
 //!
+//! The whole computation (Schur method, refinement, closed-loop check,
+//! condition estimate) runs in the scaled coordinates; `X` and `K` are mapped
+//! back (`X = D^-1 X~ D^-1`, `K = K~ D^-1`), the reported residual is that of
+//! the original equation (the status uses the worse of both).
+//!
 //! * `residual = ||Res||_F / (||Q||_F + 2 ||A||_F ||X||_F + ||(XB + N) K||_F)`
 //! * `condition = ||H_c||_2 (||Q_N||_F + 2 ||A_N||_F ||X||_F + ||G||_F ||X||_F^2) / ||X||_F`
 //!   where `Acl' H_c + H_c Acl + I = 0` (Byers / Kenney-Hewer estimate;

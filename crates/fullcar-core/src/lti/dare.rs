@@ -15,6 +15,10 @@
 //! (`Acl' D Acl - D + Res(X) = 0`, `X <- X + D`) kept while the residual
 //! decreases.
 //!
+//! As for [`care`](crate::lti::care()), everything runs in the balanced state
+//! coordinates of [`balance`](crate::lti::balance) and is mapped back; the
+//! residual reported is that of the original equation.
+//!
 //! * `residual = ||Res||_F / (||Q||_F + (||A||_F^2 + 1) ||X||_F + ||(A'XB + N) K||_F)`
 //! * `condition = ||H_d||_2 (||Q_N||_F + ||A_N||_F^2 ||X||_F (1 + ||G||_F ||X||_F)) / ||X||_F`
 //!   where `Acl' H_d Acl - H_d + I = 0` (`||A_N||_F^2 ||H_d||_2` if `X = 0`).
@@ -41,7 +45,7 @@ use num_complex::Complex64;
 
 /// Solves the DARE (see the module docs) for the stabilising solution.
 ///
-/// Shapes and requirements as [`care`](crate::lti::care). Errors:
+/// Shapes and requirements as [`care`](crate::lti::care()). Errors:
 /// [`Error::NoSolution`] naming the mode when `(A, B)` is not stabilisable
 /// (uncontrollable mode with `|lambda| >= 1`) or `(Q, A)` has an undetectable
 /// mode on the unit circle, or when doubling does not converge;

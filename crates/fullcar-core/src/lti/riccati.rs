@@ -1,5 +1,5 @@
-//! Shared part of the Riccati solvers [`care`](crate::lti::care) and
-//! [`dare`](crate::lti::dare): the result type, the status, input validation,
+//! Shared part of the Riccati solvers [`care`](crate::lti::care()) and
+//! [`dare`](crate::lti::dare()): the result type, the status, input validation,
 //! the cross-term-free reduction, the PBH tests that name unstabilisable or
 //! undetectable modes, and the Newton refinement loop.
 //!
@@ -38,8 +38,8 @@ pub enum RiccatiStatus {
 pub struct RiccatiSolution {
     /// The symmetric positive semidefinite stabilising solution `X`.
     pub x: Mat<f64>,
-    /// The state-feedback gain `K` (`u = -K x`), see [`care`](crate::lti::care)
-    /// and [`dare`](crate::lti::dare) for its formula.
+    /// The state-feedback gain `K` (`u = -K x`), see [`care`](crate::lti::care())
+    /// and [`dare`](crate::lti::dare()) for its formula.
     pub k: Mat<f64>,
     /// Eigenvalues of `A - B K`.
     pub closed_loop_poles: Vec<Complex64>,
