@@ -15,6 +15,10 @@
 //! (`Acl' D Acl - D + Res(X) = 0`, `X <- X + D`) kept while the residual
 //! decreases.
 //!
+//! As for [`care`](crate::lti::care()), everything runs in the balanced state
+//! coordinates of [`balance`](crate::lti::balance) and is mapped back; the
+//! residual reported is that of the original equation.
+//!
 //! * `residual = ||Res||_F / (||Q||_F + (||A||_F^2 + 1) ||X||_F + ||(A'XB + N) K||_F)`
 //! * `condition = ||H_d||_2 (||Q_N||_F + ||A_N||_F^2 ||X||_F (1 + ||G||_F ||X||_F)) / ||X||_F`
 //!   where `Acl' H_d Acl - H_d + I = 0` (`||A_N||_F^2 ||H_d||_2` if `X = 0`).
@@ -33,7 +37,7 @@ use crate::error::{Error, Result};
 use crate::lti::check;
 use crate::lti::lyap::dlyap;
 use crate::lti::riccati::{
-    eigenvalues, ratio, refine_and_finish, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
+    eigenvalues, ratio, solve, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
 };
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
@@ -41,7 +45,7 @@ use num_complex::Complex64;
 
 /// Solves the DARE (see the module docs) for the stabilising solution.
 ///
-/// Shapes and requirements as [`care`](crate::lti::care). Errors:
+/// Shapes and requirements as [`care`](crate::lti::care()). Errors:
 /// [`Error::NoSolution`] naming the mode when `(A, B)` is not stabilisable
 /// (uncontrollable mode with `|lambda| >= 1`) or `(Q, A)` has an undetectable
 /// mode on the unit circle, or when doubling does not converge;
@@ -54,17 +58,18 @@ pub fn dare(
     n_cross: Option<MatRef<'_, f64>>,
 ) -> Result<RiccatiSolution> {
     let p = Problem::new(a, b, q, r, n_cross)?;
+    let ps = p.scaled()?;
     let s1 = |s: f64| BOUNDARY_TOL * s.max(1.0);
-    p.require_well_posed(
+    ps.require_well_posed(
         |l, s| l.norm() >= 1.0 - s1(s),
         |l, s| (l.norm() - 1.0).abs() <= s1(s),
         "on the unit circle",
     )?;
-    let x0 = match doubling(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref()) {
-        Ok(x) if stabilising(&p, x.as_ref())? => x,
-        _ => hewer(&p)?,
+    let x0 = match doubling(ps.a_n.as_ref(), ps.g.as_ref(), ps.q_n.as_ref()) {
+        Ok(x) if stabilising(&ps, x.as_ref())? => x,
+        _ => hewer(&ps)?,
     };
-    refine_and_finish(&Dare(p), x0)
+    solve(&Dare(p), &Dare(ps), x0)
 }
 
 struct Dare(Problem);
