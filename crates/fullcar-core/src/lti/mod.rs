@@ -20,7 +20,7 @@ pub use dare::dare;
 pub use lyap::{dlyap, lyap, sylvester, LyapSolution};
 pub use riccati::{RiccatiSolution, RiccatiStatus};
 pub use schur::{complex_schur, complex_schur_cplx, ComplexSchur};
-pub use statespace::StateSpace;
+pub use statespace::{balanced, StateSpace};
 mod balred;
 mod c2d;
 mod ctrb;

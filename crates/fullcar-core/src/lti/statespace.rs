@@ -144,12 +144,16 @@ impl StateSpace {
         self.input_names.iter().filter(|n| n.starts_with(prefix)).map(|s| s.as_str()).collect()
     }
 
-    /// Eigenvalues of `A` (the poles), in faer's order.
+    /// Eigenvalues of `A` (the poles), in faer's order. `A` is balanced
+    /// first (diagonal similarity by powers of 2, LAPACK `dgebal`-style):
+    /// models mixing metres and newtons have entries spread over many
+    /// orders of magnitude, and an unbalanced QR iteration can return
+    /// visibly wrong eigenvalues for them.
     pub fn poles(&self) -> Result<Vec<Complex64>> {
         if self.nx() == 0 {
             return Ok(Vec::new());
         }
-        self.a
+        balanced(self.a.as_ref())
             .eigenvalues()
             .map_err(|e| Error::Numerical(format!("eigenvalues of A did not converge: {e:?}")))
     }
@@ -158,6 +162,12 @@ impl StateSpace {
     pub fn to_rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
         (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
     }
+}
+
+/// `E^-1 A E` with the balancing scaling `E` of `a`.
+pub fn balanced(a: MatRef<'_, f64>) -> Mat<f64> {
+    let e = super::balance::balance(a);
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * e[j] / e[i])
 }
 
 fn find(names: &[String], name: &str, what: &str) -> Result<usize> {

@@ -46,8 +46,9 @@ pub fn modes(sys: &StateSpace, masses: Option<&[f64]>) -> Result<Vec<Mode>> {
             return Err(Error::Dimension(format!("{} masses for a model of {} states", m.len(), sys.nx())));
         }
     }
-    let eig = sys
-        .a
+    // Balance first (see StateSpace::poles); eigenvectors map back by E.
+    let e = crate::lti::balance::balance(sys.a.as_ref());
+    let eig = crate::lti::balanced(sys.a.as_ref())
         .eigen()
         .map_err(|e| Error::Numerical(format!("eigendecomposition of A did not converge: {e:?}")))?;
     let vals = eig.S();
@@ -63,7 +64,7 @@ pub fn modes(sys: &StateSpace, masses: Option<&[f64]>) -> Result<Vec<Mode>> {
         let mag = p.norm();
         let share = |i: usize| {
             let v = vecs[(i, k)];
-            v.re * v.re + v.im * v.im
+            (v.re * v.re + v.im * v.im) * e[i] * e[i]
         };
         let dominant = match masses {
             Some(m) => {
