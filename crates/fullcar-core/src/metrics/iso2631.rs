@@ -1,0 +1,148 @@
+//! ISO 2631-1:1997 frequency weightings (Annex A) and weighted RMS values.
+
+use super::basic::rms;
+use super::check_sampled;
+use crate::error::Result;
+use num_complex::Complex64;
+use rustfft::FftPlanner;
+use std::f64::consts::{PI, SQRT_2};
+
+/// An ISO 2631-1 frequency weighting.
+///
+/// ```
+/// use fullcar_core::metrics::{weighting, Weighting};
+/// assert!((weighting(1.0, Weighting::Wk).norm() - 0.482).abs() < 0.005);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weighting {
+    /// Vertical (z) acceleration, seated, standing or recumbent, for health,
+    /// comfort and perception.
+    Wk,
+    /// Horizontal (x, y) acceleration.
+    Wd,
+    /// Rotational acceleration (roll, pitch, yaw; rad/s^2) for comfort.
+    We,
+}
+
+/// Parameters of Table A.2 of ISO 2631-1:1997, Hz (Q dimensionless).
+struct Params {
+    /// Band-limiting high-pass corner `f1`.
+    f1: f64,
+    /// Band-limiting low-pass corner `f2`.
+    f2: f64,
+    /// Acceleration-velocity transition `f3`, `f4`, `Q4`.
+    f3: f64,
+    f4: f64,
+    q4: f64,
+    /// Upward step `f5`, `Q5`, `f6`, `Q6` (none for Wd, We).
+    step: Option<(f64, f64, f64, f64)>,
+}
+
+impl Weighting {
+    fn params(self) -> Params {
+        match self {
+            Weighting::Wk => Params { f1: 0.4, f2: 100.0, f3: 12.5, f4: 12.5, q4: 0.63, step: Some((2.37, 0.91, 3.35, 0.91)) },
+            Weighting::Wd => Params { f1: 0.4, f2: 100.0, f3: 2.0, f4: 2.0, q4: 0.63, step: None },
+            Weighting::We => Params { f1: 0.4, f2: 100.0, f3: 1.0, f4: 1.0, q4: 0.63, step: None },
+        }
+    }
+}
+
+/// The weighting's frequency response `W(j 2 pi f)` at `f_hz`: the product
+/// of the analog transfer functions of ISO 2631-1 Annex A (A.1 to A.4),
+///
+/// ```text
+/// high pass   Hh(s) = 1 / (1 + sqrt2 w1 / s + (w1 / s)^2)
+/// low pass    Hl(s) = 1 / (1 + sqrt2 s / w2 + (s / w2)^2)
+/// transition  Ht(s) = (1 + s / w3) / (1 + s / (Q4 w4) + (s / w4)^2)
+/// upward step Hs(s) = (s^2 + s w5 / Q5 + w5^2) / (s^2 + s w6 / Q6 + w6^2)
+/// ```
+///
+/// with `w_i = 2 pi f_i` and the parameters of Table A.2 (Wk: f1 0.4, f2 100,
+/// f3 = f4 = 12.5, Q4 0.63, f5 2.37, Q5 0.91, f6 3.35, Q6 0.91 Hz; Wd: f3 = f4
+/// = 2, We: f3 = f4 = 1, no upward step). The upward step goes from
+/// `(f5 / f6)^2 = 0.50` at low frequency to 1 at high frequency, which puts
+/// Wk at 0.482 at 1 Hz and 1.036 at 8 Hz, as tabulated in the standard.
+/// `W(0) = 0`; negative frequencies give the complex conjugate.
+///
+/// ```
+/// use fullcar_core::metrics::{weighting, Weighting};
+/// let w = weighting(8.0, Weighting::Wk).norm();
+/// assert!((w - 1.036).abs() < 0.01);
+/// ```
+pub fn weighting(f_hz: f64, w: Weighting) -> Complex64 {
+    let p = w.params();
+    let s = Complex64::new(0.0, 2.0 * PI * f_hz);
+    let one = Complex64::new(1.0, 0.0);
+    let (w1, w2, w3, w4) = (2.0 * PI * p.f1, 2.0 * PI * p.f2, 2.0 * PI * p.f3, 2.0 * PI * p.f4);
+    let hh = s * s / (s * s + SQRT_2 * w1 * s + w1 * w1);
+    let hl = one / (one + SQRT_2 * s / w2 + (s / w2) * (s / w2));
+    let ht = (one + s / w3) / (one + s / (p.q4 * w4) + (s / w4) * (s / w4));
+    let hs = match p.step {
+        Some((f5, q5, f6, q6)) => {
+            let (w5, w6) = (2.0 * PI * f5, 2.0 * PI * f6);
+            (w5 * w5) / (w6 * w6) * (one + s / (q5 * w5) + (s / w5) * (s / w5))
+                / (one + s / (q6 * w6) + (s / w6) * (s / w6))
+        }
+        None => one,
+    };
+    hh * hl * ht * hs
+}
+
+/// Time the weighting filters need to forget the past: their slowest pole
+/// (the 0.4 Hz high pass) decays as `exp(-1.78 t)`, so `e^-53` after 30 s.
+const SETTLE_S: f64 = 30.0;
+
+/// The frequency-weighted signal: `signal` (sampled at `fs_hz`) through the
+/// analog weighting filter, starting from rest.
+///
+/// The signal is zero-padded by at least 30 s (so that the filter's memory
+/// does not wrap around), transformed by an FFT, multiplied at every bin by
+/// the exact analog response [`weighting`] and transformed back; the result
+/// is the first `signal.len()` samples. At the bins this is exact; it is the
+/// causal response to a signal that is zero before its first sample, so it
+/// has the filter's start-up transient, as a measuring instrument would
+/// (for a sine of 0.5 Hz switched on at t = 0, the RMS over 10 s is 5 %
+/// below the steady state; the transient is gone after about 5 s). Cutting
+/// the analog response at the Nyquist frequency leaves a small ringing
+/// before sharp events (about 0.1 % of an impulse response's peak at 500 Hz).
+/// Errors if `fs_hz` is not finite and > 0 or a sample is not finite.
+///
+/// ```
+/// use fullcar_core::metrics::{weighted_signal, Weighting};
+/// let y = weighted_signal(&[0.0, 1.0, 0.0, -1.0], 100.0, Weighting::Wd).unwrap();
+/// assert_eq!(y.len(), 4);
+/// ```
+pub fn weighted_signal(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<Vec<f64>> {
+    check_sampled(signal, "fs_hz", fs_hz)?;
+    if signal.is_empty() {
+        return Ok(Vec::new());
+    }
+    let n = signal.len();
+    let padded = (n + (SETTLE_S * fs_hz).ceil() as usize).next_power_of_two();
+    let mut buf: Vec<Complex64> = signal.iter().map(|&x| Complex64::new(x, 0.0)).collect();
+    buf.resize(padded, Complex64::new(0.0, 0.0));
+    let mut planner = FftPlanner::<f64>::new();
+    planner.plan_fft_forward(padded).process(&mut buf);
+    let df = fs_hz / padded as f64;
+    for (k, b) in buf.iter_mut().enumerate() {
+        let f = if k <= padded / 2 { k as f64 * df } else { (k as f64 - padded as f64) * df };
+        *b *= weighting(f, w);
+    }
+    planner.plan_fft_inverse(padded).process(&mut buf);
+    Ok(buf[..n].iter().map(|c| c.re / padded as f64).collect())
+}
+
+/// RMS of [`weighted_signal`]: ISO 2631-1's weighted r.m.s. acceleration
+/// `a_w` (m/s^2 for an acceleration in m/s^2; rad/s^2 with [`Weighting::We`]).
+///
+/// ```
+/// use fullcar_core::metrics::{weighted_rms, Weighting};
+/// let fs = 1000.0;
+/// let a: Vec<f64> = (0..20_000).map(|i| (2.0 * std::f64::consts::PI * 8.0 * i as f64 / fs).sin()).collect();
+/// let aw = weighted_rms(&a, fs, Weighting::Wk).unwrap();
+/// assert!((aw - 1.036 / 2f64.sqrt()).abs() < 0.01);
+/// ```
+pub fn weighted_rms(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<f64> {
+    Ok(rms(&weighted_signal(signal, fs_hz, w)?))
+}
