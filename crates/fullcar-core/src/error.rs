@@ -35,6 +35,17 @@ pub enum Error {
         /// The parser's message (names the key and line).
         message: String,
     },
+    /// A line of a text data file (e.g. a road CSV) is malformed. `line` is
+    /// 1-based, counting the header.
+    #[error("{source_name} line {line}: {message}")]
+    DataLine {
+        /// Where the data came from (a file path or `<string>`).
+        source_name: String,
+        /// The 1-based line number.
+        line: usize,
+        /// What is wrong, naming the column and value.
+        message: String,
+    },
     /// A file could not be read or written.
     #[error("{path}: {message}")]
     Io {

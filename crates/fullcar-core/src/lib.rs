@@ -2,7 +2,8 @@
 //!
 //! The engine of fullcar: typed vehicle parameters ([`params`]), full-car
 //! state-space models with actuator dynamics ([`model`]) and the
-//! linear-systems toolbox ([`lti`]).
+//! linear-systems toolbox ([`lti`]), road profiles ([`road`]) and signal
+//! metrics such as ISO 2631-1 weighted accelerations ([`metrics`]).
 //!
 //! Conventions: SI units everywhere; ISO 8855 axes (x forward, y left,
 //! z up); pitch positive nose-down, roll positive left-side-up; corners
@@ -18,7 +19,9 @@
 
 pub mod error;
 pub mod lti;
+pub mod metrics;
 pub mod model;
 pub mod params;
+pub mod road;
 
 pub use error::{Error, Result};

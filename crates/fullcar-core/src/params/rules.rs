@@ -9,6 +9,8 @@ pub enum Rule {
     Positive,
     /// Finite and non-negative (damping coefficients).
     NonNegative,
+    /// Finite, any sign (heights, offsets).
+    Finite,
 }
 
 impl Rule {

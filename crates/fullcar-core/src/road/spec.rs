@@ -1,0 +1,259 @@
+//! The `[road]` table of a scenario: one spec per road kind.
+
+use super::events::Sides;
+use super::iso8608::RoughnessClass;
+use crate::error::Result;
+use crate::params::parse_toml;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// A scenario's `[road]` table, selected by `kind`. Unknown kinds and keys
+/// are errors; [`RoadSpec::resolve`] validates every value and names the
+/// field (`road.speed_mps must be > 0, got -3`).
+///
+/// ```
+/// use fullcar_core::road::RoadSpec;
+/// let spec = RoadSpec::from_toml_str("kind = \"iso8608\"\nclass = \"C\"\nspeed_mps = 20.0\nseed = 7\nlength_m = 500.0", "<road>").unwrap();
+/// assert!(matches!(spec, RoadSpec::Iso8608(_)));
+/// assert!(RoadSpec::from_toml_str("kind = \"bump\"\nheight_m = 0.1\nwidth_s = 0.1\nspeed_mps = 5.0\ncolour = 1", "<road>").is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum RoadSpec {
+    /// `kind = "bump"`: one raised-cosine bump (or dip).
+    Bump(BumpRoadSpec),
+    /// `kind = "double_bump"`: the sum of several bumps.
+    DoubleBump(MultiBumpRoadSpec),
+    /// `kind = "iso8608"`: a random road of an ISO 8608 class.
+    Iso8608(Iso8608RoadSpec),
+    /// `kind = "csv"`: a measured two-track profile.
+    Csv(CsvRoadSpec),
+    /// `kind = "step"`: a step up (or down).
+    Step(StepRoadSpec),
+    /// `kind = "sine"`: a sine starting from zero.
+    Sine(SineRoadSpec),
+}
+
+impl RoadSpec {
+    /// Parses a road table (the body of `[road]`) from TOML text.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
+        parse_toml(text, source_name)
+    }
+}
+
+/// One bump of a [`MultiBumpRoadSpec`]:
+/// `z = height_m / 2 * (1 - cos(2 pi (t - start_s) / width_s))` on
+/// `[start_s, start_s + width_s]` (time at the front axle), 0 outside.
+///
+/// ```
+/// use fullcar_core::road::{BumpSpec, Sides};
+/// let b = BumpSpec { height_m: 0.05, start_s: 1.0, width_s: 0.1, sides: Sides::Left };
+/// assert_eq!(b.sides, Sides::Left);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BumpSpec {
+    /// Peak height, m (negative for a dip).
+    pub height_m: f64,
+    /// Time at which the front axle starts the bump, s (>= 0; default 0).
+    #[serde(default)]
+    pub start_s: f64,
+    /// Duration of the bump under one wheel, s (> 0).
+    pub width_s: f64,
+    /// `both` (default), `left` or `right`.
+    #[serde(default)]
+    pub sides: Sides,
+}
+
+/// `kind = "bump"`: the fields of a [`BumpSpec`] plus the speed.
+///
+/// ```
+/// use fullcar_core::road::{BumpRoadSpec, Sides};
+/// let b = BumpRoadSpec { height_m: -0.03, start_s: 0.5, width_s: 0.2, sides: Sides::Both, speed_mps: 10.0 };
+/// assert_eq!(b.bump().height_m, -0.03);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BumpRoadSpec {
+    /// Peak height, m (negative for a dip).
+    pub height_m: f64,
+    /// Time at which the front axle starts the bump, s (>= 0; default 0).
+    #[serde(default)]
+    pub start_s: f64,
+    /// Duration of the bump under one wheel, s (> 0).
+    pub width_s: f64,
+    /// `both` (default), `left` or `right`.
+    #[serde(default)]
+    pub sides: Sides,
+    /// Forward speed, m/s (> 0): sets the front-to-rear delay.
+    pub speed_mps: f64,
+}
+
+impl BumpRoadSpec {
+    /// The bump alone.
+    pub fn bump(&self) -> BumpSpec {
+        BumpSpec { height_m: self.height_m, start_s: self.start_s, width_s: self.width_s, sides: self.sides }
+    }
+}
+
+/// `kind = "double_bump"`: `bumps = [{ height_m, start_s, width_s, sides }, ...]`
+/// (one or more, summed where they overlap) and the speed.
+///
+/// ```
+/// use fullcar_core::road::{BumpSpec, MultiBumpRoadSpec, Sides};
+/// let b = BumpSpec { height_m: 0.05, start_s: 0.5, width_s: 0.1, sides: Sides::Both };
+/// let spec = MultiBumpRoadSpec { bumps: vec![b, BumpSpec { start_s: 1.5, ..b }], speed_mps: 10.0 };
+/// assert_eq!(spec.bumps.len(), 2);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MultiBumpRoadSpec {
+    /// The bumps.
+    pub bumps: Vec<BumpSpec>,
+    /// Forward speed, m/s (> 0).
+    pub speed_mps: f64,
+}
+
+/// `kind = "iso8608"`: a random road of an ISO 8608 class (see the
+/// generator and the left/right coherence model in
+/// [`road`](crate::road#iso-8608-random-roads)).
+///
+/// ```
+/// use fullcar_core::road::{Iso8608RoadSpec, RoughnessClass};
+/// let s = Iso8608RoadSpec::new(RoughnessClass::B, 20.0, 42);
+/// assert_eq!(s.n_min_cycles_per_m, 0.011);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Iso8608RoadSpec {
+    /// Road class `"A"` .. `"H"`.
+    pub class: RoughnessClass,
+    /// Forward speed, m/s (> 0).
+    pub speed_mps: f64,
+    /// Seed of the random phases (default 0): the same seed gives the same road.
+    #[serde(default)]
+    pub seed: u64,
+    /// Generated length, m (the profile repeats after it). Default: what the
+    /// scenario duration needs, `speed * duration + wheelbase`, and at least
+    /// `2 / n_min`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_m: Option<f64>,
+    /// Lowest spatial frequency generated, cycles/m (default 0.011, ISO 8608's lower band edge).
+    #[serde(default = "default_n_min")]
+    pub n_min_cycles_per_m: f64,
+    /// Highest spatial frequency generated, cycles/m (default 2.83, ISO 8608's upper band edge).
+    #[serde(default = "default_n_max")]
+    pub n_max_cycles_per_m: f64,
+    /// `c` of the coherence model `coh(n) = exp(-c n track)` (default 2; 0: identical tracks).
+    #[serde(default = "default_coherence_decay")]
+    pub coherence_decay: f64,
+    /// Track width for the coherence, m (default: the vehicle's front track).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track_m: Option<f64>,
+    /// Length of a raised-cosine fade-in from zero height, m (default 0:
+    /// none, the periodic profile is used as it is, also behind distance 0).
+    /// With a fade-in the road is 0 before distance 0.
+    #[serde(default)]
+    pub fade_in_m: f64,
+}
+
+fn default_n_min() -> f64 {
+    0.011
+}
+
+fn default_n_max() -> f64 {
+    2.83
+}
+
+fn default_coherence_decay() -> f64 {
+    2.0
+}
+
+impl Iso8608RoadSpec {
+    /// A spec with every optional field at its default.
+    pub fn new(class: RoughnessClass, speed_mps: f64, seed: u64) -> Self {
+        Self {
+            class,
+            speed_mps,
+            seed,
+            length_m: None,
+            n_min_cycles_per_m: default_n_min(),
+            n_max_cycles_per_m: default_n_max(),
+            coherence_decay: default_coherence_decay(),
+            track_m: None,
+            fade_in_m: 0.0,
+        }
+    }
+}
+
+/// `kind = "csv"`: a measured profile (see [`MeasuredProfile`](super::MeasuredProfile)
+/// for the format). The front axle is at the first distance at `t = 0` and
+/// moves at `speed_mps`; outside the file's range the end heights are held
+/// (rates 0).
+///
+/// ```
+/// use fullcar_core::road::CsvRoadSpec;
+/// let s = CsvRoadSpec { path: "roads/lane.csv".into(), speed_mps: 15.0 };
+/// assert!(s.path.is_relative());
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvRoadSpec {
+    /// The CSV file; relative paths are taken from the context's base directory.
+    pub path: PathBuf,
+    /// Forward speed, m/s (> 0).
+    pub speed_mps: f64,
+}
+
+/// `kind = "step"`: `z = height_m` for `t >= start_s` (front axle), 0
+/// before. Rates are 0 (the Dirac at the edge is not represented).
+///
+/// ```
+/// use fullcar_core::road::{Sides, StepRoadSpec};
+/// let s = StepRoadSpec { height_m: 0.02, start_s: 0.1, sides: Sides::Both, speed_mps: 10.0 };
+/// assert_eq!(s.height_m, 0.02);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepRoadSpec {
+    /// Step height, m (negative for a step down).
+    pub height_m: f64,
+    /// Time the front axle meets the step, s (>= 0; default 0).
+    #[serde(default)]
+    pub start_s: f64,
+    /// `both` (default), `left` or `right`.
+    #[serde(default)]
+    pub sides: Sides,
+    /// Forward speed, m/s (> 0): sets the front-to-rear delay.
+    pub speed_mps: f64,
+}
+
+/// `kind = "sine"`: `z = amplitude_m sin(2 pi frequency_hz (t - start_s))`
+/// for `t >= start_s`, 0 before. The rear wheels see it `wheelbase / speed`
+/// later, or at the same time with `in_phase_rear = true` (a four-post rig
+/// driving all wheels together).
+///
+/// ```
+/// use fullcar_core::road::{SineRoadSpec, Sides};
+/// let s = SineRoadSpec { amplitude_m: 0.01, frequency_hz: 1.5, start_s: 0.0, sides: Sides::Both, speed_mps: 10.0, in_phase_rear: false };
+/// assert_eq!(s.frequency_hz, 1.5);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineRoadSpec {
+    /// Amplitude, m.
+    pub amplitude_m: f64,
+    /// Frequency, Hz (> 0).
+    pub frequency_hz: f64,
+    /// Start time at the front axle, s (>= 0; default 0).
+    #[serde(default)]
+    pub start_s: f64,
+    /// `both` (default), `left` or `right`.
+    #[serde(default)]
+    pub sides: Sides,
+    /// Forward speed, m/s (> 0).
+    pub speed_mps: f64,
+    /// Rear wheels in phase with the front ones (no delay); default false.
+    #[serde(default)]
+    pub in_phase_rear: bool,
+}
