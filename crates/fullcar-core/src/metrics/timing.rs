@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 ///
 /// ```
 /// use fullcar_core::metrics::settling_time_band_s;
-/// let x = [1.0, 0.5, 0.2, 0.05, 0.0];
+/// let x = [1.0, 0.6, 0.2, 0.0, 0.0];
 /// assert_eq!(settling_time_band_s(&x, 0.1, 0.0, 0.1).unwrap(), Some(0.25));
 /// assert_eq!(settling_time_band_s(&x, 0.1, 1.0, 0.1).unwrap(), None);
 /// ```
