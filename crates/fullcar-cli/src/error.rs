@@ -30,6 +30,7 @@ impl From<CoreError> for CliError {
             | CoreError::InapplicableParameter { .. }
             | CoreError::Toml { .. }
             | CoreError::Io { .. }
+            | CoreError::DataLine { .. }
             | CoreError::UnknownName { .. }
             | CoreError::Dimension(_)
             | CoreError::NonFinite(_)

@@ -7,10 +7,10 @@
 mod cmd;
 mod error;
 mod model_args;
+mod summary_json;
 mod table;
 
 use clap::{Parser, Subcommand};
-use error::CliError;
 
 /// Design and test active vehicle suspensions.
 #[derive(Parser)]
@@ -19,14 +19,19 @@ use error::CliError;
     version,
     about = "Design and test active vehicle suspensions",
     long_about = "fullcar builds linear full-car suspension models from vehicle parameters \
-(7-DOF body + wheels, with optional actuator dynamics), and prints them for inspection.\n\n\
+(7-DOF body + wheels, with optional actuator dynamics), designs controllers (LQR, LQG), \
+drives the car over roads (bumps, ISO 8608 random roads, measured profiles) and reports \
+ride and handling metrics (ISO 2631 weighted RMS, suspension travel, tyre load).\n\n\
 Units are SI throughout; axes follow ISO 8855 (x forward, y left, z up; pitch positive \
 nose-down, roll positive left-side-up); corners are ordered FL, FR, RL, RR.",
     after_help = "Examples:\n  \
 fullcar model                                  # the thesis car, full 7-DOF model\n  \
 fullcar model --kind quarter                   # 2-DOF quarter car\n  \
 fullcar model --actuator electro_hydraulic     # 22 states: + valve and force per corner\n  \
-fullcar model --vehicle my_car.toml --json     # matrices and poles as JSON\n\n\
+fullcar model --vehicle my_car.toml --json     # matrices and poles as JSON\n  \
+fullcar scenarios                              # the built-in scenarios\n  \
+fullcar run double-bump-up --summary-json s.json\n  \
+fullcar compare thesis-comparison --controllers passive,lqr,lqg\n\n\
 Exit codes: 0 ok, 1 a run failed, 2 bad input."
 )]
 struct Cli {
@@ -38,20 +43,30 @@ struct Cli {
 enum Command {
     /// Print a model: states, inputs, outputs, natural frequencies and damping.
     Model(cmd::model::ModelCmd),
+    /// Design an LQR for a model and print its diagnostics.
+    Design(cmd::design::DesignCmd),
+    /// Reduce a model by balanced truncation.
+    Reduce(cmd::reduce::ReduceCmd),
+    /// List the built-in scenarios, or print one as TOML.
+    Scenarios(cmd::scenarios::ScenariosCmd),
+    /// Run a scenario and print (or save) its metric summary.
+    Run(cmd::run::RunCmd),
+    /// Run several controllers on one scenario and tabulate their metrics.
+    Compare(cmd::compare::CompareCmd),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(c) => c.run(),
+        Command::Design(c) => c.run(),
+        Command::Reduce(c) => c.run(),
+        Command::Scenarios(c) => c.run(),
+        Command::Run(c) => c.run(),
+        Command::Compare(c) => c.run(),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
         std::process::exit(e.exit_code());
     }
-}
-
-#[allow(dead_code)]
-fn _assert_error_is_send(e: CliError) -> impl Send {
-    e
 }

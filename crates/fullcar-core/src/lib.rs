@@ -18,10 +18,18 @@
 #![warn(missing_docs)]
 
 pub mod error;
-pub mod lti;
-pub mod metrics;
-pub mod model;
 pub mod params;
+pub mod model;
+pub mod lti;
+pub mod control;
 pub mod road;
+pub mod sim;
+pub mod metrics;
+pub mod scenario;
 
 pub use error::{Error, Result};
+
+/// The dense matrix crate of the public API (`faer::Mat<f64>` everywhere).
+pub use faer;
+/// Complex numbers of the public API (poles, frequency responses).
+pub use num_complex;

@@ -1,3 +1,8 @@
 //! One module per subcommand.
 
+pub mod compare;
+pub mod design;
 pub mod model;
+pub mod reduce;
+pub mod run;
+pub mod scenarios;

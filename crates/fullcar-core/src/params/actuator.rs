@@ -217,9 +217,20 @@ pub struct ActuatorSpec {
     /// Electro-hydraulic servo-valve time constant, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub valve_time_constant_s: Option<f64>,
+    /// Command saturation, N (any model; used by the simulation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_limit_n: Option<f64>,
+    /// Command rate limit, N/s (any model; used by the simulation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_limit_n_per_s: Option<f64>,
 }
 
 impl ActuatorSpec {
+    /// The command limits given in the table.
+    pub fn limits(&self) -> crate::sim::ActuatorLimits {
+        crate::sim::ActuatorLimits { force_limit_n: self.force_limit_n, rate_limit_n_per_s: self.rate_limit_n_per_s }
+    }
+
     /// Resolves to a validated [`Actuator`]; a parameter that the chosen
     /// model does not take is an error naming it.
     ///

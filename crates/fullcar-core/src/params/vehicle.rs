@@ -49,6 +49,11 @@ macro_rules! vehicle_fields {
             /// Preset to start from (default `thesis`).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub preset: Option<String>,
+            /// In a scenario's `[vehicle]` table: a vehicle TOML file to start
+            /// from (relative to the scenario file); the preset and fields
+            /// given beside it override the file's.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub file: Option<String>,
             $( $(#[doc = $doc])* #[serde(default, skip_serializing_if = "Option::is_none")] pub $name: Option<f64>, )*
         }
 
@@ -76,6 +81,22 @@ macro_rules! vehicle_fields {
         impl VehicleOverrides {
             fn apply_to(&self, base: &mut VehicleParams) {
                 $( if let Some(v) = self.$name { base.$name = v; } )*
+            }
+
+            /// Takes every field that `other` sets (and its preset, if any).
+            pub fn merge_from(&mut self, other: &VehicleOverrides) {
+                if other.preset.is_some() {
+                    self.preset = other.preset.clone();
+                }
+                $( if other.$name.is_some() { self.$name = other.$name; } )*
+            }
+
+            /// Sets field `name` (dotted paths in sweeps); false if no such field.
+            pub fn set_field(&mut self, name: &str, value: f64) -> bool {
+                match name {
+                    $( stringify!($name) => { self.$name = Some(value); true } )*
+                    _ => false,
+                }
             }
         }
     };
@@ -159,9 +180,30 @@ impl VehicleOverrides {
         parse_toml(text, source_name)
     }
 
-    /// Reads a vehicle TOML file (unknown keys are an error).
+    /// Reads a vehicle TOML file (unknown keys are an error; a vehicle file
+    /// cannot itself name another `file`).
     pub fn from_file(path: &Path) -> Result<Self> {
-        read_toml_file(path)
+        let o: Self = read_toml_file(path)?;
+        if o.file.is_some() {
+            return Err(Error::InapplicableParameter {
+                field: format!("{}: file", path.display()),
+                reason: "is only accepted in a scenario's [vehicle] table".into(),
+            });
+        }
+        Ok(o)
+    }
+
+    /// Resolves relative to `base_dir`: the `file` (if any) first, then the
+    /// preset and fields given here.
+    pub fn resolve_in(&self, base_dir: &Path) -> Result<VehicleParams> {
+        match &self.file {
+            None => self.resolve(),
+            Some(f) => {
+                let mut merged = Self::from_file(&base_dir.join(f))?;
+                merged.merge_from(self);
+                merged.resolve()
+            }
+        }
     }
 
     /// The preset with the overrides applied, validated.

@@ -37,6 +37,11 @@ impl Sides {
     pub(crate) fn includes_wheel(self, wheel: usize) -> bool {
         if wheel % 2 == 0 { self.includes_left() } else { self.includes_right() }
     }
+
+    /// The wheels (FL, FR, RL, RR) that see the event.
+    pub(crate) fn mask(self) -> [bool; 4] {
+        std::array::from_fn(|w| self.includes_wheel(w))
+    }
 }
 
 /// The shape of one event, as a function of the time `t_s` at which the
@@ -56,7 +61,8 @@ pub(crate) enum Shape {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Event {
     pub shape: Shape,
-    pub sides: Sides,
+    /// Which wheels (FL, FR, RL, RR) see it.
+    pub wheels: [bool; 4],
 }
 
 impl Shape {
@@ -99,7 +105,7 @@ pub(crate) fn eval_events(events: &[Event], t_wheel: &[f64; 4], heights: &mut [f
     *rates = [0.0; 4];
     for ev in events {
         for w in 0..4 {
-            if ev.sides.includes_wheel(w) {
+            if ev.wheels[w] {
                 let (z, v) = ev.shape.eval(t_wheel[w]);
                 heights[w] += z;
                 rates[w] += v;

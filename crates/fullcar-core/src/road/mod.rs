@@ -73,4 +73,7 @@ pub use csv::{MeasuredProfile, ROAD_CSV_HEADER};
 pub use events::Sides;
 pub use iso8608::{RoughnessClass, ISO8608_N0_CYCLES_PER_M};
 pub use resolved::Road;
-pub use spec::{BumpRoadSpec, BumpSpec, CsvRoadSpec, Iso8608RoadSpec, MultiBumpRoadSpec, RoadSpec, SineRoadSpec, StepRoadSpec};
+pub use spec::{
+    BumpRoadSpec, BumpSpec, CsvRoadSpec, Iso8608RoadSpec, MultiBumpRoadSpec, RoadSpec, SineRoadSpec, StepRoadSpec,
+    WheelBumpSpec, WheelBumpsRoadSpec, WHEEL_BUMPS_DEFAULT_SPEED_MPS,
+};

@@ -5,7 +5,9 @@ use super::csv::MeasuredProfile;
 use super::events::{Event, Shape};
 use super::iso8608::{band_lines, RandomRoad};
 use super::resolved::{Road, Source};
-use super::spec::{BumpSpec, Iso8608RoadSpec, RoadSpec};
+use super::spec::{BumpSpec, Iso8608RoadSpec, RoadSpec, WHEEL_BUMPS_DEFAULT_SPEED_MPS};
+
+const WHEELS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 use crate::error::{Error, Result};
 use crate::params::Rule;
 
@@ -20,7 +22,7 @@ impl BumpSpec {
     fn event(&self) -> Event {
         Event {
             shape: Shape::Bump { height_m: self.height_m, start_s: self.start_s, width_s: self.width_s },
-            sides: self.sides,
+            wheels: self.sides.mask(),
         }
     }
 }
@@ -38,6 +40,7 @@ impl RoadSpec {
             RoadSpec::Iso8608(s) => s.speed_mps,
             RoadSpec::Csv(s) => s.speed_mps,
             RoadSpec::Step(s) => s.speed_mps,
+            RoadSpec::WheelBumps(s) => s.speed_mps.unwrap_or(WHEEL_BUMPS_DEFAULT_SPEED_MPS),
             RoadSpec::Sine(s) => s.speed_mps,
         }
     }
@@ -79,18 +82,42 @@ impl RoadSpec {
                 }
                 Ok(events(s.bumps.iter().map(BumpSpec::event).collect(), false))
             }
+            RoadSpec::WheelBumps(s) => {
+                if s.bumps.is_empty() {
+                    return Err(Error::InapplicableParameter {
+                        field: "road.bumps".into(),
+                        reason: "must list at least one bump".into(),
+                    });
+                }
+                let mut evs = Vec::with_capacity(s.bumps.len());
+                for (i, b) in s.bumps.iter().enumerate() {
+                    let prefix = format!("road.bumps[{i}]");
+                    let wheel = WHEELS.iter().position(|w| *w == b.wheel).ok_or_else(|| Error::UnknownName {
+                        what: format!("{prefix}.wheel"),
+                        name: b.wheel.clone(),
+                        expected: WHEELS.join(", "),
+                    })?;
+                    Rule::Finite.check(&format!("{prefix}.height_m"), b.height_m)?;
+                    Rule::NonNegative.check(&format!("{prefix}.start_s"), b.start_s)?;
+                    Rule::Positive.check(&format!("{prefix}.width_s"), b.width_s)?;
+                    let shape = Shape::Bump { height_m: b.height_m, start_s: b.start_s, width_s: b.width_s };
+                    evs.push(Event { shape, wheels: std::array::from_fn(|w| w == wheel) });
+                }
+                // Each bump is timed at its own wheel: no front-to-rear delay.
+                Ok(events(evs, true))
+            }
             RoadSpec::Step(s) => {
                 Rule::Finite.check("road.height_m", s.height_m)?;
                 Rule::NonNegative.check("road.start_s", s.start_s)?;
                 let shape = Shape::Step { height_m: s.height_m, start_s: s.start_s };
-                Ok(events(vec![Event { shape, sides: s.sides }], false))
+                Ok(events(vec![Event { shape, wheels: s.sides.mask() }], false))
             }
             RoadSpec::Sine(s) => {
                 Rule::Finite.check("road.amplitude_m", s.amplitude_m)?;
                 Rule::Positive.check("road.frequency_hz", s.frequency_hz)?;
                 Rule::NonNegative.check("road.start_s", s.start_s)?;
                 let shape = Shape::Sine { amplitude_m: s.amplitude_m, frequency_hz: s.frequency_hz, start_s: s.start_s };
-                Ok(events(vec![Event { shape, sides: s.sides }], s.in_phase_rear))
+                Ok(events(vec![Event { shape, wheels: s.sides.mask() }], s.in_phase_rear))
             }
             RoadSpec::Csv(s) => {
                 let path = if s.path.is_absolute() { s.path.clone() } else { ctx.base_dir.join(&s.path) };

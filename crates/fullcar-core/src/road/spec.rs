@@ -32,6 +32,54 @@ pub enum RoadSpec {
     Step(StepRoadSpec),
     /// `kind = "sine"`: a sine starting from zero.
     Sine(SineRoadSpec),
+    /// `kind = "wheel_bumps"`: bumps timed per wheel, no front-to-rear delay
+    /// (the thesis's ch. 4.3 comparison road).
+    WheelBumps(WheelBumpsRoadSpec),
+}
+
+/// Default (informational) speed of a `wheel_bumps` road, m/s.
+pub const WHEEL_BUMPS_DEFAULT_SPEED_MPS: f64 = 10.0;
+
+/// One bump of a [`WheelBumpsRoadSpec`], under one wheel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelBumpSpec {
+    /// `fl`, `fr`, `rl` or `rr`.
+    pub wheel: String,
+    /// Peak height, m (negative for a dip).
+    pub height_m: f64,
+    /// Time at which this wheel starts the bump, s.
+    #[serde(default)]
+    pub start_s: f64,
+    /// Duration, s.
+    pub width_s: f64,
+}
+
+/// `kind = "wheel_bumps"`: `bumps = [{ wheel, height_m, start_s, width_s }, ...]`,
+/// each raised-cosine bump timed at its own wheel (the rear wheels do not
+/// repeat the front ones), e.g. the thesis's ch. 4.3 road with different
+/// left and right heights. `speed_mps` (default 10) is informational.
+///
+/// ```
+/// use fullcar_core::road::{RoadContext, RoadSpec};
+/// let spec = RoadSpec::from_toml_str(
+///     "kind = \"wheel_bumps\"\nbumps = [{ wheel = \"rl\", height_m = 0.2, start_s = 6.0, width_s = 1.0 }]",
+///     "<road>",
+/// ).unwrap();
+/// let road = spec.resolve(&RoadContext::new(2.8, 1.5)).unwrap();
+/// let mut z = [0.0; 4];
+/// road.heights(6.5, &mut z);
+/// assert_eq!(z[..2], [0.0, 0.0]);
+/// assert!((z[2] - 0.2).abs() < 1e-12 && z[3] == 0.0);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelBumpsRoadSpec {
+    /// The bumps.
+    pub bumps: Vec<WheelBumpSpec>,
+    /// Forward speed, m/s (informational).
+    #[serde(default)]
+    pub speed_mps: Option<f64>,
 }
 
 impl RoadSpec {

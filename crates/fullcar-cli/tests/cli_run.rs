@@ -1,0 +1,117 @@
+//! `fullcar run | compare | scenarios | design | reduce`: outputs and exit codes.
+
+use std::process::Command;
+
+fn fullcar(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_fullcar")).args(args).output().expect("run fullcar")
+}
+
+fn tmpdir() -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("fullcar-cli-run-{}-{:?}", std::process::id(), std::thread::current().id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn run_writes_the_summary_json() {
+    let p = tmpdir().join("summary.json");
+    let out = fullcar(&["run", "single-bump-up", "--summary-json", p.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stdout.is_empty());
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    assert_eq!(v["scenario"], "single-bump-up");
+    assert_eq!(v["controller"], "lqr");
+    let heave = &v["metrics"]["heave"];
+    for m in ["peak_abs", "rms", "settling_time_s", "rise_time_s"] {
+        assert!(heave[m].as_f64().is_some(), "heave.{m} missing: {heave}");
+    }
+    assert!(v["metrics"]["heave_accel"]["wk_rms"].as_f64().unwrap() > 0.0);
+    assert!(v["metrics"]["pitch_accel"]["we_rms"].as_f64().unwrap() > 0.0);
+    assert!(v["metrics"]["overall"]["susp_travel_peak"].as_f64().unwrap() > 0.0);
+    // No temporary file is left beside it.
+    let leftovers: Vec<_> = std::fs::read_dir(p.parent().unwrap()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+    assert!(leftovers.is_empty());
+}
+
+#[test]
+fn compare_json_has_the_baseline_and_improvements() {
+    let out = fullcar(&["compare", "double-bump-up", "--controllers", "passive,lqr", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["baseline"], "passive");
+    let row = v["rows"].as_array().unwrap().iter().find(|r| r["metric"] == "heave_accel.wk_rms").unwrap();
+    let (p, l) = (row["values"]["passive"].as_f64().unwrap(), row["values"]["lqr"].as_f64().unwrap());
+    let imp = row["improvement_pct"]["lqr"].as_f64().unwrap();
+    assert!((imp - 100.0 * (p - l) / p).abs() < 1e-9);
+    assert!(imp > 0.0);
+}
+
+#[test]
+fn scenarios_lists_and_shows() {
+    let out = fullcar(&["scenarios"]);
+    let s = String::from_utf8(out.stdout).unwrap();
+    for n in ["single-bump-up", "double-bump-down", "thesis-comparison", "iso8608-a", "iso8608-h"] {
+        assert!(s.contains(n), "{n} missing from {s}");
+    }
+    let out = fullcar(&["scenarios", "--show", "single-bump-up"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("kind = \"bump\""));
+    // The printed TOML runs as a file.
+    let p = tmpdir().join("bump.toml");
+    std::fs::write(&p, text).unwrap();
+    assert!(fullcar(&["run", p.to_str().unwrap(), "-q"]).status.success());
+}
+
+#[test]
+fn design_and_reduce_report_diagnostics() {
+    let out = fullcar(&["design", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in ["q", "r", "n", "k", "p", "closed_loop_poles", "residual", "condition"] {
+        assert!(!v[k].is_null(), "{k} missing");
+    }
+    assert!(v["residual"].as_f64().unwrap() < 1e-10);
+    assert_eq!(v["k"].as_array().unwrap().len(), 4);
+    let out = fullcar(&["design", "--reduce", "10", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["order"], 10);
+    assert_eq!(v["hsv"].as_array().unwrap().len(), 14);
+    assert!(v["error_bound"].as_f64().unwrap() > 0.0);
+    let out = fullcar(&["reduce", "--order", "8", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["a"].as_array().unwrap().len(), 8);
+    let hsv: Vec<f64> = v["hsv"].as_array().unwrap().iter().map(|h| h.as_f64().unwrap()).collect();
+    let bound: f64 = 2.0 * hsv[8..].iter().sum::<f64>();
+    assert!((v["error_bound"].as_f64().unwrap() - bound).abs() < 1e-12 * bound.max(1.0));
+}
+
+fn assert_exit(args: &[&str], code: i32, needle: &str) {
+    let out = fullcar(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: expected '{needle}' in '{err}'");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_input_exits_2_and_failed_runs_exit_1() {
+    assert_exit(&["run", "no-such-scenario"], 2, "unknown built-in scenario 'no-such-scenario'");
+    assert_exit(&["run", "/nonexistent/s.toml"], 2, "/nonexistent/s.toml");
+    let d = tmpdir();
+    let p = d.join("neg.toml");
+    std::fs::write(&p, "[road]\nkind = \"bump\"\nheight_m = 0.05\nwidth_s = 0.2\nspeed_mps = -1\n").unwrap();
+    assert_exit(&["run", p.to_str().unwrap()], 2, "road.speed_mps must be > 0, got -1");
+    assert_exit(&["compare", "single-bump-up", "--controllers", "passive,warp"], 2, "unknown controller kind 'warp'");
+    assert_exit(&["scenarios", "--show", "nope"], 2, "unknown built-in scenario 'nope'");
+    assert_exit(&["reduce", "--order", "99"], 2, "--order must be between 1 and 14");
+    assert_exit(&["design", "--weights", "fancy"], 2, "fancy");
+    assert_exit(&["design", "--reduce", "20"], 2, "controller.reduced_order must be between 1 and 13");
+    // A step RK4 cannot take is an input error (it names the largest stable step).
+    let p = d.join("rk4.toml");
+    std::fs::write(
+        &p,
+        "[actuator]\nmodel = \"electro_hydraulic\"\n[controller]\nkind = \"passive\"\n[road]\nkind = \"bump\"\nheight_m = 0.05\nwidth_s = 0.2\nspeed_mps = 10\n[sim]\nintegrator = \"rk4\"\ndt_s = 0.02\nduration_s = 1\nlog_rate_hz = 10\n",
+    )
+    .unwrap();
+    assert_exit(&["run", p.to_str().unwrap()], 2, "unstable RK4 step");
+}

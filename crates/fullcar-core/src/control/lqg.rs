@@ -1,0 +1,179 @@
+//! LQG: the LQR law on the state estimate of a Kalman filter.
+//!
+//! The estimator model is the LQR's design model (with or without actuator
+//! dynamics) augmented with one state per road input, modelled as
+//! low-pass-filtered white noise `r' = -r / tau_r + w`, `tau_r` = 1 s, so
+//! that the filter can estimate the road it does not measure (a pure random
+//! walk would leave the whole car-plus-road heave unobservable at s = 0).
+//! Road-rate inputs (tyre damping) are taken as zero by the estimator.
+//!
+//! Sensors (default): the four suspension deflections and the three body
+//! accelerations. Design noise intensities (continuous-time, per sensor):
+//! deflection `1e-9 m^2 s` (1 mm RMS at 1 kHz), accelerations
+//! `2.5e-6 (m/s^2)^2 s` (0.05 m/s^2 RMS at 1 kHz); road-rate process noise
+//! `1e-2 m^2/s`. The gain `L` solves the dual Riccati equation; the filter
+//! runs as the exact ZOH discretisation of
+//! `xh' = (A - L C) xh + B u + L (y - D u_prev)`.
+
+use super::Controller;
+use crate::error::{Error, Result};
+use crate::lti::{c2d, care, StateSpace};
+use crate::sim::Plant;
+use faer::Mat;
+
+/// Default LQG sensor set.
+pub const DEFAULT_SENSORS: [&str; 7] =
+    ["susp_defl_fl", "susp_defl_fr", "susp_defl_rl", "susp_defl_rr", "heave_accel", "pitch_accel", "roll_accel"];
+
+/// Design noise intensity of a sensor, by name (see the module docs).
+pub fn sensor_noise_intensity(name: &str) -> f64 {
+    if name.contains("accel") {
+        2.5e-6
+    } else if name.contains("vel") || name.contains("rate") {
+        1e-7
+    } else if name.contains("force") {
+        1e2
+    } else {
+        1e-9
+    }
+}
+
+/// Road-rate process noise intensity, m^2/s.
+pub const ROAD_PROCESS_NOISE: f64 = 1e-2;
+/// Time constant of the estimator's road model, s.
+pub const ROAD_TIME_CONSTANT_S: f64 = 1.0;
+
+/// An LQG controller running on a plant.
+#[derive(Debug, Clone)]
+pub struct Lqg {
+    name: String,
+    /// Discrete filter: `xh+ = phi xh + gamma_u u + gamma_y (y - D u_prev)`.
+    phi: Vec<f64>,
+    gamma_u: Vec<f64>,
+    gamma_y: Vec<f64>,
+    /// `D` of the sensors w.r.t. the commands.
+    d_yu: Vec<f64>,
+    /// Gain on the estimate (zero on the road states).
+    k: Vec<f64>,
+    sensor_rows: Vec<usize>,
+    ne: usize,
+    nu: usize,
+    ns: usize,
+    xh: Vec<f64>,
+    xn: Vec<f64>,
+    u_prev: Vec<f64>,
+    innov: Vec<f64>,
+    /// The estimator gain `L` (continuous time).
+    pub l: Mat<f64>,
+}
+
+impl Lqg {
+    /// Builds the filter for `design` (the LQR design model with its gain
+    /// `k_named` on its states) running at step `dt_s` on `plant`, reading
+    /// the plant outputs `sensors`.
+    pub fn new(
+        name: &str,
+        plant: &Plant,
+        design: &StateSpace,
+        k_named: &Mat<f64>,
+        sensors: &[String],
+        dt_s: f64,
+    ) -> Result<Self> {
+        let nx = design.nx();
+        let cmd: Vec<usize> = super::weights::command_inputs(design);
+        let road: Vec<usize> = design
+            .input_names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.starts_with("road_") && !n.starts_with("road_rate_"))
+            .map(|(i, _)| i)
+            .collect();
+        let (nu, nr, ns) = (cmd.len(), road.len(), sensors.len());
+        if ns == 0 {
+            return Err(Error::invalid("controller.sensors", "must name at least one output", 0.0));
+        }
+        let ne = nx + nr;
+        let ys: Vec<usize> = sensors.iter().map(|s| design.output_index(s)).collect::<Result<_>>()?;
+        let sensor_rows: Vec<usize> = sensors.iter().map(|s| plant.sys.output_index(s)).collect::<Result<_>>()?;
+        // Augmented estimator model.
+        let a = Mat::from_fn(ne, ne, |i, j| match (i < nx, j < nx) {
+            (true, true) => design.a[(i, j)],
+            (true, false) => design.b[(i, road[j - nx])],
+            (false, false) if i == j => -1.0 / ROAD_TIME_CONSTANT_S,
+            _ => 0.0,
+        });
+        let b = Mat::from_fn(ne, nu, |i, j| if i < nx { design.b[(i, cmd[j])] } else { 0.0 });
+        let c = Mat::from_fn(ns, ne, |i, j| if j < nx { design.c[(ys[i], j)] } else { design.d[(ys[i], road[j - nx])] });
+        let d_yu = Mat::from_fn(ns, nu, |i, j| design.d[(ys[i], cmd[j])]);
+        let w = Mat::from_fn(ne, ne, |i, j| if i == j && i >= nx { ROAD_PROCESS_NOISE } else { 0.0 });
+        let v = Mat::from_fn(ns, ns, |i, j| if i == j { sensor_noise_intensity(&sensors[i]) } else { 0.0 });
+        // Dual CARE: A P + P A' - P C' V^-1 C P + W = 0, L = P C' V^-1 = K'.
+        let sol = care(a.transpose(), c.transpose(), w.as_ref(), v.as_ref(), None)
+            .map_err(|e| Error::NoSolution(format!("Kalman filter design failed: {e}")))?;
+        let l = sol.k.transpose().to_owned();
+        let a_obs = &a - &l * &c;
+        let bu_in = Mat::from_fn(ne, nu + ns, |i, j| if j < nu { b[(i, j)] } else { l[(i, j - nu)] });
+        let obs = StateSpace::new(a_obs, bu_in, Mat::zeros(0, ne), Mat::zeros(0, nu + ns))?;
+        let disc = c2d(&obs, dt_s)?;
+        let flat = |m: &Mat<f64>, c0: usize, nc: usize| -> Vec<f64> {
+            (0..m.nrows()).flat_map(|i| (c0..c0 + nc).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect()
+        };
+        if k_named.nrows() != nu || k_named.ncols() != nx {
+            return Err(Error::Dimension(format!("LQG gain is {}x{}, expected {nu}x{nx}", k_named.nrows(), k_named.ncols())));
+        }
+        let k_aug = Mat::from_fn(nu, ne, |i, j| if j < nx { k_named[(i, j)] } else { 0.0 });
+        Ok(Self {
+            name: name.to_string(),
+            phi: flat(&disc.a, 0, ne),
+            gamma_u: flat(&disc.b, 0, nu),
+            gamma_y: flat(&disc.b, nu, ns),
+            d_yu: flat(&d_yu, 0, nu),
+            k: flat(&k_aug, 0, ne),
+            sensor_rows,
+            ne,
+            nu,
+            ns,
+            xh: vec![0.0; ne],
+            xn: vec![0.0; ne],
+            u_prev: vec![0.0; nu],
+            innov: vec![0.0; ns],
+            l,
+        })
+    }
+
+    /// The current state estimate (design states, then road heights).
+    pub fn estimate(&self) -> &[f64] {
+        &self.xh
+    }
+}
+
+impl Controller for Lqg {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self) {
+        self.xh.fill(0.0);
+        self.u_prev.fill(0.0);
+    }
+    fn update(&mut self, _t_s: f64, _x: &[f64], y: &[f64], u: &mut [f64]) {
+        let (ne, nu, ns) = (self.ne, self.nu, self.ns);
+        for (i, ui) in u.iter_mut().enumerate().take(nu) {
+            *ui = -self.k[i * ne..(i + 1) * ne].iter().zip(&self.xh).map(|(a, b)| a * b).sum::<f64>();
+        }
+        for i in 0..ns {
+            let dy: f64 = self.d_yu[i * nu..(i + 1) * nu].iter().zip(&self.u_prev).map(|(a, b)| a * b).sum();
+            self.innov[i] = y[self.sensor_rows[i]] - dy;
+        }
+    }
+    fn applied(&mut self, u: &[f64]) {
+        let (ne, nu, ns) = (self.ne, self.nu, self.ns);
+        for i in 0..ne {
+            let mut v: f64 = self.phi[i * ne..(i + 1) * ne].iter().zip(&self.xh).map(|(a, b)| a * b).sum();
+            v += self.gamma_u[i * nu..(i + 1) * nu].iter().zip(u).map(|(a, b)| a * b).sum::<f64>();
+            v += self.gamma_y[i * ns..(i + 1) * ns].iter().zip(&self.innov).map(|(a, b)| a * b).sum::<f64>();
+            self.xn[i] = v;
+        }
+        std::mem::swap(&mut self.xh, &mut self.xn);
+        self.u_prev.copy_from_slice(&u[..nu]);
+    }
+}

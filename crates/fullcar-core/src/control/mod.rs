@@ -1,0 +1,50 @@
+//! Controllers: one trait, one file per law.
+//!
+//! A controller is built for a specific [`Plant`](crate::sim::Plant) (it
+//! knows the plant's state and output layout) and is called once per step.
+
+mod lqg;
+mod lqr;
+mod passive;
+mod spec;
+mod state_feedback;
+mod weights;
+
+pub use lqg::{sensor_noise_intensity, Lqg, DEFAULT_SENSORS, ROAD_PROCESS_NOISE, ROAD_TIME_CONSTANT_S};
+pub use lqr::{design_lqr, design_model, reduce_for_design, DesignModel, LqrDesign, LqrSpec};
+pub use passive::Passive;
+pub use spec::{BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_REDUCED_ORDER};
+pub use state_feedback::StateFeedback;
+pub use weights::{command_inputs, Weights, WeightsSpec, BRYSON_LIMITS, FORCE_SCALE_N, RIDE_SCALES};
+
+use crate::sim::Plant;
+use faer::Mat;
+
+/// A discrete-time control law called once per simulation step.
+pub trait Controller: Send {
+    /// Short name used in tables and logs (`passive`, `lqr`, ...).
+    fn name(&self) -> &str;
+
+    /// Resets internal state (observers, integrators) before a run.
+    fn reset(&mut self);
+
+    /// Computes the commands `u` (one per actuator, N) at time `t_s` from the
+    /// plant's true state `x` and its measured outputs `y` (every named
+    /// output of the plant, read before the new command acts).
+    /// Must not allocate.
+    fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]);
+
+    /// Told the commands actually applied at this step (after saturation
+    /// and rate limits), so that observers propagate with the true input.
+    fn applied(&mut self, u: &[f64]) {
+        let _ = u;
+    }
+
+    /// The state matrix of the linear closed loop (plant plus controller
+    /// states), if the law is linear; used to check an RK4 step against the
+    /// fastest closed-loop eigenvalue. `None` means: check the plant alone.
+    fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
+        let _ = plant;
+        None
+    }
+}

@@ -1,0 +1,97 @@
+//! Static state feedback `u = -K x` on (a selection of) the plant state.
+
+use super::Controller;
+use crate::error::{Error, Result};
+use crate::sim::Plant;
+use faer::Mat;
+
+/// `u = -K x_plant`, with `K` already expressed in plant coordinates
+/// (see [`StateFeedback::from_design`] to map a gain designed on another
+/// state vector, e.g. one without actuator states or a reduced one).
+#[derive(Debug, Clone)]
+pub struct StateFeedback {
+    name: String,
+    /// Row-major gain, `nu x nx_plant`.
+    k: Vec<f64>,
+    nu: usize,
+    nx: usize,
+    gain: Mat<f64>,
+}
+
+impl StateFeedback {
+    /// A controller from a gain in plant coordinates (`nu x nx`).
+    pub fn new(name: &str, k_plant: Mat<f64>) -> Self {
+        let (nu, nx) = (k_plant.nrows(), k_plant.ncols());
+        let k = (0..nu).flat_map(|i| (0..nx).map(move |j| (i, j))).map(|(i, j)| k_plant[(i, j)]).collect();
+        Self { name: name.to_string(), k, nu, nx, gain: k_plant }
+    }
+
+    /// Maps a gain designed on `design_states` (named states; `k_design` is
+    /// `nu x n_design`) onto the plant: each design state must be a plant
+    /// state of the same name; plant states absent from the design get zero
+    /// gain. `projection` (`n_design x n_named`, e.g. a balanced-truncation
+    /// `T_left`) maps named states to design coordinates when the design
+    /// model is reduced: `u = -K_design T x_named`.
+    pub fn from_design(
+        name: &str,
+        plant: &Plant,
+        k_design: &Mat<f64>,
+        named_states: &[String],
+        projection: Option<&Mat<f64>>,
+    ) -> Result<Self> {
+        let k_named = match projection {
+            Some(t) => {
+                if t.nrows() != k_design.ncols() || t.ncols() != named_states.len() {
+                    return Err(Error::Dimension(format!(
+                        "projection is {}x{}, expected {}x{}",
+                        t.nrows(),
+                        t.ncols(),
+                        k_design.ncols(),
+                        named_states.len()
+                    )));
+                }
+                k_design * t
+            }
+            None => k_design.clone(),
+        };
+        if k_named.ncols() != named_states.len() || k_named.nrows() != plant.n_commands() {
+            return Err(Error::Dimension(format!(
+                "gain is {}x{}, expected {}x{}",
+                k_named.nrows(),
+                k_named.ncols(),
+                plant.n_commands(),
+                named_states.len()
+            )));
+        }
+        let mut k = Mat::zeros(plant.n_commands(), plant.sys.nx());
+        for (j, s) in named_states.iter().enumerate() {
+            let p = plant.sys.state_index(s)?;
+            for i in 0..k.nrows() {
+                k[(i, p)] = k_named[(i, j)];
+            }
+        }
+        Ok(Self::new(name, k))
+    }
+
+    /// The gain in plant coordinates.
+    pub fn gain(&self) -> &Mat<f64> {
+        &self.gain
+    }
+}
+
+impl Controller for StateFeedback {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self) {}
+    fn update(&mut self, _t_s: f64, x: &[f64], _y: &[f64], u: &mut [f64]) {
+        for (i, ui) in u.iter_mut().enumerate().take(self.nu) {
+            let row = &self.k[i * self.nx..(i + 1) * self.nx];
+            *ui = -row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
+        }
+    }
+    fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
+        let b = plant.b_commands();
+        Some(&plant.sys.a - &b * &self.gain)
+    }
+}

@@ -1,0 +1,122 @@
+//! The metric summary of a run: every metric of every reported output, under
+//! the names used in every summary (CLI JSON, Python, MCAP metadata).
+//!
+//! Per output (`heave`, `pitch`, `roll`, their `_rate` and `_accel`,
+//! `body_z_*`, `body_accel_*`, `susp_defl_*`, `tyre_defl_*`, `tyre_force_*`,
+//! `actuator_force_*`): `peak_abs`, `rms`, `settling_time_s`, `rise_time_s`.
+//! Accelerations add `vdv` and the ISO 2631-1 weighted RMS: `wk_rms` for
+//! vertical (`heave_accel`, `body_accel_*`), `we_rms` for rotational
+//! (`pitch_accel`, `roll_accel`). `tyre_force_*` adds `load_ratio_peak`
+//! (peak dynamic load over the static wheel load). `actuator_force_*` adds
+//! `power_mean_abs_w` (mean of |F v_susp|).
+//!
+//! The `overall` entry holds `susp_travel_peak` (largest over corners, m),
+//! `rattle_space_m`, `tyre_load_ratio_peak`, `actuator_force_peak` (N),
+//! `actuator_power_mean_abs_w` (sum over corners) and `comfort_wk_rms`
+//! (the heave acceleration's Wk RMS).
+
+use super::{peak_abs, rise_time_s, rms, settling_time_s, vdv, weighted_rms, Weighting};
+use crate::error::Result;
+use crate::params::VehicleParams;
+use crate::sim::SimResult;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+const G: f64 = 9.80665;
+
+/// Metrics by output name, then by metric name.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// `output -> metric -> value`.
+    pub metrics: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+impl Summary {
+    /// A metric by output and name.
+    pub fn get(&self, output: &str, metric: &str) -> Option<f64> {
+        self.metrics.get(output)?.get(metric).copied()
+    }
+
+    /// Every metric as `("output.metric", value)`, sorted.
+    pub fn flatten(&self) -> Vec<(String, f64)> {
+        self.metrics
+            .iter()
+            .flat_map(|(o, m)| m.iter().map(move |(k, v)| (format!("{o}.{k}"), *v)))
+            .collect()
+    }
+}
+
+fn reported(name: &str) -> bool {
+    const EXACT: [&str; 9] =
+        ["heave", "pitch", "roll", "heave_rate", "pitch_rate", "roll_rate", "heave_accel", "pitch_accel", "roll_accel"];
+    const PREFIX: [&str; 6] = ["body_z_", "body_accel_", "susp_defl_", "tyre_defl_", "tyre_force_", "actuator_force_"];
+    EXACT.contains(&name) || PREFIX.iter().any(|p| name.starts_with(p))
+}
+
+/// Static load on the wheel of corner `c` (`fl`...), N.
+fn static_wheel_load_n(v: &VehicleParams, corner: &str) -> f64 {
+    let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
+    let front = corner.starts_with('f');
+    let body_share = if front { b / (a + b) } else { a / (a + b) } / 2.0;
+    let mu = if front { v.unsprung_mass_front_kg } else { v.unsprung_mass_rear_kg };
+    (v.sprung_mass_kg * body_share + mu) * G
+}
+
+/// Computes the summary of `r` (see the module docs for the names).
+pub fn summarize(r: &SimResult, vehicle: &VehicleParams) -> Result<Summary> {
+    let fs = r.fs_hz();
+    let dt = r.dt_s;
+    let mut out: BTreeMap<String, BTreeMap<String, f64>> = BTreeMap::new();
+    let mut travel_peak = 0.0f64;
+    let mut load_ratio_peak = 0.0f64;
+    let mut force_peak = 0.0f64;
+    let mut power = 0.0f64;
+    for (name, s) in r.output_names.iter().zip(&r.outputs) {
+        if !reported(name) {
+            continue;
+        }
+        let mut m = BTreeMap::new();
+        m.insert("peak_abs".to_string(), peak_abs(s));
+        m.insert("rms".to_string(), rms(s));
+        m.insert("settling_time_s".to_string(), settling_time_s(s, dt)?);
+        if let Some(r) = rise_time_s(s, dt)? {
+            m.insert("rise_time_s".to_string(), r);
+        }
+        if name.ends_with("_accel") || name.starts_with("body_accel_") {
+            m.insert("vdv".to_string(), vdv(s, dt)?);
+            if name == "pitch_accel" || name == "roll_accel" {
+                m.insert("we_rms".to_string(), weighted_rms(s, fs, Weighting::We)?);
+            } else {
+                m.insert("wk_rms".to_string(), weighted_rms(s, fs, Weighting::Wk)?);
+            }
+        }
+        if name.starts_with("susp_defl_") {
+            travel_peak = travel_peak.max(peak_abs(s));
+        }
+        if let Some(c) = name.strip_prefix("tyre_force_") {
+            let ratio = peak_abs(s) / static_wheel_load_n(vehicle, c);
+            m.insert("load_ratio_peak".to_string(), ratio);
+            load_ratio_peak = load_ratio_peak.max(ratio);
+        }
+        if let Some(c) = name.strip_prefix("actuator_force_") {
+            force_peak = force_peak.max(peak_abs(s));
+            if let Ok(v) = r.output(&format!("susp_vel_{c}")) {
+                let p = s.iter().zip(v).map(|(f, v)| (f * v).abs()).sum::<f64>() / s.len().max(1) as f64;
+                m.insert("power_mean_abs_w".to_string(), p);
+                power += p;
+            }
+        }
+        out.insert(name.clone(), m);
+    }
+    let mut overall = BTreeMap::new();
+    overall.insert("susp_travel_peak".to_string(), travel_peak);
+    overall.insert("rattle_space_m".to_string(), vehicle.rattle_space_m);
+    overall.insert("tyre_load_ratio_peak".to_string(), load_ratio_peak);
+    overall.insert("actuator_force_peak".to_string(), force_peak);
+    overall.insert("actuator_power_mean_abs_w".to_string(), power);
+    if let Some(w) = out.get("heave_accel").and_then(|m| m.get("wk_rms")) {
+        overall.insert("comfort_wk_rms".to_string(), *w);
+    }
+    out.insert("overall".to_string(), overall);
+    Ok(Summary { metrics: out })
+}

@@ -1,0 +1,86 @@
+//! Running scenarios and comparing controllers on one scenario.
+
+use super::spec::Scenario;
+use crate::control::{ControllerSpec, LqrDesign};
+use crate::error::{Error, Result};
+use crate::metrics::{percent_improvement, summarize, Summary};
+use crate::model::build_model;
+use crate::sim::{simulate, Plant, SimResult};
+
+/// The outcome of one run.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Name of the controller that ran.
+    pub controller: String,
+    /// Time histories.
+    pub result: SimResult,
+    /// Metric summary.
+    pub summary: Summary,
+    /// The LQR design, for LQR and LQG.
+    pub design: Option<LqrDesign>,
+}
+
+/// Runs `scenario` with its own controller, or with `controller` instead.
+pub fn run_scenario(scenario: &Scenario, controller: Option<&ControllerSpec>) -> Result<RunOutput> {
+    let spec = controller.unwrap_or(&scenario.controller);
+    let plant = Plant::new(build_model(&scenario.vehicle, scenario.kind, &scenario.actuator)?)?;
+    let mut built = spec.build(&plant, &scenario.vehicle, scenario.kind, &scenario.actuator, scenario.sim.dt_s)?;
+    let result = simulate(&plant, built.controller.as_mut(), &scenario.road, &scenario.limits, &scenario.sim, None)?;
+    let summary = summarize(&result, &scenario.vehicle)?;
+    Ok(RunOutput { controller: built.controller.name().to_string(), result, summary, design: built.design })
+}
+
+/// One metric across controllers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComparisonRow {
+    /// `output.metric`, e.g. `heave_accel.wk_rms`.
+    pub metric: String,
+    /// Value per controller, in the table's controller order.
+    pub values: Vec<f64>,
+    /// Percent improvement over the baseline, `100 (baseline - value) / baseline`
+    /// (`None` where the baseline is zero).
+    pub improvement_pct: Vec<Option<f64>>,
+}
+
+/// Several controllers on one scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComparisonTable {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller names, in column order.
+    pub controllers: Vec<String>,
+    /// The baseline's name (the first controller).
+    pub baseline: String,
+    /// One row per metric.
+    pub rows: Vec<ComparisonRow>,
+}
+
+/// Runs every controller on `scenario`; the first is the baseline. `metrics`
+/// selects rows (`output.metric` names); empty means every metric of the
+/// summary.
+pub fn compare(scenario: &Scenario, controllers: &[ControllerSpec], metrics: &[String]) -> Result<ComparisonTable> {
+    if controllers.is_empty() {
+        return Err(Error::invalid("controllers", "must name at least one controller", 0.0));
+    }
+    let runs: Vec<RunOutput> = controllers.iter().map(|c| run_scenario(scenario, Some(c))).collect::<Result<_>>()?;
+    let flat: Vec<Vec<(String, f64)>> = runs.iter().map(|r| r.summary.flatten()).collect();
+    let names: Vec<String> = if metrics.is_empty() { flat[0].iter().map(|(n, _)| n.clone()).collect() } else { metrics.to_vec() };
+    let mut rows = Vec::new();
+    for m in &names {
+        let values: Vec<f64> = flat
+            .iter()
+            .map(|f| {
+                f.iter().find(|(n, _)| n == m).map(|(_, v)| *v).ok_or_else(|| Error::UnknownName {
+                    what: "metric".into(),
+                    name: m.clone(),
+                    expected: "output.metric names of the summary, e.g. heave_accel.wk_rms".into(),
+                })
+            })
+            .collect::<Result<_>>()?;
+        let base = values[0];
+        let improvement_pct = values.iter().map(|v| percent_improvement(base, *v)).collect();
+        rows.push(ComparisonRow { metric: m.clone(), values, improvement_pct });
+    }
+    let controllers: Vec<String> = runs.iter().map(|r| r.controller.clone()).collect();
+    Ok(ComparisonTable { scenario: scenario.name.clone(), baseline: controllers[0].clone(), controllers, rows })
+}

@@ -1,0 +1,133 @@
+//! The scenario TOML and its validated form.
+
+use super::builtin::BUILTIN_SCENARIOS;
+use crate::control::ControllerSpec;
+use crate::error::{Error, Result};
+use crate::model::ModelKind;
+use crate::params::{parse_toml, read_toml_file, Actuator, ActuatorSpec, VehicleOverrides, VehicleParams};
+use crate::road::{Road, RoadContext, RoadSpec};
+use crate::sim::{ActuatorLimits, SimSettings, SimSpec};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The `[vehicle]` table: a preset and/or a vehicle `file` (relative to the
+/// scenario file), plus overrides.
+pub type VehicleSpec = VehicleOverrides;
+
+/// A scenario as written in TOML (every section but `[road]` optional).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Name used in summaries.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// `quarter`, `half` or `full` (default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// The vehicle.
+    #[serde(default)]
+    pub vehicle: VehicleSpec,
+    /// The actuator and its limits.
+    #[serde(default)]
+    pub actuator: ActuatorSpec,
+    /// The controller.
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// The road (required).
+    pub road: RoadSpec,
+    /// Simulation settings.
+    #[serde(default)]
+    pub sim: SimSpec,
+}
+
+/// A validated scenario, ready to run.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Name.
+    pub name: String,
+    /// The spec it came from (for logs and sweeps).
+    pub spec: ScenarioSpec,
+    /// Model kind.
+    pub kind: ModelKind,
+    /// Vehicle.
+    pub vehicle: VehicleParams,
+    /// Actuator.
+    pub actuator: Actuator,
+    /// Command limits.
+    pub limits: ActuatorLimits,
+    /// Controller spec.
+    pub controller: ControllerSpec,
+    /// Road.
+    pub road: Road,
+    /// Settings.
+    pub sim: SimSettings,
+}
+
+impl ScenarioSpec {
+    /// Parses scenario TOML; `source_name` appears in errors.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
+        parse_toml(text, source_name)
+    }
+
+    /// A built-in scenario by name (see `fullcar scenarios`).
+    pub fn builtin(name: &str) -> Result<Self> {
+        let (_, _, text) = BUILTIN_SCENARIOS.iter().find(|(n, _, _)| *n == name).ok_or_else(|| Error::UnknownName {
+            what: "built-in scenario".into(),
+            name: name.into(),
+            expected: BUILTIN_SCENARIOS.iter().map(|(n, _, _)| *n).collect::<Vec<_>>().join(", "),
+        })?;
+        Self::from_toml_str(text, name)
+    }
+
+    /// A built-in name or a TOML file path; also returns the directory that
+    /// relative paths in the scenario refer to.
+    pub fn load(name_or_path: &str) -> Result<(Self, PathBuf)> {
+        if BUILTIN_SCENARIOS.iter().any(|(n, _, _)| *n == name_or_path) {
+            return Ok((Self::builtin(name_or_path)?, PathBuf::from(".")));
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() && path.extension().is_none() {
+            return Ok((Self::builtin(name_or_path)?, PathBuf::from(".")));
+        }
+        let spec: Self = read_toml_file(path)?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        Ok((spec, dir))
+    }
+
+    /// Validates everything and resolves files relative to `base_dir`.
+    pub fn resolve(&self, base_dir: &Path) -> Result<Scenario> {
+        let kind = ModelKind::parse(self.model.as_deref().unwrap_or("full"))?;
+        let vehicle = self.resolve_vehicle(base_dir)?;
+        let actuator = self.actuator.resolve()?;
+        let limits = self.actuator.limits();
+        limits.validate()?;
+        self.controller.kind()?;
+        self.controller.lqr_spec()?;
+        let sim = self.sim.resolve()?;
+        let ctx = RoadContext::for_vehicle(&vehicle).with_duration_s(sim.duration_s).with_base_dir(base_dir);
+        let road = self.road.resolve(&ctx)?;
+        Ok(Scenario {
+            name: self.name.clone().unwrap_or_else(|| "scenario".into()),
+            spec: self.clone(),
+            kind,
+            vehicle,
+            actuator,
+            limits,
+            controller: self.controller.clone(),
+            road,
+            sim,
+        })
+    }
+
+    fn resolve_vehicle(&self, base_dir: &Path) -> Result<VehicleParams> {
+        self.vehicle.resolve_in(base_dir)
+    }
+}
+
+impl Scenario {
+    /// Loads and resolves a built-in name or a TOML file.
+    pub fn load(name_or_path: &str) -> Result<Self> {
+        let (spec, dir) = ScenarioSpec::load(name_or_path)?;
+        spec.resolve(&dir)
+    }
+}

@@ -1,0 +1,31 @@
+//! The simulation engine: a plant, a controller and a road in a fixed-step
+//! loop, integrated either exactly (zero-order hold) or by RK4.
+//!
+//! The loop at step `k` (time `t_k = k dt`):
+//!
+//! 1. the controller reads the true state `x_k` and the measured outputs
+//!    `y_k = C x_k + D [u_{k-1}; w(t_k)]` (the actuator still holds the last
+//!    command when the sensors are read) and returns the command `u_k`;
+//! 2. saturation and rate limits act on `u_k`;
+//! 3. the outputs at `t_k` with `u_k` applied are recorded;
+//! 4. the state advances to `t_{k+1}` with `u_k` held: exactly for a
+//!    constant road over the step (ZOH, the road taken at the step's
+//!    midpoint, second-order accurate in the road), or by classic RK4 with
+//!    the road evaluated at `t_k`, `t_k + dt/2`, `t_k + dt`.
+//!
+//! No allocation happens inside the loop: every buffer is sized first.
+
+mod dense;
+mod limits;
+mod plant;
+mod result;
+mod rk4;
+mod run;
+mod settings;
+
+pub use limits::ActuatorLimits;
+pub use plant::Plant;
+pub use result::SimResult;
+pub use rk4::{rk4_largest_stable_dt, rk4_stable};
+pub use run::{simulate, FlatRoad, RoadSource};
+pub use settings::{Integrator, SimSettings, SimSpec};

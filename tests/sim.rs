@@ -1,0 +1,163 @@
+//! The simulation engine: ZOH vs RK4 vs an independent reference, step checks,
+//! divergence detection.
+
+use faer::Mat;
+use fullcar::control::{Passive, StateFeedback};
+use fullcar::model::{build_model, ModelKind};
+use fullcar::params::{Actuator, VehicleParams};
+use fullcar::sim::{simulate, ActuatorLimits, FlatRoad, Integrator, Plant, RoadSource, SimSettings};
+
+/// A 5 cm cosine bump under both front wheels at 0.5 s, rear 0.3 s later,
+/// written out here independently of the library's road module.
+struct TestBump;
+
+fn bump(t: f64) -> (f64, f64) {
+    let (h, t0, w) = (0.05, 0.5, 0.25);
+    if (t0..=t0 + w).contains(&t) {
+        let p = 2.0 * std::f64::consts::PI * (t - t0) / w;
+        (h / 2.0 * (1.0 - p.cos()), h / 2.0 * p.sin() * 2.0 * std::f64::consts::PI / w)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+impl RoadSource for TestBump {
+    fn sample(&self, t: f64, h: &mut [f64; 4], r: &mut [f64; 4]) {
+        let (f, rr) = (bump(t), bump(t - 0.3));
+        *h = [f.0, f.0, rr.0, rr.0];
+        *r = [f.1, f.1, rr.1, rr.1];
+    }
+}
+
+fn plant(act: Actuator) -> Plant {
+    Plant::new(build_model(&VehicleParams::thesis(), ModelKind::Full, &act).unwrap()).unwrap()
+}
+
+fn settings(integrator: Integrator, dt: f64) -> SimSettings {
+    SimSettings { duration_s: 3.0, dt_s: dt, integrator, log_rate_hz: 100.0 }
+}
+
+/// Very fine classic RK4 of x' = A x + B w(t) (no control), written here.
+fn reference_heave(p: &Plant, t_end: f64, dt: f64) -> Vec<(f64, f64)> {
+    let sys = &p.sys;
+    let n = sys.nx();
+    let road = TestBump;
+    let f = |t: f64, x: &[f64]| -> Vec<f64> {
+        let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+        road.sample(t, &mut h, &mut r);
+        let mut w = vec![0.0; sys.nu()];
+        for (i, name) in sys.input_names.iter().enumerate() {
+            for (c, cn) in ["fl", "fr", "rl", "rr"].iter().enumerate() {
+                if name == &format!("road_{cn}") {
+                    w[i] = h[c];
+                }
+            }
+        }
+        (0..n)
+            .map(|i| (0..n).map(|j| sys.a[(i, j)] * x[j]).sum::<f64>() + (0..sys.nu()).map(|j| sys.b[(i, j)] * w[j]).sum::<f64>())
+            .collect()
+    };
+    let mut x = vec![0.0; n];
+    let mut out = vec![(0.0, 0.0)];
+    let steps = (t_end / dt).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let k1 = f(t, &x);
+        let x2: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * dt * k1[i]).collect();
+        let k2 = f(t + 0.5 * dt, &x2);
+        let x3: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * dt * k2[i]).collect();
+        let k3 = f(t + 0.5 * dt, &x3);
+        let x4: Vec<f64> = (0..n).map(|i| x[i] + dt * k3[i]).collect();
+        let k4 = f(t + dt, &x4);
+        for i in 0..n {
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        out.push(((k + 1) as f64 * dt, x[0]));
+    }
+    out
+}
+
+#[test]
+fn zoh_and_rk4_agree_with_a_fine_reference_on_a_passive_bump() {
+    let p = plant(Actuator::Ideal);
+    let limits = ActuatorLimits::default();
+    let zoh = simulate(&p, &mut Passive, &TestBump, &limits, &settings(Integrator::Zoh, 1e-3), None).unwrap();
+    let rk4 = simulate(&p, &mut Passive, &TestBump, &limits, &settings(Integrator::Rk4, 1e-3), None).unwrap();
+    let reference = reference_heave(&p, 3.0, 2e-5);
+    let hz = zoh.output("heave").unwrap();
+    let hr = rk4.output("heave").unwrap();
+    let peak = hz.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(peak > 0.01, "the bump must lift the car, peak {peak}");
+    let mut worst_zoh = 0.0f64;
+    let mut worst_rk4 = 0.0f64;
+    for (k, &t) in zoh.time_s.iter().enumerate() {
+        let r = reference[(t / 2e-5).round() as usize].1;
+        worst_zoh = worst_zoh.max((hz[k] - r).abs());
+        worst_rk4 = worst_rk4.max((hr[k] - r).abs());
+    }
+    assert!(worst_zoh < 1e-4 * peak, "ZOH error {worst_zoh:e} vs peak {peak}");
+    assert!(worst_rk4 < 1e-4 * peak, "RK4 error {worst_rk4:e} vs peak {peak}");
+}
+
+#[test]
+fn unstable_rk4_step_is_refused_with_the_largest_stable_step() {
+    let p = plant(Actuator::ElectroHydraulic(Default::default()));
+    let s = SimSettings { duration_s: 1.0, dt_s: 0.02, integrator: Integrator::Rk4, log_rate_hz: 10.0 };
+    let err = simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &s, None).unwrap_err().to_string();
+    assert!(err.starts_with("sim.dt_s is an unstable RK4 step"), "{err}");
+    assert!(err.contains("the largest stable dt_s is"), "{err}");
+    // The step it names must work.
+    let num: f64 = err.split("the largest stable dt_s is ").nth(1).unwrap().split(',').next().unwrap().trim().parse().unwrap();
+    let ok = SimSettings { dt_s: num * 0.999, ..s };
+    simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &ok, None).unwrap();
+}
+
+#[test]
+fn divergence_is_reported_with_time_and_state() {
+    let p = plant(Actuator::Ideal);
+    // Positive feedback on heave: an unstable closed loop.
+    let mut k = Mat::zeros(4, 14);
+    for i in 0..4 {
+        k[(i, 0)] = -5e7;
+    }
+    let mut c = StateFeedback::new("unstable", k);
+    let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
+    let s = SimSettings { duration_s: 20.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0 };
+    let err = simulate(&p, &mut c, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap_err().to_string();
+    assert!(err.contains("simulation diverged at t = "), "{err}");
+    assert!(err.contains("state "), "{err}");
+}
+
+#[test]
+fn saturation_limits_every_command() {
+    let p = plant(Actuator::Ideal);
+    let mut k = Mat::zeros(4, 14);
+    for i in 0..4 {
+        k[(i, 7)] = 1e5; // strong heave-rate damping: large forces on the bump
+    }
+    let mut c = StateFeedback::new("sky", k);
+    let limits = ActuatorLimits { force_limit_n: Some(300.0), rate_limit_n_per_s: Some(1e5) };
+    let r = simulate(&p, &mut c, &TestBump, &limits, &settings(Integrator::Rk4, 1e-3), None).unwrap();
+    assert!(r.clipped_commands > 0);
+    for series in &r.commands {
+        for w in series.windows(2) {
+            assert!(w[1].abs() <= 300.0 + 1e-9);
+            assert!((w[1] - w[0]).abs() <= 1e5 * 1e-3 + 1e-9);
+        }
+    }
+    let f = r.output("actuator_force_fl").unwrap();
+    assert!(f.iter().any(|v| (v.abs() - 300.0).abs() < 1e-9), "the limit should be reached");
+}
+
+#[test]
+fn bad_settings_are_rejected() {
+    let p = plant(Actuator::Ideal);
+    let bad = SimSettings { duration_s: -1.0, ..settings(Integrator::Zoh, 1e-3) };
+    let e = simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &bad, None).unwrap_err();
+    assert_eq!(e.to_string(), "sim.duration_s must be > 0, got -1");
+    let bad = SimSettings { log_rate_hz: 5000.0, ..settings(Integrator::Zoh, 1e-3) };
+    let e = simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &bad, None).unwrap_err();
+    assert!(e.to_string().starts_with("sim.log_rate_hz must be <= 1 / sim.dt_s"), "{e}");
+    let e = simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits { force_limit_n: Some(-3.0), rate_limit_n_per_s: None }, &settings(Integrator::Zoh, 1e-3), None).unwrap_err();
+    assert_eq!(e.to_string(), "actuator.force_limit_n must be > 0, got -3");
+}
