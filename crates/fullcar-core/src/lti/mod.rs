@@ -40,3 +40,5 @@ pub use freqresp::freqresp;
 pub use gram::{gram, gram_factor, GramKind};
 pub use hinf::{hinf_norm, HinfNorm};
 pub use minreal::{minreal, MinrealResult};
+mod timeresp;
+pub use timeresp::{forced_response, ForcedResponse, Hold};

@@ -1,0 +1,25 @@
+"""fullcar: design and test active vehicle suspensions.
+
+Full-car models with actuator dynamics, LTI numerics (Riccati, Lyapunov,
+balanced truncation, minimal realisation), LQR/LQG controllers, roads and
+ride metrics. Names and return orders follow python-control where the
+concept is the same (``K, S, E = lqr(...)``, ``X, L, G = care(...)``).
+"""
+
+from . import iso2631, road
+from ._fullcar import FullcarError
+from .mateqn import care, dare, dlyap, lyap
+from .model import model, vehicle_params
+from .modelsimp import BalredResult, balred, hsvd, minreal
+from .sim import SimResult, builtin_scenarios, compare, simulate, sweep
+from .statefbk import ctrb, dlqr, gram, lqr, obsv
+from .statesp import StateSpace
+from .timeresp import TimeResponse, c2d, forced_response, freqresp
+
+__all__ = [
+    "FullcarError", "StateSpace", "model", "vehicle_params",
+    "care", "dare", "lyap", "dlyap", "lqr", "dlqr", "ctrb", "obsv", "gram",
+    "hsvd", "balred", "minreal", "BalredResult", "c2d", "freqresp", "forced_response", "TimeResponse",
+    "simulate", "compare", "sweep", "SimResult", "builtin_scenarios", "iso2631", "road",
+]
+__version__ = "0.1.0"

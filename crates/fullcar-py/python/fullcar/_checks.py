@@ -1,0 +1,57 @@
+"""Input validation shared by every public function: clear errors before Rust."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._fullcar import FullcarError
+
+
+def mat(x, name: str, rows: int | None = None, cols: int | None = None) -> np.ndarray:
+    """``x`` as a C-contiguous 2-D float64 array (a scalar becomes 1x1).
+
+    Raises TypeError for non-numeric or complex data, ValueError for a wrong
+    number of dimensions, a wrong shape or non-finite entries.
+    """
+    if x is None:
+        raise TypeError(f"{name} must be an array, got None")
+    try:
+        raw = np.asarray(x)
+    except Exception as e:  # ragged nested lists and the like
+        raise ValueError(f"{name} is not a valid array: {e}") from None
+    if raw.dtype == object or raw.dtype.kind in "USV":
+        raise TypeError(f"{name} must be numeric, got dtype {raw.dtype}")
+    if np.iscomplexobj(raw):
+        raise TypeError(f"{name} must be real, got a complex array")
+    a = np.ascontiguousarray(raw, dtype=np.float64)
+    if a.ndim == 0:
+        a = a.reshape(1, 1)
+    if a.ndim != 2:
+        raise ValueError(f"{name} must be 2-D, got {a.ndim}-D with shape {a.shape}")
+    if rows is not None and a.shape[0] != rows:
+        raise ValueError(f"{name} must have {rows} rows, got shape {a.shape}")
+    if cols is not None and a.shape[1] != cols:
+        raise ValueError(f"{name} must have {cols} columns, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains NaN or infinity")
+    return a
+
+
+def vec(x, name: str) -> np.ndarray:
+    """``x`` as a contiguous 1-D float64 array of finite values."""
+    if x is None:
+        raise TypeError(f"{name} must be an array, got None")
+    raw = np.asarray(x)
+    if raw.dtype == object or raw.dtype.kind in "USV":
+        raise TypeError(f"{name} must be numeric, got dtype {raw.dtype}")
+    if np.iscomplexobj(raw):
+        raise TypeError(f"{name} must be real, got a complex array")
+    a = np.ascontiguousarray(raw, dtype=np.float64).reshape(-1) if raw.ndim <= 1 else None
+    if a is None:
+        raise ValueError(f"{name} must be 1-D, got shape {raw.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains NaN or infinity")
+    return a
+
+
+__all__ = ["mat", "vec", "FullcarError"]

@@ -1,0 +1,107 @@
+"""Matrix equations: Riccati and Lyapunov (python-control's ``mateqn``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _fullcar
+from ._checks import mat
+
+
+def _riccati(fn, A, B, Q, R, S):
+    A = mat(A, "A")
+    n = A.shape[0]
+    B = mat(B, "B", rows=n)
+    m = B.shape[1]
+    Q = mat(Q, "Q", rows=n, cols=n)
+    R = np.eye(m) if R is None else mat(R, "R", rows=m, cols=m)
+    S = None if S is None else mat(S, "S", rows=n, cols=m)
+    X, L, G, _res, _cond = fn(A, B, Q, R, S)
+    return X, L, G
+
+
+def care(A, B, Q, R=None, S=None):
+    r"""Continuous algebraic Riccati equation, stabilising solution.
+
+    .. math:: A^T X + X A - (X B + S) R^{-1} (B^T X + S^T) + Q = 0
+
+    Solved by the Schur method on the balanced Hamiltonian with
+    Newton-Kleinman refinement.
+
+    Parameters
+    ----------
+    A, B, Q : array_like
+    R : array_like, optional
+        Default identity.
+    S : array_like, optional
+        Cross weight (python-control's name for ``N``).
+
+    Returns
+    -------
+    X : ndarray
+        Solution.
+    L : ndarray
+        Closed-loop eigenvalues of ``A - B G``.
+    G : ndarray
+        Gain ``R^-1 (B^T X + S^T)``.
+
+    Raises
+    ------
+    fullcar.FullcarError
+        If ``(A, B)`` is not stabilisable (the message names the mode), the
+        Hamiltonian has eigenvalues on the imaginary axis, or an input is
+        invalid (non-symmetric Q, R not positive definite ...).
+
+    Examples
+    --------
+    >>> import fullcar, numpy as np
+    >>> X, L, G = fullcar.care([[0, 1], [0, 0]], [[0], [1]], np.eye(2), [[1]])
+    >>> np.allclose(X, [[3 ** 0.5, 1], [1, 3 ** 0.5]])
+    True
+    """
+    return _riccati(_fullcar.care, A, B, Q, R, S)
+
+
+def dare(A, B, Q, R=None, S=None):
+    r"""Discrete algebraic Riccati equation, stabilising solution.
+
+    .. math:: A^T X A - X - (A^T X B + S)(R + B^T X B)^{-1}(B^T X A + S^T) + Q = 0
+
+    Returns ``(X, L, G)`` as :func:`care`, with ``G = (R + B^T X B)^{-1}(B^T X A + S^T)``.
+
+    Examples
+    --------
+    >>> import fullcar
+    >>> X, L, G = fullcar.dare([[1.0]], [[1.0]], [[1.0]], [[1.0]])
+    >>> round(float(X[0, 0]), 6)  # golden ratio
+    1.618034
+    """
+    return _riccati(_fullcar.dare, A, B, Q, R, S)
+
+
+def lyap(A, Q):
+    r"""Continuous Lyapunov equation :math:`A X + X A^T + Q = 0` (python-control's convention).
+
+    Examples
+    --------
+    >>> import fullcar
+    >>> float(fullcar.lyap([[-1.0]], [[2.0]])[0, 0])
+    1.0
+    """
+    A = mat(A, "A")
+    n = A.shape[0]
+    return _fullcar.lyap(A, mat(Q, "Q", rows=n, cols=n))
+
+
+def dlyap(A, Q):
+    r"""Discrete Lyapunov equation :math:`A X A^T - X + Q = 0`.
+
+    Examples
+    --------
+    >>> import fullcar
+    >>> round(float(fullcar.dlyap([[0.5]], [[0.75]])[0, 0]), 12)
+    1.0
+    """
+    A = mat(A, "A")
+    n = A.shape[0]
+    return _fullcar.dlyap(A, mat(Q, "Q", rows=n, cols=n))

@@ -1,0 +1,79 @@
+"""Model simplification: Hankel singular values, balanced reduction, minimal realisation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from . import _fullcar
+from .statesp import StateSpace, as_ss
+
+
+def hsvd(sys) -> np.ndarray:
+    """Hankel singular values, descending (of the stable part for unstable systems).
+
+    Examples
+    --------
+    >>> import fullcar
+    >>> h = fullcar.hsvd(fullcar.model())
+    >>> len(h), bool(h[0] >= h[-1])
+    (14, True)
+    """
+    return _fullcar.hsvd(*as_ss(sys)._abcd())
+
+
+@dataclass
+class BalredResult:
+    """What :func:`balred` computed besides the reduced system."""
+
+    hsv: np.ndarray
+    """Hankel singular values of the stable part."""
+    error_bound: float
+    """``2 * sum`` of the discarded HSVs (an H-infinity error bound)."""
+    t_left: np.ndarray
+    """``x_r = t_left @ x``."""
+    t_right: np.ndarray
+    """``x ~= t_right @ x_r``."""
+    n_unstable: int
+    """Unstable states kept exactly."""
+
+
+def balred(sys, orders: int, method: str = "truncate", return_info: bool = False):
+    """Balanced reduction to ``orders`` states (``method="truncate"`` or ``"matchdc"``).
+
+    Unstable modes are split off and kept exactly. With ``return_info=True``
+    returns ``(rsys, BalredResult)`` with the HSVs, the error bound and the
+    projections.
+
+    Examples
+    --------
+    >>> import fullcar
+    >>> r, info = fullcar.balred(fullcar.model().select(outputs=["heave", "pitch", "roll"]), 10, return_info=True)
+    >>> r.nstates, info.error_bound > 0
+    (10, True)
+    """
+    s = as_ss(sys)
+    if isinstance(orders, (list, tuple, np.ndarray)):
+        return [balred(s, int(o), method, return_info) for o in orders]
+    (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), int(orders), method)
+    r = StateSpace(a, b, c, d, [f"xr{i}" for i in range(a.shape[0])], s.input_names, s.output_names)
+    return (r, BalredResult(hsv, bound, tl, tr, nu)) if return_info else r
+
+
+def minreal(sys, tol: float | None = None, return_info: bool = False):
+    """Minimal realisation (Kalman decomposition by orthogonal staircase).
+
+    With ``return_info=True`` returns ``(sys, info)`` where ``info`` has the
+    tolerance used and the removed uncontrollable / unobservable modes.
+    """
+    s = as_ss(sys)
+    (a, b, c, d), tol_used, unc, unobs = _fullcar.minreal(*s._abcd(), tol)
+    names = s.state_names if a.shape[0] == s.nstates else None
+    r = StateSpace(a, b, c, d, names, s.input_names, s.output_names)
+    info = {"tol_used": tol_used, "removed_uncontrollable": unc, "removed_unobservable": unobs}
+    return (r, info) if return_info else r
+
+
+__all__: Sequence[str] = ["hsvd", "balred", "minreal", "BalredResult"]

@@ -1,0 +1,141 @@
+"""Scenarios: simulate, compare, sweep (locally or on any executor, e.g. Dask)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+
+from . import _fullcar
+
+
+def _scenario_arg(scenario) -> str:
+    if isinstance(scenario, dict):
+        return json.dumps(scenario)
+    if isinstance(scenario, (str, os.PathLike)):
+        return os.fspath(scenario)
+    raise TypeError(f"scenario must be a built-in name, a TOML path or a dict, got {type(scenario).__name__}")
+
+
+@dataclass
+class SimResult:
+    """One run: time histories and the metric summary (same keys as the CLI's ``--summary-json``)."""
+
+    scenario: str
+    controller: str
+    time: np.ndarray
+    signals: dict[str, np.ndarray]
+    metrics: dict[str, dict[str, float]]
+    log_rate_hz: float = 100.0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_pandas(self):
+        """The signals as a ``pandas.DataFrame`` indexed by time (needs pandas)."""
+        import pandas as pd
+        return pd.DataFrame(self.signals, index=pd.Index(self.time, name="time_s"))
+
+    def plot(self, signals: Sequence[str] | None = None, ax=None):
+        """Plot heave/pitch/roll, suspension travel and forces, like the thesis's figures (needs matplotlib)."""
+        import matplotlib.pyplot as plt
+        groups = [[s] for s in signals] if signals else [
+            ["heave"], ["pitch", "roll"], ["susp_defl_fl", "susp_defl_fr", "susp_defl_rl", "susp_defl_rr"],
+            [n for n in self.signals if n.startswith("actuator_force_")]]
+        groups = [[s for s in g if s in self.signals] for g in groups]
+        groups = [g for g in groups if g]
+        if ax is None:
+            fig, axes = plt.subplots(len(groups), 1, sharex=True, figsize=(8, 2.2 * len(groups)), squeeze=False)
+            axes = axes[:, 0]
+        else:
+            fig, axes = ax.figure, [ax] * len(groups)
+        for a, g in zip(axes, groups):
+            for s in g:
+                a.plot(self.time, self.signals[s], label=s)
+            a.legend(loc="upper right", fontsize="small")
+            a.grid(True, alpha=0.3)
+        axes[-1].set_xlabel("time [s]")
+        fig.suptitle(f"{self.scenario} ({self.controller})")
+        return fig
+
+
+def _result(d: dict) -> SimResult:
+    return SimResult(d["scenario"], d["controller"], d["time"], d["signals"], d["metrics"], d.get("log_rate_hz", 100.0))
+
+
+def simulate(scenario, controller: str | None = None) -> SimResult:
+    """Run a scenario: a built-in name, a TOML path, or a dict of the same structure.
+
+    ``controller`` overrides the scenario's controller kind. The GIL is
+    released while the engine runs.
+
+    Examples
+    --------
+    >>> import fullcar
+    >>> r = fullcar.simulate("single-bump-up")
+    >>> r.controller, bool(r.metrics["heave_accel"]["wk_rms"] > 0)
+    ('lqr', True)
+    """
+    return _result(_fullcar.simulate(_scenario_arg(scenario), controller, True))
+
+
+def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] = ()):
+    """Several controllers on one scenario; the first is the baseline.
+
+    Returns a ``pandas.DataFrame`` (metric rows, one column per controller
+    plus ``<ctrl> vs <baseline> [%]`` columns, improvement =
+    (baseline - candidate) / baseline) when pandas is installed, else a
+    dict with ``baseline``, ``controllers`` and ``rows``.
+    """
+    t = _fullcar.compare(_scenario_arg(scenario), list(controllers), list(metrics))
+    try:
+        import pandas as pd
+    except ImportError:
+        return t
+    data = {}
+    for i, c in enumerate(t["controllers"]):
+        data[c] = [r["values"][i] for r in t["rows"]]
+        if i:
+            data[f"{c} vs {t['baseline']} [%]"] = [r["improvement_pct"][i] for r in t["rows"]]
+    df = pd.DataFrame(data, index=pd.Index([r["metric"] for r in t["rows"]], name="metric"))
+    df.attrs["baseline"] = t["baseline"]
+    df.attrs["scenario"] = t["scenario"]
+    return df
+
+
+def _run_one(spec: str) -> dict:
+    """Run one scenario spec (a string) and return its metrics; picklable for executors."""
+    try:
+        d = _fullcar.simulate(spec, None, False)
+        return {"scenario": d["scenario"], "controller": d["controller"], "metrics": d["metrics"]}
+    except ValueError as e:
+        return {"error": str(e)}
+
+
+def sweep(scenarios: Iterable, executor=None) -> list[dict]:
+    """Run many scenarios; returns one dict per scenario, in order.
+
+    Each dict has ``scenario``, ``controller`` and ``metrics``, or ``error``
+    (a failed run does not stop the others). Without an executor the runs
+    go to the engine's own thread pool (all cores, GIL released). With any
+    ``concurrent.futures.Executor`` -- for example a Dask ``distributed``
+    client's ``client.get_executor()`` -- the runs are mapped onto it, which
+    is how a sweep outgrows one machine::
+
+        from dask.distributed import Client, LocalCluster
+        client = Client(LocalCluster(n_workers=2))
+        results = fullcar.sweep(scenarios, executor=client.get_executor())
+    """
+    specs = [_scenario_arg(s) for s in scenarios]
+    if executor is None:
+        return [
+            d if "error" in d else {"scenario": d["scenario"], "controller": d["controller"], "metrics": d["metrics"]}
+            for d in _fullcar.run_many(specs, False)
+        ]
+    return list(executor.map(_run_one, specs))
+
+
+def builtin_scenarios() -> dict[str, str]:
+    """Built-in scenario names with their one-line descriptions."""
+    return {n: d for n, d, _ in _fullcar.builtin_scenarios()}

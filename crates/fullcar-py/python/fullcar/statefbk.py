@@ -1,0 +1,67 @@
+"""State feedback: LQR, controllability, observability, gramians (python-control's ``statefbk``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _fullcar
+from ._checks import mat
+from .mateqn import care, dare
+from .statesp import StateSpace, as_ss
+
+
+def _lqr_args(args):
+    if len(args) and not isinstance(args[0], (np.ndarray, list, tuple, int, float)):
+        sys = as_ss(args[0])
+        return (sys.A, sys.B) + tuple(args[1:])
+    return tuple(args)
+
+
+def lqr(*args):
+    r"""Linear-quadratic regulator: ``K, S, E = lqr(A, B, Q, R[, N])`` or ``lqr(sys, Q, R[, N])``.
+
+    Minimises :math:`\int x^T Q x + u^T R u + 2 x^T N u \, dt`; ``K = R^-1 (B^T S + N^T)``,
+    ``S`` the Riccati solution, ``E`` the closed-loop eigenvalues.
+
+    Examples
+    --------
+    >>> import fullcar, numpy as np
+    >>> K, S, E = fullcar.lqr([[0, 1], [0, 0]], [[0], [1]], np.eye(2), [[1]])
+    >>> np.allclose(K, [[1, 3 ** 0.5]])
+    True
+    """
+    a = _lqr_args(args)
+    if len(a) not in (4, 5):
+        raise TypeError("lqr takes (A, B, Q, R[, N]) or (sys, Q, R[, N])")
+    X, L, G = care(a[0], a[1], a[2], a[3], a[4] if len(a) == 5 else None)
+    return G, X, L
+
+
+def dlqr(*args):
+    """Discrete LQR: ``K, S, E = dlqr(A, B, Q, R[, N])`` (see :func:`lqr`)."""
+    a = _lqr_args(args)
+    if len(a) not in (4, 5):
+        raise TypeError("dlqr takes (A, B, Q, R[, N]) or (sys, Q, R[, N])")
+    X, L, G = dare(a[0], a[1], a[2], a[3], a[4] if len(a) == 5 else None)
+    return G, X, L
+
+
+def ctrb(A, B):
+    """Controllability matrix ``[B, AB, ..., A^(n-1) B]``."""
+    A = mat(A, "A")
+    return _fullcar.ctrb(A, mat(B, "B", rows=A.shape[0]))
+
+
+def obsv(A, C):
+    """Observability matrix ``[C; CA; ...; C A^(n-1)]``."""
+    A = mat(A, "A")
+    return _fullcar.obsv(A, mat(C, "C", cols=A.shape[0]))
+
+
+def gram(sys, type: str):
+    """Controllability (``"c"``) or observability (``"o"``) gramian of a stable system."""
+    s = as_ss(sys)
+    return _fullcar.gram(*s._abcd(), type)
+
+
+__all__ = ["lqr", "dlqr", "ctrb", "obsv", "gram", "StateSpace"]

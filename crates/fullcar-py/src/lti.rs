@@ -1,0 +1,227 @@
+//! Linear-systems functions (python-control names and return orders).
+
+use crate::convert::{complex_to_py, mat, opt_mat, to_py, vec1, vec_to_py};
+use crate::{detached, guarded};
+use fullcar_core::faer::Mat;
+use fullcar_core::lti::{self, BalredMethod, GramKind, Hold, ReductionOrder, StateSpace};
+use fullcar_core::num_complex::Complex64;
+use numpy::ndarray::Array3;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+type A2<'py> = PyReadonlyArray2<'py, f64>;
+type Out2<'py> = Bound<'py, PyArray2<f64>>;
+
+fn ss(a: &A2, b: &A2, c: &A2, d: &A2) -> fullcar_core::Result<StateSpace> {
+    StateSpace::new(mat(a), mat(b), mat(c), mat(d))
+}
+
+/// `(A, B, C, D)` of a system as a Python tuple.
+fn ss_tuple<'py>(py: Python<'py>, s: &StateSpace) -> PyResult<Bound<'py, PyTuple>> {
+    PyTuple::new(py, [to_py(py, &s.a), to_py(py, &s.b), to_py(py, &s.c), to_py(py, &s.d)])
+}
+
+/// CARE: returns (X, closed-loop eigenvalues, G, residual, condition).
+#[pyfunction]
+#[pyo3(signature = (a, b, q, r, s=None))]
+fn care<'py>(
+    py: Python<'py>,
+    a: A2<'py>,
+    b: A2<'py>,
+    q: A2<'py>,
+    r: A2<'py>,
+    s: Option<A2<'py>>,
+) -> PyResult<(Out2<'py>, Bound<'py, PyArray1<Complex64>>, Out2<'py>, f64, f64)> {
+    let (a, b, q, r, s) = (mat(&a), mat(&b), mat(&q), mat(&r), opt_mat(&s));
+    let sol = detached(py, || lti::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s.as_ref().map(|m| m.as_ref())))?;
+    Ok((to_py(py, &sol.x), complex_to_py(py, &sol.closed_loop_poles), to_py(py, &sol.k), sol.residual, sol.condition))
+}
+
+/// DARE: returns (X, closed-loop eigenvalues, G, residual, condition).
+#[pyfunction]
+#[pyo3(signature = (a, b, q, r, s=None))]
+fn dare<'py>(
+    py: Python<'py>,
+    a: A2<'py>,
+    b: A2<'py>,
+    q: A2<'py>,
+    r: A2<'py>,
+    s: Option<A2<'py>>,
+) -> PyResult<(Out2<'py>, Bound<'py, PyArray1<Complex64>>, Out2<'py>, f64, f64)> {
+    let (a, b, q, r, s) = (mat(&a), mat(&b), mat(&q), mat(&r), opt_mat(&s));
+    let sol = detached(py, || lti::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s.as_ref().map(|m| m.as_ref())))?;
+    Ok((to_py(py, &sol.x), complex_to_py(py, &sol.closed_loop_poles), to_py(py, &sol.k), sol.residual, sol.condition))
+}
+
+/// Continuous Lyapunov `A X + X A' + Q = 0`.
+#[pyfunction]
+fn lyap<'py>(py: Python<'py>, a: A2<'py>, q: A2<'py>) -> PyResult<Out2<'py>> {
+    let (a, q) = (mat(&a), mat(&q));
+    let s = detached(py, || lti::lyap(a.as_ref(), q.as_ref()))?;
+    Ok(to_py(py, &s.x))
+}
+
+/// Discrete Lyapunov `A X A' - X + Q = 0`.
+#[pyfunction]
+fn dlyap<'py>(py: Python<'py>, a: A2<'py>, q: A2<'py>) -> PyResult<Out2<'py>> {
+    let (a, q) = (mat(&a), mat(&q));
+    let s = detached(py, || lti::dlyap(a.as_ref(), q.as_ref()))?;
+    Ok(to_py(py, &s.x))
+}
+
+/// Controllability matrix.
+#[pyfunction]
+fn ctrb<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>) -> PyResult<Out2<'py>> {
+    let m = guarded(|| lti::ctrb(mat(&a).as_ref(), mat(&b).as_ref()))?;
+    Ok(to_py(py, &m))
+}
+
+/// Observability matrix.
+#[pyfunction]
+fn obsv<'py>(py: Python<'py>, a: A2<'py>, c: A2<'py>) -> PyResult<Out2<'py>> {
+    let m = guarded(|| lti::obsv(mat(&a).as_ref(), mat(&c).as_ref()))?;
+    Ok(to_py(py, &m))
+}
+
+/// Gramian: kind "c" or "o".
+#[pyfunction]
+fn gram<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, kind: &str) -> PyResult<Out2<'py>> {
+    let k = match kind {
+        "c" => GramKind::Controllability,
+        "o" => GramKind::Observability,
+        other => return Err(crate::FullcarError::new_err(format!("gram type must be 'c' or 'o', got '{other}'"))),
+    };
+    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let g = detached(py, || lti::gram(&sys, k))?;
+    Ok(to_py(py, &g))
+}
+
+/// Hankel singular values, descending.
+#[pyfunction]
+fn hsvd<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let h = detached(py, || lti::hsvd(&sys))?;
+    Ok(vec_to_py(py, h))
+}
+
+/// Balanced reduction: ((A, B, C, D), hsv, error_bound, T_left, T_right, n_unstable).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn balred<'py>(
+    py: Python<'py>,
+    a: A2<'py>,
+    b: A2<'py>,
+    c: A2<'py>,
+    d: A2<'py>,
+    order: usize,
+    method: &str,
+) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyArray1<f64>>, f64, Out2<'py>, Out2<'py>, usize)> {
+    let m = match method {
+        "truncate" => BalredMethod::Truncate,
+        "matchdc" => BalredMethod::MatchDc,
+        other => return Err(crate::FullcarError::new_err(format!("method must be 'truncate' or 'matchdc', got '{other}'"))),
+    };
+    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let r = detached(py, || lti::balred(&sys, ReductionOrder::Order(order), m))?;
+    Ok((ss_tuple(py, &r.sys)?, vec_to_py(py, r.hsv), r.error_bound, to_py(py, &r.t_left), to_py(py, &r.t_right), r.n_unstable))
+}
+
+/// Minimal realisation: ((A, B, C, D), tol_used, removed_uncontrollable, removed_unobservable).
+#[pyfunction]
+#[pyo3(signature = (a, b, c, d, tol=None))]
+#[allow(clippy::type_complexity)]
+fn minreal<'py>(
+    py: Python<'py>,
+    a: A2<'py>,
+    b: A2<'py>,
+    c: A2<'py>,
+    d: A2<'py>,
+    tol: Option<f64>,
+) -> PyResult<(Bound<'py, PyTuple>, f64, Bound<'py, PyArray1<Complex64>>, Bound<'py, PyArray1<Complex64>>)> {
+    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let r = detached(py, || lti::minreal(&sys, tol))?;
+    Ok((ss_tuple(py, &r.sys)?, r.tol_used, complex_to_py(py, &r.removed_uncontrollable), complex_to_py(py, &r.removed_unobservable)))
+}
+
+/// Zero-order-hold discretisation: (Ad, Bd, C, D).
+#[pyfunction]
+fn c2d<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, dt: f64) -> PyResult<Bound<'py, PyTuple>> {
+    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let r = detached(py, || lti::c2d(&sys, dt))?;
+    ss_tuple(py, &r)
+}
+
+/// Frequency response, complex array of shape (ny, nu, len(omega)).
+#[pyfunction]
+fn freqresp<'py>(
+    py: Python<'py>,
+    a: A2<'py>,
+    b: A2<'py>,
+    c: A2<'py>,
+    d: A2<'py>,
+    omega: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray3<Complex64>>> {
+    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let w = vec1(&omega);
+    let g = detached(py, || lti::freqresp(&sys, &w))?;
+    let (ny, nu) = (sys.ny(), sys.nu());
+    Ok(Array3::from_shape_fn((ny, nu, w.len()), |(i, j, k)| g[k][(i, j)]).into_pyarray(py))
+}
+
+/// Forced response: (states, outputs), each (n, len(T)).
+#[pyfunction]
+#[pyo3(signature = (a, b, c, d, t, u, x0=None, hold="foh"))]
+#[allow(clippy::too_many_arguments)]
+fn forced_response<'py>(
+    py: Python<'py>,
+    a: A2<'py>,
+    b: A2<'py>,
+    c: A2<'py>,
+    d: A2<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    u: A2<'py>,
+    x0: Option<PyReadonlyArray1<'py, f64>>,
+    hold: &str,
+) -> PyResult<(Out2<'py>, Out2<'py>)> {
+    let h = match hold {
+        "foh" => Hold::Foh,
+        "zoh" => Hold::Zoh,
+        other => return Err(crate::FullcarError::new_err(format!("hold must be 'foh' or 'zoh', got '{other}'"))),
+    };
+    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let (t, u, x0) = (vec1(&t), mat(&u), x0.as_ref().map(vec1));
+    let r = detached(py, || lti::forced_response(&sys, &t, u.as_ref(), x0.as_deref(), h))?;
+    Ok((to_py(py, &r.states), to_py(py, &r.outputs)))
+}
+
+/// Eigenvalues of A (balanced first).
+#[pyfunction]
+fn poles<'py>(py: Python<'py>, a: A2<'py>) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+    let a = mat(&a);
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(crate::FullcarError::new_err(format!("A must be square, got {}x{}", n, a.ncols())));
+    }
+    let sys = guarded(|| StateSpace::new(a, Mat::zeros(n, 0), Mat::zeros(0, n), Mat::zeros(0, 0)))?;
+    let p = guarded(|| sys.poles())?;
+    Ok(complex_to_py(py, &p))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(care, m)?)?;
+    m.add_function(wrap_pyfunction!(dare, m)?)?;
+    m.add_function(wrap_pyfunction!(lyap, m)?)?;
+    m.add_function(wrap_pyfunction!(dlyap, m)?)?;
+    m.add_function(wrap_pyfunction!(ctrb, m)?)?;
+    m.add_function(wrap_pyfunction!(obsv, m)?)?;
+    m.add_function(wrap_pyfunction!(gram, m)?)?;
+    m.add_function(wrap_pyfunction!(hsvd, m)?)?;
+    m.add_function(wrap_pyfunction!(balred, m)?)?;
+    m.add_function(wrap_pyfunction!(minreal, m)?)?;
+    m.add_function(wrap_pyfunction!(c2d, m)?)?;
+    m.add_function(wrap_pyfunction!(freqresp, m)?)?;
+    m.add_function(wrap_pyfunction!(forced_response, m)?)?;
+    m.add_function(wrap_pyfunction!(poles, m)?)?;
+    Ok(())
+}

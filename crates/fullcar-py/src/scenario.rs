@@ -1,0 +1,210 @@
+//! Models, scenarios, runs and comparisons.
+
+use crate::convert::{to_py, vec_to_py};
+use crate::{detached, guarded};
+use fullcar_core::control::ControllerSpec;
+use fullcar_core::model::{build_model, ModelKind};
+use fullcar_core::params::{ActuatorSpec, VehicleOverrides, VehicleParams};
+use fullcar_core::scenario::{compare as core_compare, run_scenario, RunOutput, Scenario, ScenarioSpec, BUILTIN_SCENARIOS};
+use fullcar_core::Error;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
+use std::path::Path;
+
+fn json_err(what: &str, e: serde_json::Error) -> Error {
+    Error::Toml { source_name: what.to_string(), message: e.to_string() }
+}
+
+/// A vehicle: a preset name, a TOML path, or the JSON of a `VehicleOverrides` table.
+fn vehicle(v: &str) -> fullcar_core::Result<VehicleParams> {
+    if v.trim_start().starts_with('{') {
+        let o: VehicleOverrides = serde_json::from_str(v).map_err(|e| json_err("vehicle", e))?;
+        o.resolve_in(Path::new("."))
+    } else {
+        VehicleParams::from_preset_or_file(v)
+    }
+}
+
+/// A scenario: a built-in name, a TOML path, or the JSON of a scenario table.
+pub(crate) fn scenario(s: &str) -> fullcar_core::Result<Scenario> {
+    if s.trim_start().starts_with('{') {
+        let spec: ScenarioSpec = serde_json::from_str(s).map_err(|e| json_err("scenario", e))?;
+        spec.resolve(Path::new("."))
+    } else {
+        Scenario::load(s)
+    }
+}
+
+/// Builds a model: (A, B, C, D, state_names, input_names, output_names).
+#[pyfunction]
+#[pyo3(signature = (vehicle_spec="thesis", kind="full", actuator_json="{}"))]
+fn model<'py>(py: Python<'py>, vehicle_spec: &str, kind: &str, actuator_json: &str) -> PyResult<Bound<'py, PyDict>> {
+    let sys = guarded(|| {
+        let v = vehicle(vehicle_spec)?;
+        let k = ModelKind::parse(kind)?;
+        let a: ActuatorSpec = serde_json::from_str(actuator_json).map_err(|e| json_err("actuator", e))?;
+        build_model(&v, k, &a.resolve()?)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("A", to_py(py, &sys.a))?;
+    d.set_item("B", to_py(py, &sys.b))?;
+    d.set_item("C", to_py(py, &sys.c))?;
+    d.set_item("D", to_py(py, &sys.d))?;
+    d.set_item("state_names", &sys.state_names)?;
+    d.set_item("input_names", &sys.input_names)?;
+    d.set_item("output_names", &sys.output_names)?;
+    Ok(d)
+}
+
+/// The resolved vehicle parameters as a dict.
+#[pyfunction]
+#[pyo3(signature = (vehicle_spec="thesis"))]
+fn vehicle_params<'py>(py: Python<'py>, vehicle_spec: &str) -> PyResult<Bound<'py, PyDict>> {
+    let v = guarded(|| vehicle(vehicle_spec))?;
+    let d = PyDict::new(py);
+    for (k, x) in v.fields() {
+        d.set_item(k, x)?;
+    }
+    Ok(d)
+}
+
+fn metrics_dict<'py>(py: Python<'py>, out: &RunOutput) -> PyResult<Bound<'py, PyDict>> {
+    let m = PyDict::new(py);
+    for (o, vals) in &out.summary.metrics {
+        let inner = PyDict::new(py);
+        for (k, v) in vals {
+            inner.set_item(k, v)?;
+        }
+        m.set_item(o, inner)?;
+    }
+    Ok(m)
+}
+
+fn run_dict<'py>(py: Python<'py>, name: &str, out: &RunOutput, with_signals: bool) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("scenario", name)?;
+    d.set_item("controller", &out.controller)?;
+    d.set_item("metrics", metrics_dict(py, out)?)?;
+    if with_signals {
+        let r = &out.result;
+        d.set_item("time", vec_to_py(py, r.time_s.clone()))?;
+        let sig = PyDict::new(py);
+        for (n, s) in r.output_names.iter().zip(&r.outputs) {
+            sig.set_item(n, vec_to_py(py, s.clone()))?;
+        }
+        for (n, s) in r.command_names.iter().zip(&r.commands) {
+            sig.set_item(n, vec_to_py(py, s.clone()))?;
+        }
+        for (c, s) in ["road_fl", "road_fr", "road_rl", "road_rr"].iter().zip(&r.road) {
+            sig.set_item(*c, vec_to_py(py, s.clone()))?;
+        }
+        d.set_item("signals", sig)?;
+        d.set_item("dt", r.dt_s)?;
+        d.set_item("log_rate_hz", 0.0)?;
+    }
+    Ok(d)
+}
+
+/// Runs one scenario: dict with scenario, controller, time, signals, metrics.
+#[pyfunction]
+#[pyo3(signature = (scenario_spec, controller=None, signals=true))]
+fn simulate<'py>(py: Python<'py>, scenario_spec: &str, controller: Option<&str>, signals: bool) -> PyResult<Bound<'py, PyDict>> {
+    let spec = scenario_spec.to_string();
+    let ctrl = controller.map(|c| c.to_string());
+    let (name, log_rate, out) = detached(py, move || {
+        let s = scenario(&spec)?;
+        let c = ctrl.map(|k| {
+            let mut c = s.controller.clone();
+            c.kind = Some(k);
+            c
+        });
+        let out = run_scenario(&s, c.as_ref())?;
+        Ok((s.name.clone(), s.sim.log_rate_hz, out))
+    })?;
+    let d = run_dict(py, &name, &out, signals)?;
+    if signals {
+        d.set_item("log_rate_hz", log_rate)?;
+    }
+    Ok(d)
+}
+
+/// Runs many scenarios in parallel (rayon, GIL released); each entry is a
+/// dict or a `{"error": message}` dict, in input order.
+#[pyfunction]
+#[pyo3(signature = (scenario_specs, signals=false))]
+fn run_many<'py>(py: Python<'py>, scenario_specs: Vec<String>, signals: bool) -> PyResult<Bound<'py, PyList>> {
+    let results: Vec<Result<(String, RunOutput), String>> = py.detach(move || {
+        scenario_specs
+            .par_iter()
+            .map(|s| {
+                crate::guarded(|| {
+                    let sc = scenario(s)?;
+                    Ok((sc.name.clone(), run_scenario(&sc, None)?))
+                })
+                .map_err(|e| e.to_string())
+            })
+            .collect()
+    });
+    let list = PyList::empty(py);
+    for r in results {
+        match r {
+            Ok((name, out)) => list.append(run_dict(py, &name, &out, signals)?)?,
+            Err(e) => {
+                let d = PyDict::new(py);
+                d.set_item("error", e.trim_start_matches("FullcarError: "))?;
+                list.append(d)?;
+            }
+        }
+    }
+    Ok(list)
+}
+
+/// Several controllers on one scenario: dict with baseline, controllers, rows.
+#[pyfunction]
+#[pyo3(signature = (scenario_spec, controllers, metrics=Vec::new()))]
+fn compare<'py>(py: Python<'py>, scenario_spec: &str, controllers: Vec<String>, metrics: Vec<String>) -> PyResult<Bound<'py, PyDict>> {
+    let spec = scenario_spec.to_string();
+    let t = detached(py, move || {
+        let s = scenario(&spec)?;
+        let specs: Vec<ControllerSpec> = controllers
+            .iter()
+            .map(|k| {
+                let mut c = s.controller.clone();
+                c.kind = Some(k.clone());
+                c.kind().map(|_| ()).map(|_| c)
+            })
+            .collect::<fullcar_core::Result<_>>()?;
+        core_compare(&s, &specs, &metrics)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("scenario", &t.scenario)?;
+    d.set_item("baseline", &t.baseline)?;
+    d.set_item("controllers", &t.controllers)?;
+    let rows = PyList::empty(py);
+    for r in &t.rows {
+        let row = PyDict::new(py);
+        row.set_item("metric", &r.metric)?;
+        row.set_item("values", r.values.clone())?;
+        row.set_item("improvement_pct", r.improvement_pct.clone())?;
+        rows.append(row)?;
+    }
+    d.set_item("rows", rows)?;
+    Ok(d)
+}
+
+/// Built-in scenarios: list of (name, description, toml).
+#[pyfunction]
+fn builtin_scenarios() -> Vec<(String, String, String)> {
+    BUILTIN_SCENARIOS.iter().map(|(n, d, t)| (n.to_string(), d.to_string(), t.to_string())).collect()
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(model, m)?)?;
+    m.add_function(wrap_pyfunction!(vehicle_params, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(run_many, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,77 @@
+//! ISO 2631 weightings and ISO 8608 road profiles.
+
+use crate::convert::{vec1, vec_to_py};
+use crate::{detached, guarded};
+use fullcar_core::metrics::{weighted_rms as core_wrms, weighting as core_weighting, Weighting};
+use fullcar_core::num_complex::Complex64;
+use fullcar_core::road::{Iso8608RoadSpec, RoadContext, RoadSpec, RoughnessClass};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+fn kind(w: &str) -> PyResult<Weighting> {
+    match w {
+        "wk" => Ok(Weighting::Wk),
+        "wd" => Ok(Weighting::Wd),
+        "we" => Ok(Weighting::We),
+        other => Err(crate::FullcarError::new_err(format!("weighting must be 'wk', 'wd' or 'we', got '{other}'"))),
+    }
+}
+
+/// Complex ISO 2631-1 weighting at frequencies `f` (Hz).
+#[pyfunction]
+fn weighting<'py>(py: Python<'py>, f: PyReadonlyArray1<'py, f64>, w: &str) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+    let k = kind(w)?;
+    let f = vec1(&f);
+    if let Some(bad) = f.iter().find(|x| !x.is_finite() || **x < 0.0) {
+        return Err(crate::FullcarError::new_err(format!("frequencies must be finite and >= 0, got {bad}")));
+    }
+    Ok(f.iter().map(|&x| core_weighting(x, k)).collect::<Vec<_>>().into_pyarray(py))
+}
+
+/// Frequency-weighted RMS of an acceleration signal sampled at `fs` Hz.
+#[pyfunction]
+fn weighted_rms(py: Python<'_>, signal: PyReadonlyArray1<'_, f64>, fs: f64, w: &str) -> PyResult<f64> {
+    let k = kind(w)?;
+    let s = vec1(&signal);
+    detached(py, move || core_wrms(&s, fs, k))
+}
+
+/// An ISO 8608 profile: (distance_m, left_m, right_m) sampled every `dx_m`.
+#[pyfunction]
+#[pyo3(signature = (cls, length_m, speed_mps, seed=0, dx_m=0.05))]
+#[allow(clippy::type_complexity)]
+fn iso8608<'py>(
+    py: Python<'py>,
+    cls: &str,
+    length_m: f64,
+    speed_mps: f64,
+    seed: u64,
+    dx_m: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let (x, l, r) = guarded(|| {
+        fullcar_core::params::Rule::Positive.check("dx_m", dx_m)?;
+        fullcar_core::params::Rule::Positive.check("length_m", length_m)?;
+        let mut spec = Iso8608RoadSpec::new(RoughnessClass::parse(cls)?, speed_mps, seed);
+        spec.length_m = Some(length_m);
+        let road = RoadSpec::Iso8608(spec).resolve(&RoadContext::new(2.8, 1.5))?;
+        let n = (length_m / dx_m).floor() as usize + 1;
+        let (mut x, mut l, mut r) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut h, mut rate) = ([0.0; 4], [0.0; 4]);
+        for k in 0..n {
+            let d = k as f64 * dx_m;
+            road.heights_and_rates(d / speed_mps, &mut h, &mut rate);
+            x.push(d);
+            l.push(h[0]);
+            r.push(h[1]);
+        }
+        Ok((x, l, r))
+    })?;
+    Ok((vec_to_py(py, x), vec_to_py(py, l), vec_to_py(py, r)))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(weighting, m)?)?;
+    m.add_function(wrap_pyfunction!(weighted_rms, m)?)?;
+    m.add_function(wrap_pyfunction!(iso8608, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,81 @@
+"""Scenarios from Python: simulate, compare, sweep (local and Dask), ISO helpers."""
+
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import fullcar
+
+
+def fullcar_bin():
+    b = os.environ.get("FULLCAR_BIN")
+    if not b:
+        pytest.skip("FULLCAR_BIN not set (scripts/test.sh sets it)")
+    return b
+
+
+def test_simulate_matches_the_cli_summary(tmp_path):
+    out = tmp_path / "s.json"
+    subprocess.run([fullcar_bin(), "run", "double-bump-up", "--summary-json", str(out), "-q"], check=True)
+    cli = json.loads(out.read_text())
+    r = fullcar.simulate("double-bump-up")
+    assert r.scenario == cli["scenario"] and r.controller == cli["controller"]
+    assert r.metrics.keys() == cli["metrics"].keys()
+    for o, m in cli["metrics"].items():
+        for k, v in m.items():
+            assert r.metrics[o][k] == pytest.approx(v, rel=1e-12, abs=1e-300), f"{o}.{k}"
+
+
+def test_simulate_accepts_dicts_and_reports_signals():
+    spec = {"road": {"kind": "bump", "height_m": 0.05, "start_s": 0.5, "width_s": 0.25, "speed_mps": 10.0},
+            "controller": {"kind": "passive"}, "sim": {"duration_s": 2.0}}
+    r = fullcar.simulate(spec)
+    assert r.controller == "passive"
+    assert r.time.shape == (2001,)
+    assert r.signals["heave"].shape == r.time.shape
+    assert np.max(np.abs(r.signals["heave"])) == pytest.approx(r.metrics["heave"]["peak_abs"])
+    assert r.signals["road_fl"].max() == pytest.approx(0.05, rel=1e-3)
+    df = r.to_pandas()
+    assert "susp_defl_fl" in df.columns and len(df) == 2001
+
+
+def test_compare_improvement_is_relative_to_the_baseline():
+    df = fullcar.compare("single-bump-up", ["passive", "lqr"], ["heave_accel.wk_rms"])
+    p, l = df.loc["heave_accel.wk_rms", "passive"], df.loc["heave_accel.wk_rms", "lqr"]
+    assert df.loc["heave_accel.wk_rms", "lqr vs passive [%]"] == pytest.approx(100 * (p - l) / p)
+
+
+def _scenarios(n):
+    return [{"road": {"kind": "bump", "height_m": 0.02 + 0.002 * i, "start_s": 0.2, "width_s": 0.25, "speed_mps": 8.0},
+             "sim": {"duration_s": 1.0}} for i in range(n)]
+
+
+def test_local_sweep_records_failures_without_stopping():
+    bad = {"road": {"kind": "bump", "height_m": 0.05, "width_s": 0.25, "speed_mps": -1.0}}
+    res = fullcar.sweep(_scenarios(3) + [bad])
+    assert [("error" in r) for r in res] == [False, False, False, True]
+    assert "road.speed_mps must be > 0" in res[3]["error"]
+    peaks = [r["metrics"]["heave"]["peak_abs"] for r in res[:3]]
+    assert peaks == sorted(peaks)
+
+
+def test_dask_sweep_equals_local_sweep():
+    distributed = pytest.importorskip("distributed")
+    specs = _scenarios(20)
+    local = fullcar.sweep(specs)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = fullcar.sweep(specs, executor=client.get_executor())
+    assert remote == local
+
+
+def test_iso2631_and_iso8608_helpers():
+    w = fullcar.iso2631.weighting([1.0, 5.0, 50.0], "wk")
+    assert w.dtype == np.complex128 and abs(w[1]) > abs(w[0])
+    x, l, r = fullcar.road.iso8608("C", 200.0, 20.0, seed=3)
+    x2, l2, _ = fullcar.road.iso8608("C", 200.0, 20.0, seed=3)
+    assert np.array_equal(l, l2) and not np.array_equal(l, r)
+    assert x[-1] == pytest.approx(200.0)
