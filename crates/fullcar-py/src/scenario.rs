@@ -193,6 +193,12 @@ fn compare<'py>(py: Python<'py>, scenario_spec: &str, controllers: Vec<String>, 
     Ok(d)
 }
 
+/// The metrics a comparison shows by default.
+#[pyfunction]
+fn default_comparison_metrics() -> Vec<&'static str> {
+    fullcar_core::scenario::DEFAULT_COMPARISON_METRICS.to_vec()
+}
+
 /// Built-in scenarios: list of (name, description, toml).
 #[pyfunction]
 fn builtin_scenarios() -> Vec<(String, String, String)> {
@@ -206,5 +212,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_many, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(default_comparison_metrics, m)?)?;
     Ok(())
 }

@@ -4,22 +4,8 @@ use crate::error::CliError;
 use crate::table;
 use clap::Args;
 use fullcar_core::control::ControllerSpec;
-use fullcar_core::scenario::{compare, ComparisonTable, Scenario};
+use fullcar_core::scenario::{compare, ComparisonTable, Scenario, DEFAULT_COMPARISON_METRICS};
 use serde_json::json;
-
-/// The metrics shown by default (the thesis's Tables 4.18/4.19 plus comfort).
-pub const DEFAULT_METRICS: &[&str] = &[
-    "body_z_fl.rms",
-    "susp_defl_fl.rms",
-    "body_accel_fl.rms",
-    "heave.rms",
-    "heave_accel.rms",
-    "pitch.rms",
-    "roll.rms",
-    "heave_accel.wk_rms",
-    "overall.susp_travel_peak",
-    "overall.actuator_force_peak",
-];
 
 /// Run several controllers on one scenario and tabulate their metrics.
 #[derive(Args, Debug)]
@@ -60,7 +46,7 @@ impl CompareCmd {
         let metrics: Vec<String> = if self.metrics.iter().any(|m| m == "all") {
             Vec::new()
         } else if self.metrics.is_empty() {
-            DEFAULT_METRICS.iter().map(|s| s.to_string()).collect()
+            DEFAULT_COMPARISON_METRICS.iter().map(|s| s.to_string()).collect()
         } else {
             self.metrics.clone()
         };

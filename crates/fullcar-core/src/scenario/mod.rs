@@ -41,5 +41,5 @@ mod run;
 mod spec;
 
 pub use builtin::BUILTIN_SCENARIOS;
-pub use run::{compare, run_scenario, ComparisonRow, ComparisonTable, RunOutput};
+pub use run::{compare, run_scenario, ComparisonRow, ComparisonTable, RunOutput, DEFAULT_COMPARISON_METRICS};
 pub use spec::{Scenario, ScenarioSpec, VehicleSpec};

@@ -30,6 +30,23 @@ pub fn run_scenario(scenario: &Scenario, controller: Option<&ControllerSpec>) ->
     Ok(RunOutput { controller: built.controller.name().to_string(), result, summary, design: built.design })
 }
 
+/// The metrics a comparison shows by default: the thesis's Tables 4.18/4.19
+/// (RMS of corner displacement, suspension travel, corner acceleration, body
+/// heave, heave acceleration, pitch, roll) plus ISO 2631 comfort, peak
+/// travel and peak force.
+pub const DEFAULT_COMPARISON_METRICS: &[&str] = &[
+    "body_z_fl.rms",
+    "susp_defl_fl.rms",
+    "body_accel_fl.rms",
+    "heave.rms",
+    "heave_accel.rms",
+    "pitch.rms",
+    "roll.rms",
+    "heave_accel.wk_rms",
+    "overall.susp_travel_peak",
+    "overall.actuator_force_peak",
+];
+
 /// One metric across controllers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComparisonRow {

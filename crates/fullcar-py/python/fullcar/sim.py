@@ -80,15 +80,24 @@ def simulate(scenario, controller: str | None = None) -> SimResult:
     return _result(_fullcar.simulate(_scenario_arg(scenario), controller, True))
 
 
-def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] = ()):
+def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] | str | None = None):
     """Several controllers on one scenario; the first is the baseline.
+
+    ``metrics``: ``output.metric`` names; default the CLI's default set (the
+    thesis's Tables 4.18/4.19 plus comfort); ``"all"`` for every metric.
 
     Returns a ``pandas.DataFrame`` (metric rows, one column per controller
     plus ``<ctrl> vs <baseline> [%]`` columns, improvement =
     (baseline - candidate) / baseline) when pandas is installed, else a
     dict with ``baseline``, ``controllers`` and ``rows``.
     """
-    t = _fullcar.compare(_scenario_arg(scenario), list(controllers), list(metrics))
+    if metrics is None:
+        names = list(_fullcar.default_comparison_metrics())
+    elif metrics == "all":
+        names = []
+    else:
+        names = [metrics] if isinstance(metrics, str) else list(metrics)
+    t = _fullcar.compare(_scenario_arg(scenario), list(controllers), names)
     try:
         import pandas as pd
     except ImportError:
