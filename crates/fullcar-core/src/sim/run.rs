@@ -92,8 +92,9 @@ pub fn simulate(
 
     let n = steps + 1;
     let mut time_s = Vec::with_capacity(n);
-    let mut outputs = vec![Vec::with_capacity(n); ny];
-    let mut commands = vec![Vec::with_capacity(n); nc];
+    // (`vec![Vec::with_capacity(n); k]` would clone without the capacity.)
+    let mut outputs: Vec<Vec<f64>> = (0..ny).map(|_| Vec::with_capacity(n)).collect();
+    let mut commands: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(n)).collect();
     let mut road_log: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
     let mut clipped = 0;
     controller.reset();
