@@ -51,8 +51,7 @@ impl CompareCmd {
             .controllers
             .iter()
             .map(|k| {
-                let mut s = scenario.controller.clone();
-                s.kind = Some(k.trim().to_string());
+                let s = scenario.controller.with_kind(k.trim());
                 s.kind()?;
                 Ok(s)
             })

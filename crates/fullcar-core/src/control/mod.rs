@@ -3,19 +3,32 @@
 //! A controller is built for a specific [`Plant`](crate::sim::Plant) (it
 //! knows the plant's state and output layout) and is called once per step.
 
+mod corner;
+mod fuzzy;
 mod lqg;
 mod lqr;
 mod passive;
+mod pid;
+mod skyhook;
 mod spec;
 mod state_feedback;
 mod weights;
 
 pub use lqg::{sensor_noise_intensity, Lqg, DEFAULT_SENSORS, ROAD_PROCESS_NOISE, ROAD_TIME_CONSTANT_S};
 pub use lqr::{design_lqr, design_model, reduce_for_design, DesignModel, LqrDesign, LqrSpec};
+pub use corner::{CornerController, CornerLaw, CornerSignals};
+pub use fuzzy::{
+    fuzzy_membership, FuzzyController, FuzzyScales, DEFAULT_FUZZY_BODY_VEL_SCALE_MPS, DEFAULT_FUZZY_FORCE_SCALE_N,
+    DEFAULT_FUZZY_SUSP_VEL_SCALE_MPS, FUZZY_GRID, FUZZY_RULES, FUZZY_SETS, FUZZY_SET_NAMES,
+};
 pub use passive::Passive;
+pub use pid::{
+    Pid, PidController, PidGains, DEFAULT_DERIVATIVE_FILTER_S, DEFAULT_KD_NS_PER_M, DEFAULT_KI_N_PER_MS, DEFAULT_KP_N_PER_M,
+};
+pub use skyhook::{clip_dissipative, SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
 pub use spec::{BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_REDUCED_ORDER};
 pub use state_feedback::StateFeedback;
-pub use weights::{command_inputs, Weights, WeightsSpec, BRYSON_LIMITS, FORCE_SCALE_N, RIDE_SCALES};
+pub use weights::{command_inputs, RideMultipliers, Weights, WeightsSpec, BRYSON_LIMITS, FORCE_SCALE_N, RIDE_SCALES};
 
 use crate::sim::Plant;
 use faer::Mat;

@@ -1,8 +1,12 @@
 //! The `[controller]` table of a scenario and the controllers it builds.
 
+use super::corner::CornerController;
+use super::fuzzy::{FuzzyController, FuzzyScales};
 use super::lqg::{Lqg, DEFAULT_SENSORS};
 use super::lqr::{design_lqr, DesignModel, LqrDesign, LqrSpec};
 use super::passive::Passive;
+use super::pid::{PidController, PidGains};
+use super::skyhook::{SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
 use super::weights::WeightsSpec;
 use super::Controller;
 use crate::error::{Error, Result};
@@ -12,15 +16,39 @@ use crate::sim::Plant;
 use serde::{Deserialize, Serialize};
 
 /// Controller kinds accepted by `kind`.
-pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg"];
+pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg", "pid", "fuzzy", "skyhook", "groundhook", "hybrid"];
 
 /// Default order of a reduced design model (the thesis's 14 -> 10).
 pub const DEFAULT_REDUCED_ORDER: usize = 10;
 
-/// The `[controller]` table. Every key is optional; defaults: `kind =
-/// "lqr"`, `design_model = "full"`, `reduced_order = 10`,
-/// `include_actuator_dynamics = true`, `weights = "ride"`, `sensors` = the
-/// four suspension deflections and three body accelerations (LQG).
+/// The `[controller]` table. Every key is optional; a key that does not
+/// apply to the chosen `kind` is an error (`controller.kp is not a
+/// parameter of the skyhook controller`).
+///
+/// | key | kinds | default |
+/// |---|---|---|
+/// | `kind` | all | `lqr` |
+/// | `design_model` (`full`, `reduced`) | lqr, lqg | `full` |
+/// | `reduced_order` | lqr, lqg | 10 |
+/// | `include_actuator_dynamics` | lqr, lqg | true |
+/// | `weights` (`ride`, `bryson`, `{ q, r, n }`, `{ ride = { accel, susp_defl, tyre_defl, force } }`) | lqr, lqg | `ride` |
+/// | `sensors` | lqg | four suspension deflections, three body accelerations |
+/// | `kp` N/m, `ki` N/(m s), `kd` N s/m | pid | 5000, 1000, 3000 |
+/// | `derivative_filter_s` | pid | 0.005 |
+/// | `pid_limit_n` (anti-windup clamp) | pid | none |
+/// | `fuzzy_body_vel_scale_mps`, `fuzzy_susp_vel_scale_mps` | fuzzy | 0.3, 1.0 |
+/// | `fuzzy_force_scale_n` | fuzzy | 1500 |
+/// | `c_sky_ns_per_m` | skyhook, hybrid | 3000 |
+/// | `c_ground_ns_per_m` | groundhook, hybrid | 1000 |
+/// | `hybrid_alpha` (1 sky ... 0 ground) | hybrid | 0.7 |
+/// | `semi_active` | skyhook, groundhook, hybrid | false |
+/// | `c_max_ns_per_m` (semi-active bound) | skyhook, groundhook, hybrid (semi-active) | none |
+///
+/// ```
+/// use fullcar_core::control::ControllerSpec;
+/// let s: ControllerSpec = toml::from_str("kind = \"skyhook\"\nkp = 1.0").unwrap();
+/// assert_eq!(s.validate().unwrap_err().to_string(), "controller.kp is not a parameter of the skyhook controller");
+/// ```
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
@@ -42,7 +70,71 @@ pub struct ControllerSpec {
     /// LQG sensors: plant output names.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<Vec<String>>,
+    /// PID proportional gain, N/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp: Option<f64>,
+    /// PID integral gain, N/(m s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ki: Option<f64>,
+    /// PID derivative gain, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kd: Option<f64>,
+    /// PID derivative filter time constant, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub derivative_filter_s: Option<f64>,
+    /// PID anti-windup force limit, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pid_limit_n: Option<f64>,
+    /// Fuzzy body velocity scale, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fuzzy_body_vel_scale_mps: Option<f64>,
+    /// Fuzzy suspension rate scale, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fuzzy_susp_vel_scale_mps: Option<f64>,
+    /// Fuzzy output force scale, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fuzzy_force_scale_n: Option<f64>,
+    /// Skyhook coefficient, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_sky_ns_per_m: Option<f64>,
+    /// Groundhook coefficient, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_ground_ns_per_m: Option<f64>,
+    /// Hybrid blend, in [0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hybrid_alpha: Option<f64>,
+    /// Semi-active (dissipative only) sky/ground/hybrid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub semi_active: Option<bool>,
+    /// Semi-active bound `|F| <= c_max |susp_vel|`, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_max_ns_per_m: Option<f64>,
 }
+
+const LQ: &[&str] = &["lqr", "lqg"];
+const HOOKS: &[&str] = &["skyhook", "groundhook", "hybrid"];
+
+/// Which kinds each optional key applies to.
+const KEY_KINDS: &[(&str, &[&str])] = &[
+    ("design_model", LQ),
+    ("reduced_order", LQ),
+    ("include_actuator_dynamics", LQ),
+    ("weights", LQ),
+    ("sensors", &["lqg"]),
+    ("kp", &["pid"]),
+    ("ki", &["pid"]),
+    ("kd", &["pid"]),
+    ("derivative_filter_s", &["pid"]),
+    ("pid_limit_n", &["pid"]),
+    ("fuzzy_body_vel_scale_mps", &["fuzzy"]),
+    ("fuzzy_susp_vel_scale_mps", &["fuzzy"]),
+    ("fuzzy_force_scale_n", &["fuzzy"]),
+    ("c_sky_ns_per_m", &["skyhook", "hybrid"]),
+    ("c_ground_ns_per_m", &["groundhook", "hybrid"]),
+    ("hybrid_alpha", &["hybrid"]),
+    ("semi_active", HOOKS),
+    ("c_max_ns_per_m", HOOKS),
+];
 
 /// A controller ready to run, with its design when it has one.
 pub struct BuiltController {
@@ -56,6 +148,124 @@ impl ControllerSpec {
     /// A spec of the given kind with every other key at its default.
     pub fn of_kind(kind: &str) -> Self {
         Self { kind: Some(kind.to_string()), ..Default::default() }
+    }
+
+    /// The optional keys that are set, in `KEY_KINDS` order.
+    fn given_keys(&self) -> Vec<&'static str> {
+        let set = [
+            self.design_model.is_some(),
+            self.reduced_order.is_some(),
+            self.include_actuator_dynamics.is_some(),
+            self.weights.is_some(),
+            self.sensors.is_some(),
+            self.kp.is_some(),
+            self.ki.is_some(),
+            self.kd.is_some(),
+            self.derivative_filter_s.is_some(),
+            self.pid_limit_n.is_some(),
+            self.fuzzy_body_vel_scale_mps.is_some(),
+            self.fuzzy_susp_vel_scale_mps.is_some(),
+            self.fuzzy_force_scale_n.is_some(),
+            self.c_sky_ns_per_m.is_some(),
+            self.c_ground_ns_per_m.is_some(),
+            self.hybrid_alpha.is_some(),
+            self.semi_active.is_some(),
+            self.c_max_ns_per_m.is_some(),
+        ];
+        KEY_KINDS.iter().zip(set).filter(|(_, s)| *s).map(|((k, _), _)| *k).collect()
+    }
+
+    /// Checks the kind, that every key given applies to it, and the values
+    /// of the keys of baseline kinds (LQR values are checked at design).
+    pub fn validate(&self) -> Result<()> {
+        let kind = self.kind()?;
+        for key in self.given_keys() {
+            let applies = KEY_KINDS.iter().any(|(k, kinds)| *k == key && kinds.contains(&kind));
+            if !applies {
+                return Err(Error::InapplicableParameter {
+                    field: format!("controller.{key}"),
+                    reason: format!("is not a parameter of the {kind} controller"),
+                });
+            }
+        }
+        match kind {
+            "pid" => self.pid_gains().validate(),
+            "fuzzy" => FuzzyController::new(self.fuzzy_scales()).map(|_| ()),
+            "skyhook" | "groundhook" | "hybrid" => self.hook_law(kind).validate(),
+            _ => self.lqr_spec().map(|_| ()),
+        }
+    }
+
+    /// This spec with another kind, keeping only the keys that apply to it
+    /// (how `compare` runs several kinds with one scenario's settings).
+    ///
+    /// ```
+    /// use fullcar_core::control::ControllerSpec;
+    /// let mut lqr = ControllerSpec::of_kind("lqr");
+    /// lqr.design_model = Some("reduced".into());
+    /// let sky = lqr.with_kind("skyhook");
+    /// assert!(sky.validate().is_ok() && sky.design_model.is_none());
+    /// assert_eq!(sky.with_kind("lqr").design_model, None);
+    /// ```
+    pub fn with_kind(&self, kind: &str) -> Self {
+        let mut out = Self::of_kind(kind);
+        let keep = |key: &str| KEY_KINDS.iter().any(|(k, kinds)| *k == key && kinds.contains(&kind));
+        macro_rules! carry {
+            ($($f:ident),*) => { $( if keep(stringify!($f)) { out.$f = self.$f.clone(); } )* };
+        }
+        carry!(design_model, reduced_order, include_actuator_dynamics, weights, sensors, kp, ki, kd, derivative_filter_s,
+            pid_limit_n, fuzzy_body_vel_scale_mps, fuzzy_susp_vel_scale_mps, fuzzy_force_scale_n, c_sky_ns_per_m,
+            c_ground_ns_per_m, hybrid_alpha, semi_active, c_max_ns_per_m);
+        out
+    }
+
+    /// The PID gains (defaults where not given).
+    pub fn pid_gains(&self) -> PidGains {
+        let d = PidGains::default();
+        PidGains {
+            kp: self.kp.unwrap_or(d.kp),
+            ki: self.ki.unwrap_or(d.ki),
+            kd: self.kd.unwrap_or(d.kd),
+            derivative_filter_s: self.derivative_filter_s.unwrap_or(d.derivative_filter_s),
+            limit_n: self.pid_limit_n,
+        }
+    }
+
+    /// The fuzzy scales (defaults where not given).
+    pub fn fuzzy_scales(&self) -> FuzzyScales {
+        let d = FuzzyScales::default();
+        FuzzyScales {
+            body_vel_mps: self.fuzzy_body_vel_scale_mps.unwrap_or(d.body_vel_mps),
+            susp_vel_mps: self.fuzzy_susp_vel_scale_mps.unwrap_or(d.susp_vel_mps),
+            force_n: self.fuzzy_force_scale_n.unwrap_or(d.force_n),
+        }
+    }
+
+    /// The skyhook / groundhook / hybrid law of `kind` (defaults where not given).
+    pub fn hook_law(&self, kind: &str) -> SkyhookLaw {
+        let sky = self.c_sky_ns_per_m.unwrap_or(DEFAULT_C_SKY_NS_PER_M);
+        let ground = self.c_ground_ns_per_m.unwrap_or(DEFAULT_C_GROUND_NS_PER_M);
+        let law = match kind {
+            "skyhook" => SkyhookLaw::skyhook(sky),
+            "groundhook" => SkyhookLaw::groundhook(ground),
+            _ => SkyhookLaw::hybrid(sky, ground, self.hybrid_alpha.unwrap_or(DEFAULT_HYBRID_ALPHA)),
+        };
+        if self.semi_active.unwrap_or(false) {
+            law.semi_active(self.c_max_ns_per_m)
+        } else {
+            law
+        }
+    }
+
+    /// The passive and baseline (per-corner) controllers; `None` for LQR / LQG.
+    fn build_baseline(&self, k: &str, plant: &Plant, dt_s: f64) -> Result<Option<Box<dyn Controller>>> {
+        Ok(Some(match k {
+            "passive" => Box::new(Passive),
+            "pid" => Box::new(CornerController::new(PidController::new(self.pid_gains(), dt_s)?, plant)?),
+            "fuzzy" => Box::new(CornerController::new(FuzzyController::new(self.fuzzy_scales())?, plant)?),
+            "skyhook" | "groundhook" | "hybrid" => Box::new(CornerController::new(self.hook_law(k), plant)?),
+            _ => return Ok(None),
+        }))
     }
 
     /// The controller kind (default `lqr`), checked.
@@ -98,9 +308,10 @@ impl ControllerSpec {
         actuator: &Actuator,
         dt_s: f64,
     ) -> Result<BuiltController> {
+        self.validate()?;
         let k = self.kind()?;
-        if k == "passive" {
-            return Ok(BuiltController { controller: Box::new(Passive), design: None });
+        if let Some(controller) = self.build_baseline(k, plant, dt_s)? {
+            return Ok(BuiltController { controller, design: None });
         }
         let design = design_lqr(vehicle, kind, actuator, &self.lqr_spec()?)?;
         let controller: Box<dyn Controller> = if k == "lqr" {

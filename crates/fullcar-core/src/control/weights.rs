@@ -9,7 +9,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::StateSpace;
-use crate::params::VehicleParams;
+use crate::params::{Rule, VehicleParams};
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
@@ -62,6 +62,68 @@ pub enum WeightsSpec {
         #[serde(default)]
         n: Option<Vec<Vec<f64>>>,
     },
+    /// The ride cost with its terms scaled: `{ ride = { accel = 2.0, force = 0.5 } }`.
+    Ride {
+        /// Multipliers of the ride-cost terms.
+        ride: RideMultipliers,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Multipliers of the ride-cost weights (each default 1, must be > 0):
+/// `accel` on the heave, pitch and roll accelerations, `susp_defl` on the
+/// suspension deflections, `tyre_defl` on the tyre deflections, `force` on
+/// the commands. `weights = "ride"` is all four at 1.
+///
+/// ```
+/// use fullcar_core::control::{RideMultipliers, WeightsSpec};
+/// let w: WeightsSpec = toml::from_str::<toml::Table>("w = { ride = { accel = 4.0 } }").unwrap()["w"].clone().try_into().unwrap();
+/// assert_eq!(w, WeightsSpec::Ride { ride: RideMultipliers { accel: 4.0, ..Default::default() } });
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RideMultipliers {
+    /// Multiplier of the body acceleration weights.
+    #[serde(default = "one")]
+    pub accel: f64,
+    /// Multiplier of the suspension deflection weights.
+    #[serde(default = "one")]
+    pub susp_defl: f64,
+    /// Multiplier of the tyre deflection weights.
+    #[serde(default = "one")]
+    pub tyre_defl: f64,
+    /// Multiplier of the command weights.
+    #[serde(default = "one")]
+    pub force: f64,
+}
+
+impl Default for RideMultipliers {
+    fn default() -> Self {
+        Self { accel: 1.0, susp_defl: 1.0, tyre_defl: 1.0, force: 1.0 }
+    }
+}
+
+impl RideMultipliers {
+    /// Checks every multiplier is finite and > 0.
+    pub fn validate(&self) -> Result<()> {
+        for (k, v) in [("accel", self.accel), ("susp_defl", self.susp_defl), ("tyre_defl", self.tyre_defl), ("force", self.force)] {
+            Rule::Positive.check(&format!("controller.weights.ride.{k}"), v)?;
+        }
+        Ok(())
+    }
+
+    fn of_output(&self, name: &str) -> f64 {
+        if name.starts_with("susp_defl_") {
+            self.susp_defl
+        } else if name.starts_with("tyre_defl_") {
+            self.tyre_defl
+        } else {
+            self.accel
+        }
+    }
 }
 
 impl Default for WeightsSpec {
@@ -106,7 +168,11 @@ impl WeightsSpec {
         let (nx, nu) = (design.nx(), cmd.len());
         match self {
             WeightsSpec::Named(n) if n == "bryson" => bryson(design, nu),
-            WeightsSpec::Named(n) if n == "ride" => ride(design, &cmd, vehicle),
+            WeightsSpec::Named(n) if n == "ride" => ride(design, &cmd, vehicle, &RideMultipliers::default()),
+            WeightsSpec::Ride { ride: m } => {
+                m.validate()?;
+                ride(design, &cmd, vehicle, m)
+            }
             WeightsSpec::Named(n) => Err(Error::UnknownName {
                 what: "weights".into(),
                 name: n.clone(),
@@ -143,7 +209,7 @@ fn bryson(design: &StateSpace, nu: usize) -> Result<Weights> {
     Ok(Weights { q, r, n: Mat::zeros(nx, nu) })
 }
 
-fn ride(design: &StateSpace, cmd: &[usize], vehicle: &VehicleParams) -> Result<Weights> {
+fn ride(design: &StateSpace, cmd: &[usize], vehicle: &VehicleParams, m: &RideMultipliers) -> Result<Weights> {
     let (nx, nu) = (design.nx(), cmd.len());
     let mut scales: Vec<(usize, f64)> = Vec::new();
     for (i, name) in design.output_names.iter().enumerate() {
@@ -153,7 +219,7 @@ fn ride(design: &StateSpace, cmd: &[usize], vehicle: &VehicleParams) -> Result<W
             RIDE_SCALES.iter().find(|(p, _)| name.starts_with(p)).map(|(_, s)| *s)
         };
         if let Some(s) = s {
-            scales.push((i, s));
+            scales.push((i, s / m.of_output(name).sqrt()));
         }
     }
     if scales.is_empty() {
@@ -161,7 +227,7 @@ fn ride(design: &StateSpace, cmd: &[usize], vehicle: &VehicleParams) -> Result<W
     }
     let mut q = Mat::zeros(nx, nx);
     let mut n = Mat::zeros(nx, nu);
-    let mut r = Mat::from_fn(nu, nu, |i, j| if i == j { 1.0 / (FORCE_SCALE_N * FORCE_SCALE_N) } else { 0.0 });
+    let mut r = Mat::from_fn(nu, nu, |i, j| if i == j { m.force / (FORCE_SCALE_N * FORCE_SCALE_N) } else { 0.0 });
     for &(o, s) in &scales {
         let w = 1.0 / (s * s);
         for i in 0..nx {

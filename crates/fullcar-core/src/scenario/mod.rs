@@ -16,7 +16,7 @@
 //! rate_limit_n_per_s = 100000.0   # optional rate limit
 //!
 //! [controller]
-//! kind = "lqr"                    # passive | lqr | lqg
+//! kind = "lqr"                    # passive | lqr | lqg | pid | fuzzy | skyhook | groundhook | hybrid
 //! design_model = "reduced"        # full | reduced
 //! reduced_order = 10
 //! include_actuator_dynamics = true

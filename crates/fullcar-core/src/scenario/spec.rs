@@ -101,8 +101,7 @@ impl ScenarioSpec {
         let actuator = self.actuator.resolve()?;
         let limits = self.actuator.limits();
         limits.validate()?;
-        self.controller.kind()?;
-        self.controller.lqr_spec()?;
+        self.controller.validate()?;
         let sim = self.sim.resolve()?;
         let ctx = RoadContext::for_vehicle(&vehicle).with_duration_s(sim.duration_s).with_base_dir(base_dir);
         let road = self.road.resolve(&ctx)?;
