@@ -19,7 +19,7 @@ use clap::{Parser, Subcommand};
     version,
     about = "Design and test active vehicle suspensions",
     long_about = "fullcar builds linear full-car suspension models from vehicle parameters \
-(7-DOF body + wheels, with optional actuator dynamics), designs controllers (LQR, LQG), \
+(7-DOF body + wheels, with optional actuator dynamics), designs controllers (LQR, LQG, PID, fuzzy, skyhook/groundhook/hybrid), \
 drives the car over roads (bumps, ISO 8608 random roads, measured profiles) and reports \
 ride and handling metrics (ISO 2631 weighted RMS, suspension travel, tyre load).\n\n\
 Units are SI throughout; axes follow ISO 8855 (x forward, y left, z up; pitch positive \
@@ -31,7 +31,9 @@ fullcar model --actuator electro_hydraulic     # 22 states: + valve and force pe
 fullcar model --vehicle my_car.toml --json     # matrices and poles as JSON\n  \
 fullcar scenarios                              # the built-in scenarios\n  \
 fullcar run double-bump-up --summary-json s.json\n  \
-fullcar compare thesis-comparison --controllers passive,lqr,lqg\n\n\
+fullcar compare thesis-comparison --controllers passive,lqr,lqg\n  \
+fullcar compare double-bump-up --controllers passive,pid,fuzzy,skyhook,lqr\n  \
+fullcar tune double-bump-up --controller skyhook --budget 32\n\n\
 Exit codes: 0 ok, 1 a run failed, 2 bad input."
 )]
 struct Cli {
@@ -53,6 +55,8 @@ enum Command {
     Run(cmd::run::RunCmd),
     /// Run several controllers on one scenario and tabulate their metrics.
     Compare(cmd::compare::CompareCmd),
+    /// Tune a controller's parameters (particle swarm) on one or more scenarios.
+    Tune(cmd::tune::TuneCmd),
 }
 
 fn main() {
@@ -64,6 +68,7 @@ fn main() {
         Command::Scenarios(c) => c.run(),
         Command::Run(c) => c.run(),
         Command::Compare(c) => c.run(),
+        Command::Tune(c) => c.run(),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

@@ -26,6 +26,7 @@ pub mod road;
 pub mod sim;
 pub mod metrics;
 pub mod scenario;
+pub mod tune;
 
 pub use error::{Error, Result};
 

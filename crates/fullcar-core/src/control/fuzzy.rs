@@ -27,8 +27,8 @@
 //! strongest rule that fires it), centroid defuzzification on a grid of
 //! [`FUZZY_GRID`] points over `[-1, 1]`; the output set memberships on the
 //! grid are precomputed. Force = `force_scale * centroid`. Note that the
-//! centroid of the outer set alone is `8/9`, so the largest force is about
-//! `0.89 force_scale`.
+//! centroid of the outer set alone is `8/9` (0.89 on the grid), so the
+//! largest force is `0.89 force_scale`.
 
 use super::corner::{CornerLaw, CornerSignals};
 use crate::error::Result;
@@ -39,7 +39,7 @@ pub const DEFAULT_FUZZY_BODY_VEL_SCALE_MPS: f64 = 0.3;
 /// Default suspension rate scale, m/s.
 pub const DEFAULT_FUZZY_SUSP_VEL_SCALE_MPS: f64 = 1.0;
 /// Default output force scale, N.
-pub const DEFAULT_FUZZY_FORCE_SCALE_N: f64 = 1500.0;
+pub const DEFAULT_FUZZY_FORCE_SCALE_N: f64 = 3000.0;
 /// Points of the defuzzification grid on `[-1, 1]` (spacing 1/300).
 pub const FUZZY_GRID: usize = 601;
 /// Number of fuzzy sets per variable.

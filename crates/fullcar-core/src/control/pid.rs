@@ -26,11 +26,11 @@ use crate::error::Result;
 use crate::params::Rule;
 
 /// Default proportional gain, N/m.
-pub const DEFAULT_KP_N_PER_M: f64 = 5000.0;
+pub const DEFAULT_KP_N_PER_M: f64 = 0.0;
 /// Default integral gain, N/(m s).
-pub const DEFAULT_KI_N_PER_MS: f64 = 1000.0;
+pub const DEFAULT_KI_N_PER_MS: f64 = 2000.0;
 /// Default derivative gain, N s/m.
-pub const DEFAULT_KD_NS_PER_M: f64 = 3000.0;
+pub const DEFAULT_KD_NS_PER_M: f64 = 6000.0;
 /// Default derivative filter time constant, s (5 ms: a 32 Hz corner,
 /// above the wheel hop).
 pub const DEFAULT_DERIVATIVE_FILTER_S: f64 = 0.005;

@@ -33,14 +33,14 @@ pub const DEFAULT_REDUCED_ORDER: usize = 10;
 /// | `include_actuator_dynamics` | lqr, lqg | true |
 /// | `weights` (`ride`, `bryson`, `{ q, r, n }`, `{ ride = { accel, susp_defl, tyre_defl, force } }`) | lqr, lqg | `ride` |
 /// | `sensors` | lqg | four suspension deflections, three body accelerations |
-/// | `kp` N/m, `ki` N/(m s), `kd` N s/m | pid | 5000, 1000, 3000 |
+/// | `kp` N/m, `ki` N/(m s), `kd` N s/m | pid | 0, 2000, 6000 |
 /// | `derivative_filter_s` | pid | 0.005 |
 /// | `pid_limit_n` (anti-windup clamp) | pid | none |
 /// | `fuzzy_body_vel_scale_mps`, `fuzzy_susp_vel_scale_mps` | fuzzy | 0.3, 1.0 |
-/// | `fuzzy_force_scale_n` | fuzzy | 1500 |
-/// | `c_sky_ns_per_m` | skyhook, hybrid | 3000 |
+/// | `fuzzy_force_scale_n` | fuzzy | 3000 |
+/// | `c_sky_ns_per_m` | skyhook, hybrid | 6000 |
 /// | `c_ground_ns_per_m` | groundhook, hybrid | 1000 |
-/// | `hybrid_alpha` (1 sky ... 0 ground) | hybrid | 0.7 |
+/// | `hybrid_alpha` (1 sky ... 0 ground) | hybrid | 0.8 |
 /// | `semi_active` | skyhook, groundhook, hybrid | false |
 /// | `c_max_ns_per_m` (semi-active bound) | skyhook, groundhook, hybrid (semi-active) | none |
 ///
@@ -192,7 +192,12 @@ impl ControllerSpec {
             "pid" => self.pid_gains().validate(),
             "fuzzy" => FuzzyController::new(self.fuzzy_scales()).map(|_| ()),
             "skyhook" | "groundhook" | "hybrid" => self.hook_law(kind).validate(),
-            _ => self.lqr_spec().map(|_| ()),
+            _ => {
+                if let Some(WeightsSpec::Ride { ride }) = &self.weights {
+                    ride.validate()?;
+                }
+                self.lqr_spec().map(|_| ())
+            }
         }
     }
 
