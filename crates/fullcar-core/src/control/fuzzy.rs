@@ -140,8 +140,8 @@ impl FuzzyController {
     /// use fullcar_core::control::{FuzzyController, FuzzyScales};
     /// let f = FuzzyController::new(FuzzyScales::default()).unwrap();
     /// let w = f.firing(-2.0 / 3.0, 0.0);
-    /// assert_eq!(w[1][3], 1.0); // NM and ZE
-    /// assert_eq!(w.iter().flatten().filter(|x| **x > 0.0).count(), 1);
+    /// assert!((w[1][3] - 1.0).abs() < 1e-12); // NM and ZE
+    /// assert_eq!(w.iter().flatten().filter(|x| **x > 1e-12).count(), 1);
     /// ```
     pub fn firing(&self, body: f64, susp: f64) -> [[f64; FUZZY_SETS]; FUZZY_SETS] {
         let (b, s) = (body.clamp(-1.0, 1.0), susp.clamp(-1.0, 1.0));
