@@ -5,20 +5,23 @@
 
 mod lqg;
 mod lqr;
+pub mod mpc;
 mod passive;
 mod spec;
 mod state_feedback;
 mod weights;
 
 pub use lqg::{sensor_noise_intensity, Lqg, DEFAULT_SENSORS, ROAD_PROCESS_NOISE, ROAD_TIME_CONSTANT_S};
+pub use mpc::{Mpc, MpcOptions, MpcStats};
 pub use lqr::{design_lqr, design_model, reduce_for_design, DesignModel, LqrDesign, LqrSpec};
 pub use passive::Passive;
-pub use spec::{BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_REDUCED_ORDER};
+pub use spec::{BuildContext, BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_REDUCED_ORDER};
 pub use state_feedback::StateFeedback;
 pub use weights::{command_inputs, Weights, WeightsSpec, BRYSON_LIMITS, FORCE_SCALE_N, RIDE_SCALES};
 
 use crate::sim::Plant;
 use faer::Mat;
+use std::collections::BTreeMap;
 
 /// A discrete-time control law called once per simulation step.
 pub trait Controller: Send {
@@ -45,6 +48,12 @@ pub trait Controller: Send {
     /// fastest closed-loop eigenvalue. `None` means: check the plant alone.
     fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
+        None
+    }
+
+    /// Run statistics of the law (e.g. the MPC's solve counts and times),
+    /// flat `name -> value`; `None` for laws without any.
+    fn stats(&self) -> Option<BTreeMap<String, f64>> {
         None
     }
 }

@@ -2,17 +2,19 @@
 
 use super::lqg::{Lqg, DEFAULT_SENSORS};
 use super::lqr::{design_lqr, DesignModel, LqrDesign, LqrSpec};
+use super::mpc::{Mpc, MpcOptions};
 use super::passive::Passive;
 use super::weights::WeightsSpec;
 use super::Controller;
 use crate::error::{Error, Result};
 use crate::model::ModelKind;
 use crate::params::{Actuator, VehicleParams};
-use crate::sim::Plant;
+use crate::road::Road;
+use crate::sim::{ActuatorLimits, Plant};
 use serde::{Deserialize, Serialize};
 
 /// Controller kinds accepted by `kind`.
-pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg"];
+pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg", "mpc"];
 
 /// Default order of a reduced design model (the thesis's 14 -> 10).
 pub const DEFAULT_REDUCED_ORDER: usize = 10;
@@ -20,7 +22,8 @@ pub const DEFAULT_REDUCED_ORDER: usize = 10;
 /// The `[controller]` table. Every key is optional; defaults: `kind =
 /// "lqr"`, `design_model = "full"`, `reduced_order = 10`,
 /// `include_actuator_dynamics = true`, `weights = "ride"`, `sensors` = the
-/// four suspension deflections and three body accelerations (LQG).
+/// four suspension deflections and three body accelerations (LQG); MPC
+/// keys: see [`MpcOptions`] and [`ControllerSpec::mpc_options`].
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
@@ -42,6 +45,41 @@ pub struct ControllerSpec {
     /// LQG sensors: plant output names.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<Vec<String>>,
+    /// MPC horizon, samples (default 20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<usize>,
+    /// MPC sample time, s, a whole multiple of `sim.dt_s` (default `sim.dt_s`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_time_s: Option<f64>,
+    /// MPC look-ahead sensor range at the front axle, s (default 0: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preview_s: Option<f64>,
+    /// MPC rear-axle preview from the front axle's past road (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rear_preview: Option<bool>,
+    /// MPC penalty on travel-limit violations (default 1e5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel_penalty: Option<f64>,
+    /// MPC soft travel limit, m (default the vehicle's `rattle_space_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel_limit_m: Option<f64>,
+    /// MPC hard force bound, N (default `actuator.force_limit_n`, else 3000).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mpc_force_limit_n: Option<f64>,
+    /// MPC solver iteration limit (default 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<u32>,
+}
+
+/// What a controller may know of the scenario besides the plant: the
+/// actuator limits and the road (MPC: the vehicle speed for rear preview,
+/// and the look-ahead sensor's source).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BuildContext<'a> {
+    /// The scenario's actuator limits.
+    pub limits: ActuatorLimits,
+    /// The scenario's road, if known.
+    pub road: Option<&'a Road>,
 }
 
 /// A controller ready to run, with its design when it has one.
@@ -88,8 +126,23 @@ impl ControllerSpec {
         })
     }
 
+    /// The MPC options, with the force bound defaulting to `limits`'s.
+    pub fn mpc_options(&self, limits: &ActuatorLimits) -> MpcOptions {
+        let d = MpcOptions::default();
+        MpcOptions {
+            horizon: self.horizon.unwrap_or(d.horizon),
+            sample_time_s: self.sample_time_s,
+            force_limit_n: self.mpc_force_limit_n.or(limits.force_limit_n).unwrap_or(d.force_limit_n),
+            travel_limit_m: self.travel_limit_m,
+            travel_penalty: self.travel_penalty.unwrap_or(d.travel_penalty),
+            rear_preview: self.rear_preview.unwrap_or(d.rear_preview),
+            preview_s: self.preview_s.unwrap_or(d.preview_s),
+            max_iterations: self.max_iterations.unwrap_or(d.max_iterations),
+        }
+    }
+
     /// Builds the controller for `plant` (a `kind` car with `vehicle` and
-    /// `actuator`), stepping at `dt_s`.
+    /// `actuator`), stepping at `dt_s`, without scenario context.
     pub fn build(
         &self,
         plant: &Plant,
@@ -98,6 +151,19 @@ impl ControllerSpec {
         actuator: &Actuator,
         dt_s: f64,
     ) -> Result<BuiltController> {
+        self.build_in(plant, vehicle, kind, actuator, dt_s, &BuildContext::default())
+    }
+
+    /// As [`build`](Self::build), knowing the scenario's limits and road.
+    pub fn build_in(
+        &self,
+        plant: &Plant,
+        vehicle: &VehicleParams,
+        kind: ModelKind,
+        actuator: &Actuator,
+        dt_s: f64,
+        ctx: &BuildContext<'_>,
+    ) -> Result<BuiltController> {
         let k = self.kind()?;
         if k == "passive" {
             return Ok(BuiltController { controller: Box::new(Passive), design: None });
@@ -105,6 +171,9 @@ impl ControllerSpec {
         let design = design_lqr(vehicle, kind, actuator, &self.lqr_spec()?)?;
         let controller: Box<dyn Controller> = if k == "lqr" {
             Box::new(design.controller("lqr", plant)?)
+        } else if k == "mpc" {
+            let opts = self.mpc_options(&ctx.limits);
+            Box::new(Mpc::new("mpc", plant, &design, &opts, vehicle.rattle_space_m, dt_s, ctx.road)?)
         } else {
             let sensors: Vec<String> = match &self.sensors {
                 Some(s) => s.clone(),

@@ -1,11 +1,12 @@
 //! Running scenarios and comparing controllers on one scenario.
 
 use super::spec::Scenario;
-use crate::control::{ControllerSpec, LqrDesign};
+use crate::control::{BuildContext, ControllerSpec, LqrDesign};
 use crate::error::{Error, Result};
 use crate::metrics::{percent_improvement, summarize, Summary};
 use crate::model::build_model;
 use crate::sim::{simulate, Plant, SimResult};
+use std::collections::BTreeMap;
 
 /// The outcome of one run.
 #[derive(Debug, Clone)]
@@ -18,16 +19,21 @@ pub struct RunOutput {
     pub summary: Summary,
     /// The LQR design, for LQR and LQG.
     pub design: Option<LqrDesign>,
+    /// The controller's run statistics, if it keeps any (MPC: solve counts
+    /// and times, see [`MpcStats::to_map`](crate::control::MpcStats::to_map)).
+    pub controller_stats: Option<BTreeMap<String, f64>>,
 }
 
 /// Runs `scenario` with its own controller, or with `controller` instead.
 pub fn run_scenario(scenario: &Scenario, controller: Option<&ControllerSpec>) -> Result<RunOutput> {
     let spec = controller.unwrap_or(&scenario.controller);
     let plant = Plant::new(build_model(&scenario.vehicle, scenario.kind, &scenario.actuator)?)?;
-    let mut built = spec.build(&plant, &scenario.vehicle, scenario.kind, &scenario.actuator, scenario.sim.dt_s)?;
+    let ctx = BuildContext { limits: scenario.limits, road: Some(&scenario.road) };
+    let mut built = spec.build_in(&plant, &scenario.vehicle, scenario.kind, &scenario.actuator, scenario.sim.dt_s, &ctx)?;
     let result = simulate(&plant, built.controller.as_mut(), &scenario.road, &scenario.limits, &scenario.sim, None)?;
     let summary = summarize(&result, &scenario.vehicle)?;
-    Ok(RunOutput { controller: built.controller.name().to_string(), result, summary, design: built.design })
+    let controller_stats = built.controller.stats();
+    Ok(RunOutput { controller: built.controller.name().to_string(), result, summary, design: built.design, controller_stats })
 }
 
 /// One metric across controllers.

@@ -16,6 +16,7 @@
 //! No allocation happens inside the loop: every buffer is sized first.
 
 mod dense;
+pub(crate) use dense::Dense;
 mod limits;
 mod plant;
 mod result;
@@ -24,7 +25,7 @@ mod run;
 mod settings;
 
 pub use limits::ActuatorLimits;
-pub use plant::Plant;
+pub use plant::{Plant, CORNERS};
 pub use result::SimResult;
 pub use rk4::{rk4_largest_stable_dt, rk4_stable};
 pub use run::{simulate, FlatRoad, RoadSource};

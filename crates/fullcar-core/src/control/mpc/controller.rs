@@ -1,0 +1,240 @@
+//! The MPC controller: forecast, refill, solve, apply the first move.
+
+use super::model::DiscreteModel;
+use super::preview::RoadForecast;
+use super::qp::MpcQp;
+use super::solver::{Outcome, QpSolver};
+use super::stats::MpcStats;
+use crate::control::{Controller, LqrDesign};
+use crate::error::{Error, Result};
+use crate::params::Rule;
+use crate::road::Road;
+use crate::sim::{Dense, Plant};
+use faer::Mat;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// Default horizon, MPC steps.
+pub const DEFAULT_HORIZON: usize = 20;
+/// Default command bound when neither `mpc_force_limit_n` nor the
+/// scenario's `actuator.force_limit_n` is given, N.
+pub const DEFAULT_MPC_FORCE_LIMIT_N: f64 = 3000.0;
+/// Default penalty on travel-limit violations (per MPC step, per unit of
+/// violation relative to the travel limit, linear and quadratic).
+pub const DEFAULT_TRAVEL_PENALTY: f64 = 1e5;
+/// Default iteration limit of the interior-point solver.
+pub const DEFAULT_MAX_ITERATIONS: u32 = 100;
+
+/// MPC options (the `mpc` keys of `[controller]`, resolved).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcOptions {
+    /// Horizon, MPC steps (default [`DEFAULT_HORIZON`]).
+    pub horizon: usize,
+    /// MPC sample time, s: a whole multiple of the simulation step
+    /// (`None`: the simulation step). The command is held between samples.
+    pub sample_time_s: Option<f64>,
+    /// Hard bound on every command, N.
+    pub force_limit_n: f64,
+    /// Soft bound on every suspension deflection, m (`None`: the vehicle's
+    /// rattle space).
+    pub travel_limit_m: Option<f64>,
+    /// Penalty on travel violations (default [`DEFAULT_TRAVEL_PENALTY`]).
+    pub travel_penalty: f64,
+    /// Rear-axle preview from the front axle's past road (default off).
+    pub rear_preview: bool,
+    /// Look-ahead sensor range at the front axle, s (0: none, the default).
+    pub preview_s: f64,
+    /// Solver iteration limit (default [`DEFAULT_MAX_ITERATIONS`]).
+    pub max_iterations: u32,
+}
+
+impl Default for MpcOptions {
+    fn default() -> Self {
+        Self {
+            horizon: DEFAULT_HORIZON,
+            sample_time_s: None,
+            force_limit_n: DEFAULT_MPC_FORCE_LIMIT_N,
+            travel_limit_m: None,
+            travel_penalty: DEFAULT_TRAVEL_PENALTY,
+            rear_preview: false,
+            preview_s: 0.0,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+        }
+    }
+}
+
+impl MpcOptions {
+    /// Validates the options (simulation step `dt_s`); returns the number
+    /// of simulation steps per MPC sample.
+    pub fn validate(&self, dt_s: f64) -> Result<usize> {
+        if self.horizon == 0 {
+            return Err(Error::invalid("controller.horizon", "must be >= 1", 0.0));
+        }
+        Rule::Positive.check("controller.mpc_force_limit_n", self.force_limit_n)?;
+        Rule::Positive.check("controller.travel_penalty", self.travel_penalty)?;
+        if let Some(l) = self.travel_limit_m {
+            Rule::Positive.check("controller.travel_limit_m", l)?;
+        }
+        if !(self.preview_s.is_finite() && self.preview_s >= 0.0) {
+            return Err(Error::invalid("controller.preview_s", "must be finite and >= 0", self.preview_s));
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::invalid("controller.max_iterations", "must be >= 1", 0.0));
+        }
+        match self.sample_time_s {
+            None => Ok(1),
+            Some(ts) => {
+                Rule::Positive.check("controller.sample_time_s", ts)?;
+                let ratio = (ts / dt_s).round();
+                if ratio < 1.0 || (ratio * dt_s - ts).abs() > 1e-9 * ts {
+                    return Err(Error::invalid(
+                        "controller.sample_time_s",
+                        format!("must be a whole multiple of sim.dt_s = {dt_s}"),
+                        ts,
+                    ));
+                }
+                Ok(ratio as usize)
+            }
+        }
+    }
+}
+
+/// Linear MPC on the LQR's design model, solved by clarabel every sample
+/// (see the [module docs](crate::control::mpc) for the problem).
+pub struct Mpc {
+    name: String,
+    qp: MpcQp,
+    solver: QpSolver,
+    forecast: RoadForecast,
+    road_inputs: Vec<super::model::RoadInput>,
+    from_plant: Dense,
+    k: Dense,
+    k_plant: Mat<f64>,
+    force_limit_n: f64,
+    ts_s: f64,
+    ratio: usize,
+    step: usize,
+    x0: Vec<f64>,
+    w: Vec<f64>,
+    u_hold: Vec<f64>,
+    stats: MpcStats,
+}
+
+impl Mpc {
+    /// Builds the MPC for `plant` on `design` (its model, weights and
+    /// reduction), stepping at the simulation step `dt_s`. `road` is the
+    /// scenario road: its speed gives the rear delay (`rear_preview`) and it
+    /// is the look-ahead sensor's source (`preview_s`); neither reads it
+    /// otherwise.
+    pub fn new(
+        name: &str,
+        plant: &Plant,
+        design: &LqrDesign,
+        opts: &MpcOptions,
+        rattle_space_m: f64,
+        dt_s: f64,
+        road: Option<&Road>,
+    ) -> Result<Self> {
+        let ratio = opts.validate(dt_s)?;
+        let ts_s = dt_s * ratio as f64;
+        let model = DiscreteModel::new(design, plant, ts_s)?;
+        let travel = opts.travel_limit_m.unwrap_or(rattle_space_m);
+        let qp = MpcQp::new(&model, opts.horizon, opts.force_limit_n, travel, opts.travel_penalty);
+        let solver = QpSolver::new(&qp, opts.max_iterations)?;
+        let forecast =
+            RoadForecast::new(plant, dt_s, ts_s, opts.horizon, opts.rear_preview, opts.preview_s, road)?;
+        let k_plant = &model.k * Mat::from_fn(model.n, plant.sys.nx(), |i, j| model.from_plant.data[i * plant.sys.nx() + j]);
+        let stats = MpcStats { solve_times_s: Vec::with_capacity(1 << 16), ..Default::default() };
+        Ok(Self {
+            name: name.to_string(),
+            w: vec![0.0; (opts.horizon + 1) * model.nw],
+            x0: vec![0.0; model.n],
+            u_hold: vec![0.0; model.m],
+            k: Dense::from_faer(model.k.as_ref()),
+            road_inputs: model.road.clone(),
+            from_plant: model.from_plant,
+            k_plant,
+            force_limit_n: opts.force_limit_n,
+            ts_s,
+            ratio,
+            step: 0,
+            qp,
+            solver,
+            forecast,
+            stats,
+        })
+    }
+
+    /// What the solver did so far (since the last reset).
+    pub fn stats(&self) -> &MpcStats {
+        &self.stats
+    }
+
+    /// The fallback law's gain on the plant states: the discrete LQR (DARE)
+    /// gain of the MPC's model and stage cost, `u = -K x`, which the MPC
+    /// equals when no constraint is active.
+    pub fn lqr_gain(&self) -> &Mat<f64> {
+        &self.k_plant
+    }
+
+    /// The MPC sample time, s.
+    pub fn sample_time_s(&self) -> f64 {
+        self.ts_s
+    }
+
+    fn solve(&mut self, t_s: f64, u: &mut [f64]) {
+        self.forecast.fill(t_s, &self.road_inputs, &mut self.w);
+        self.qp.fill(&self.x0, &self.w);
+        let start = Instant::now();
+        let outcome = self.solver.solve(&self.qp.q, &self.qp.b);
+        self.stats.solve_times_s.push(start.elapsed().as_secs_f64());
+        self.stats.iterations += u64::from(self.solver.iterations());
+        match outcome {
+            Outcome::Solved => {
+                self.stats.solved += 1;
+                self.qp.first_move(self.solver.x(), u);
+            }
+            Outcome::Inaccurate | Outcome::Failed => {
+                if outcome == Outcome::Inaccurate {
+                    self.stats.inaccurate += 1;
+                } else {
+                    self.stats.failed += 1;
+                }
+                self.k.mul_to(&self.x0, u);
+                for ui in u.iter_mut() {
+                    *ui = (-*ui).clamp(-self.force_limit_n, self.force_limit_n);
+                }
+            }
+        }
+    }
+}
+
+impl Controller for Mpc {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reset(&mut self) {
+        self.step = 0;
+        self.u_hold.fill(0.0);
+        self.forecast.reset();
+        self.stats = MpcStats { solve_times_s: std::mem::take(&mut self.stats.solve_times_s), ..Default::default() };
+        self.stats.solve_times_s.clear();
+    }
+
+    fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]) {
+        self.forecast.observe(y);
+        if self.step % self.ratio == 0 {
+            self.from_plant.mul_to(x, &mut self.x0);
+            let mut u_new = std::mem::take(&mut self.u_hold);
+            self.solve(t_s, &mut u_new);
+            self.u_hold = u_new;
+        }
+        self.step += 1;
+        u.copy_from_slice(&self.u_hold);
+    }
+
+    fn stats(&self) -> Option<BTreeMap<String, f64>> {
+        Some(self.stats.to_map())
+    }
+}
