@@ -47,6 +47,10 @@ impl RunCmd {
                 get("overall", "tyre_load_ratio_peak")
             );
             println!("  actuator force peak {:.1} N", get("overall", "actuator_force_peak"));
+            if let Some(stats) = &out.controller_stats {
+                let items: Vec<String> = stats.iter().map(|(k, v)| format!("{k} {v:.4e}")).collect();
+                println!("  controller: {}", items.join(", "));
+            }
         }
         Ok(())
     }

@@ -1,0 +1,156 @@
+//! MPC: equivalence with the discrete LQR when unconstrained, constraint
+//! satisfaction on the built-in bumps, MPC vs saturated LQR, solver-failure
+//! fallback, and (ignored, release) solve-time measurement.
+
+use faer::Mat;
+use fullcar::control::mpc::DEFAULT_MPC_FORCE_LIMIT_N;
+use fullcar::control::*;
+use fullcar::lti::{c2d, dare};
+use fullcar::model::build_model;
+use fullcar::scenario::{run_scenario, Scenario};
+use fullcar::sim::Plant;
+use rand::{Rng, SeedableRng};
+
+const BUMPS: [&str; 4] = ["single-bump-up", "double-bump-up", "single-bump-down", "double-bump-down"];
+
+fn plant_of(s: &Scenario) -> Plant {
+    Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap()
+}
+
+fn unconstrained(horizon: usize) -> MpcOptions {
+    MpcOptions { horizon, force_limit_n: 1e7, travel_limit_m: Some(1e3), ..Default::default() }
+}
+
+/// The DARE gain of `design` at `dt`, on the plant states (computed here,
+/// independently of the MPC).
+fn discrete_lqr_gain(design: &LqrDesign, plant: &Plant, dt: f64) -> Mat<f64> {
+    let sys = &design.lqr_sys;
+    let d = c2d(sys, dt).unwrap();
+    let cmd = command_inputs(sys);
+    let bu = Mat::from_fn(sys.nx(), cmd.len(), |i, j| d.b[(i, cmd[j])]);
+    let w = &design.weights;
+    let sol = dare(d.a.as_ref(), bu.as_ref(), w.q.as_ref(), w.r.as_ref(), Some(w.n.as_ref())).unwrap();
+    let names = &design.design_sys.state_names;
+    let sel = Mat::from_fn(names.len(), plant.sys.nx(), |i, j| {
+        if plant.sys.state_names[j] == names[i] {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    match &design.reduction {
+        Some(r) => &sol.k * &r.t_left * &sel,
+        None => &sol.k * &sel,
+    }
+}
+
+/// Outputs of `plant` at state `x` on a flat road with no command acting.
+fn outputs(plant: &Plant, x: &[f64]) -> Vec<f64> {
+    (0..plant.sys.ny()).map(|i| (0..x.len()).map(|j| plant.sys.c[(i, j)] * x[j]).sum()).collect()
+}
+
+#[test]
+fn unconstrained_mpc_first_move_is_the_discrete_lqr_law() {
+    let s = Scenario::load("single-bump-up").unwrap();
+    let plant = plant_of(&s);
+    let dt = s.sim.dt_s;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for dm in [DesignModel::Full, DesignModel::Reduced(10)] {
+        let spec = LqrSpec { design_model: dm, ..Default::default() };
+        let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &spec).unwrap();
+        let k = discrete_lqr_gain(&design, &plant, dt);
+        let mut mpc = Mpc::new("mpc", &plant, &design, &unconstrained(60), s.vehicle.rattle_space_m, dt, None).unwrap();
+        let gap = (mpc.lqr_gain() - &k).norm_l2() / k.norm_l2();
+        assert!(gap < 1e-9, "{dm:?}: MPC's fallback gain differs from the DARE gain by {gap:e}");
+        for trial in 0..5 {
+            let x: Vec<f64> = plant
+                .sys
+                .state_names
+                .iter()
+                .map(|n| if n.contains("rate") || n.contains("vel") { rng.random_range(-0.3..0.3) } else { rng.random_range(-0.03..0.03) })
+                .collect();
+            let y = outputs(&plant, &x);
+            let mut u = vec![0.0; plant.n_commands()];
+            mpc.reset();
+            mpc.update(0.0, &x, &y, &mut u);
+            let want: Vec<f64> = (0..k.nrows()).map(|i| -(0..x.len()).map(|j| k[(i, j)] * x[j]).sum::<f64>()).collect();
+            let norm = want.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let err = u.iter().zip(&want).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+            assert_eq!(mpc.stats().solved, 1, "{dm:?} trial {trial}: {:?}", mpc.stats());
+            assert!(err <= 1e-6 * norm, "{dm:?} trial {trial}: MPC {u:?} vs LQR {want:?} (rel {:e})", err / norm);
+        }
+    }
+}
+
+#[test]
+fn mpc_respects_the_force_limit_and_the_rattle_space_on_every_bump() {
+    for name in BUMPS {
+        let s = Scenario::load(name).unwrap();
+        let out = run_scenario(&s, Some(&ControllerSpec::of_kind("mpc"))).unwrap();
+        let stats = out.controller_stats.as_ref().unwrap();
+        let peak_u = out.result.commands.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let travel = out.summary.get("overall", "susp_travel_peak").unwrap();
+        eprintln!(
+            "{name}: peak |u| {peak_u:.1} N, travel peak {:.4} m (rattle {:.3}), solved {} failed {} inaccurate {}",
+            travel, s.vehicle.rattle_space_m, stats["mpc_solved"], stats["mpc_failed"], stats["mpc_inaccurate"]
+        );
+        assert!(peak_u <= DEFAULT_MPC_FORCE_LIMIT_N * (1.0 + 1e-6), "{name}: |u| reached {peak_u} N");
+        assert!(travel <= s.vehicle.rattle_space_m * (1.0 + 1e-3), "{name}: travel {travel} m");
+        assert_eq!(stats["mpc_failed"], 0.0, "{name}: {stats:?}");
+    }
+}
+
+#[test]
+fn mpc_vs_saturated_lqr_on_the_double_bumps() {
+    for name in ["double-bump-up", "double-bump-down"] {
+        let mut s = Scenario::load(name).unwrap();
+        s.limits.force_limit_n = Some(1000.0);
+        let lqr = run_scenario(&s, Some(&ControllerSpec::of_kind("lqr"))).unwrap();
+        let mpc = run_scenario(&s, Some(&ControllerSpec::of_kind("mpc"))).unwrap();
+        let (a, b) = (lqr.summary.get("heave_accel", "wk_rms").unwrap(), mpc.summary.get("heave_accel", "wk_rms").unwrap());
+        let peak_u = mpc.result.commands.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        eprintln!(
+            "{name}: heave Wk RMS saturated LQR {a:.4}, MPC {b:.4} m/s^2 ({:+.1} %), MPC clipped by the plant {} times, peak |u| {peak_u:.1}",
+            100.0 * (a - b) / a,
+            mpc.result.clipped_commands
+        );
+        assert!(peak_u <= 1000.0 * (1.0 + 1e-6));
+        assert!(b < a, "{name}: MPC {b} is not better than saturated LQR {a}");
+    }
+}
+
+#[test]
+fn failed_solves_fall_back_to_the_lqr_law_and_are_counted() {
+    let s = Scenario::load("single-bump-up").unwrap();
+    let plant = plant_of(&s);
+    let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).unwrap();
+    let opts = MpcOptions { max_iterations: 1, force_limit_n: 500.0, ..Default::default() };
+    let mut mpc = Mpc::new("mpc", &plant, &design, &opts, s.vehicle.rattle_space_m, s.sim.dt_s, None).unwrap();
+    let k = mpc.lqr_gain().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    mpc.reset();
+    for step in 0..5 {
+        let x: Vec<f64> = (0..plant.sys.nx()).map(|_| rng.random_range(-0.02..0.02)).collect();
+        let y = outputs(&plant, &x);
+        let mut u = vec![0.0; plant.n_commands()];
+        mpc.update(step as f64 * s.sim.dt_s, &x, &y, &mut u);
+        for (i, ui) in u.iter().enumerate() {
+            let want = (-(0..x.len()).map(|j| k[(i, j)] * x[j]).sum::<f64>()).clamp(-500.0, 500.0);
+            assert!((ui - want).abs() <= 1e-9 * want.abs().max(1.0), "step {step} command {i}: {ui} vs LQR {want}");
+        }
+    }
+    let st = mpc.stats();
+    assert_eq!(st.failed + st.inaccurate, 5, "{st:?}");
+    assert_eq!(st.solved, 0);
+    assert_eq!(mpc.stats().to_map()["mpc_failed"], st.failed as f64);
+}
+
+/// `cargo test --release -p fullcar --test mpc -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn solve_time_horizon_20() {
+    let s = Scenario::load("double-bump-up").unwrap();
+    let out = run_scenario(&s, Some(&ControllerSpec::of_kind("mpc"))).unwrap();
+    let st = out.controller_stats.unwrap();
+    eprintln!("horizon 20, 4 inputs, {} solves: {st:#?}", st["mpc_solved"] + st["mpc_failed"] + st["mpc_inaccurate"]);
+}
