@@ -149,8 +149,13 @@ fn failed_solves_fall_back_to_the_lqr_law_and_are_counted() {
 #[test]
 #[ignore]
 fn solve_time_horizon_20() {
-    let s = Scenario::load("double-bump-up").unwrap();
-    let out = run_scenario(&s, Some(&ControllerSpec::of_kind("mpc"))).unwrap();
-    let st = out.controller_stats.unwrap();
-    eprintln!("horizon 20, 4 inputs, {} solves: {st:#?}", st["mpc_solved"] + st["mpc_failed"] + st["mpc_inaccurate"]);
+    let mut s = Scenario::load("double-bump-up").unwrap();
+    s.sim.duration_s = 2.0;
+    for design in ["full", "reduced"] {
+        let mut spec = ControllerSpec::of_kind("mpc");
+        spec.design_model = Some(design.into());
+        let out = run_scenario(&s, Some(&spec)).unwrap();
+        let st = out.controller_stats.unwrap();
+        eprintln!("{design} design model, horizon 20, 4 inputs: {st:#?}");
+    }
 }

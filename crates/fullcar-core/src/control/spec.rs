@@ -74,6 +74,13 @@ pub struct ControllerSpec {
 /// What a controller may know of the scenario besides the plant: the
 /// actuator limits and the road (MPC: the vehicle speed for rear preview,
 /// and the look-ahead sensor's source).
+///
+/// ```
+/// use fullcar_core::control::{BuildContext, ControllerSpec};
+/// use fullcar_core::sim::ActuatorLimits;
+/// let ctx = BuildContext { limits: ActuatorLimits { force_limit_n: Some(1000.0), ..Default::default() }, road: None };
+/// assert_eq!(ControllerSpec::of_kind("mpc").mpc_options(&ctx.limits).force_limit_n, 1000.0);
+/// ```
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BuildContext<'a> {
     /// The scenario's actuator limits.

@@ -26,6 +26,14 @@ pub const DEFAULT_TRAVEL_PENALTY: f64 = 1e5;
 pub const DEFAULT_MAX_ITERATIONS: u32 = 100;
 
 /// MPC options (the `mpc` keys of `[controller]`, resolved).
+///
+/// ```
+/// use fullcar_core::control::MpcOptions;
+/// assert_eq!(MpcOptions::default().validate(1e-3).unwrap(), 1);
+/// let o = MpcOptions { sample_time_s: Some(5e-3), ..Default::default() };
+/// assert_eq!(o.validate(1e-3).unwrap(), 5); // simulation steps per sample
+/// assert!(MpcOptions { sample_time_s: Some(2.5e-3), ..o }.validate(1e-3).is_err());
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MpcOptions {
     /// Horizon, MPC steps (default [`DEFAULT_HORIZON`]).
@@ -101,6 +109,25 @@ impl MpcOptions {
 
 /// Linear MPC on the LQR's design model, solved by clarabel every sample
 /// (see the [module docs](crate::control::mpc) for the problem).
+///
+/// ```
+/// use fullcar_core::control::{design_lqr, Controller, LqrSpec, Mpc, MpcOptions};
+/// use fullcar_core::model::{build_model, ModelKind};
+/// use fullcar_core::params::{Actuator, VehicleParams};
+/// use fullcar_core::sim::Plant;
+/// let v = VehicleParams::thesis();
+/// let plant = Plant::new(build_model(&v, ModelKind::Full, &Actuator::Ideal).unwrap()).unwrap();
+/// let design = design_lqr(&v, ModelKind::Full, &Actuator::Ideal, &LqrSpec::default()).unwrap();
+/// let opts = MpcOptions { horizon: 10, force_limit_n: 1000.0, ..Default::default() };
+/// let mut mpc = Mpc::new("mpc", &plant, &design, &opts, v.rattle_space_m, 1e-3, None).unwrap();
+/// let mut x = vec![0.0; plant.sys.nx()];
+/// x[plant.sys.state_index("heave_rate").unwrap()] = 1.0;
+/// let y = vec![0.0; plant.sys.ny()];
+/// let mut u = vec![0.0; plant.n_commands()];
+/// mpc.update(0.0, &x, &y, &mut u);
+/// assert!(u.iter().all(|f| f.abs() <= 1000.0 + 1e-6));
+/// assert_eq!(mpc.stats().solved, 1);
+/// ```
 pub struct Mpc {
     name: String,
     qp: MpcQp,
