@@ -7,6 +7,7 @@ mod corner;
 mod fuzzy;
 mod lqg;
 mod lqr;
+pub mod mpc;
 mod passive;
 mod pid;
 mod skyhook;
@@ -15,6 +16,7 @@ mod state_feedback;
 mod weights;
 
 pub use lqg::{sensor_noise_intensity, Lqg, DEFAULT_SENSORS, ROAD_PROCESS_NOISE, ROAD_TIME_CONSTANT_S};
+pub use mpc::{Mpc, MpcOptions, MpcStats};
 pub use lqr::{design_lqr, design_model, reduce_for_design, DesignModel, LqrDesign, LqrSpec};
 pub use corner::{CornerController, CornerLaw, CornerSignals};
 pub use fuzzy::{
@@ -26,12 +28,13 @@ pub use pid::{
     Pid, PidController, PidGains, DEFAULT_DERIVATIVE_FILTER_S, DEFAULT_KD_NS_PER_M, DEFAULT_KI_N_PER_MS, DEFAULT_KP_N_PER_M,
 };
 pub use skyhook::{clip_dissipative, SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
-pub use spec::{BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_REDUCED_ORDER};
+pub use spec::{BuildContext, BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_REDUCED_ORDER};
 pub use state_feedback::StateFeedback;
 pub use weights::{command_inputs, RideMultipliers, Weights, WeightsSpec, BRYSON_LIMITS, FORCE_SCALE_N, RIDE_SCALES};
 
 use crate::sim::Plant;
 use faer::Mat;
+use std::collections::BTreeMap;
 
 /// A discrete-time control law called once per simulation step.
 pub trait Controller: Send {
@@ -58,6 +61,12 @@ pub trait Controller: Send {
     /// fastest closed-loop eigenvalue. `None` means: check the plant alone.
     fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
+        None
+    }
+
+    /// Run statistics of the law (e.g. the MPC's solve counts and times),
+    /// flat `name -> value`; `None` for laws without any.
+    fn stats(&self) -> Option<BTreeMap<String, f64>> {
         None
     }
 }

@@ -4,6 +4,7 @@ use super::corner::CornerController;
 use super::fuzzy::{FuzzyController, FuzzyScales};
 use super::lqg::{Lqg, DEFAULT_SENSORS};
 use super::lqr::{design_lqr, DesignModel, LqrDesign, LqrSpec};
+use super::mpc::{Mpc, MpcOptions};
 use super::passive::Passive;
 use super::pid::{PidController, PidGains};
 use super::skyhook::{SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
@@ -12,11 +13,12 @@ use super::Controller;
 use crate::error::{Error, Result};
 use crate::model::ModelKind;
 use crate::params::{Actuator, VehicleParams};
-use crate::sim::Plant;
+use crate::road::Road;
+use crate::sim::{ActuatorLimits, Plant};
 use serde::{Deserialize, Serialize};
 
 /// Controller kinds accepted by `kind`.
-pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg", "pid", "fuzzy", "skyhook", "groundhook", "hybrid"];
+pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg", "pid", "fuzzy", "skyhook", "groundhook", "hybrid", "mpc"];
 
 /// Default order of a reduced design model (the thesis's 14 -> 10).
 pub const DEFAULT_REDUCED_ORDER: usize = 10;
@@ -43,6 +45,12 @@ pub const DEFAULT_REDUCED_ORDER: usize = 10;
 /// | `hybrid_alpha` (1 sky ... 0 ground) | hybrid | 0.8 |
 /// | `semi_active` | skyhook, groundhook, hybrid | false |
 /// | `c_max_ns_per_m` (semi-active bound) | skyhook, groundhook, hybrid (semi-active) | none |
+/// | `horizon` (samples), `sample_time_s` | mpc | 20, `sim.dt_s` |
+/// | `preview_s` (look-ahead sensor), `rear_preview` | mpc | 0, false |
+/// | `travel_penalty`, `travel_limit_m` | mpc | 1e5, the vehicle's `rattle_space_m` |
+/// | `mpc_force_limit_n`, `max_iterations` | mpc | `actuator.force_limit_n` else 3000, 100 |
+///
+/// `design_model`, `reduced_order`, `include_actuator_dynamics` and `weights` apply to mpc too (see [`MpcOptions`]).
 ///
 /// ```
 /// use fullcar_core::control::ControllerSpec;
@@ -52,7 +60,7 @@ pub const DEFAULT_REDUCED_ORDER: usize = 10;
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
-    /// `passive`, `lqr` or `lqg`.
+    /// One of [`CONTROLLER_KINDS`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
     /// `full` or `reduced` (balanced truncation).
@@ -109,9 +117,52 @@ pub struct ControllerSpec {
     /// Semi-active bound `|F| <= c_max |susp_vel|`, N s/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_max_ns_per_m: Option<f64>,
+    /// MPC horizon, samples (default 20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<usize>,
+    /// MPC sample time, s, a whole multiple of `sim.dt_s` (default `sim.dt_s`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_time_s: Option<f64>,
+    /// MPC look-ahead sensor range at the front axle, s (default 0: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preview_s: Option<f64>,
+    /// MPC rear-axle preview from the front axle's past road (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rear_preview: Option<bool>,
+    /// MPC penalty on travel-limit violations (default 1e5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel_penalty: Option<f64>,
+    /// MPC soft travel limit, m (default the vehicle's `rattle_space_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel_limit_m: Option<f64>,
+    /// MPC hard force bound, N (default `actuator.force_limit_n`, else 3000).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mpc_force_limit_n: Option<f64>,
+    /// MPC solver iteration limit (default 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<u32>,
 }
 
-const LQ: &[&str] = &["lqr", "lqg"];
+/// What a controller may know of the scenario besides the plant: the
+/// actuator limits and the road (MPC: the vehicle speed for rear preview,
+/// and the look-ahead sensor's source).
+///
+/// ```
+/// use fullcar_core::control::{BuildContext, ControllerSpec};
+/// use fullcar_core::sim::ActuatorLimits;
+/// let ctx = BuildContext { limits: ActuatorLimits { force_limit_n: Some(1000.0), ..Default::default() }, road: None };
+/// assert_eq!(ControllerSpec::of_kind("mpc").mpc_options(&ctx.limits).force_limit_n, 1000.0);
+/// ```
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BuildContext<'a> {
+    /// The scenario's actuator limits.
+    pub limits: ActuatorLimits,
+    /// The scenario's road, if known.
+    pub road: Option<&'a Road>,
+}
+
+const LQ: &[&str] = &["lqr", "lqg", "mpc"];
+const MPC: &[&str] = &["mpc"];
 const HOOKS: &[&str] = &["skyhook", "groundhook", "hybrid"];
 
 /// Which kinds each optional key applies to.
@@ -134,6 +185,14 @@ const KEY_KINDS: &[(&str, &[&str])] = &[
     ("hybrid_alpha", &["hybrid"]),
     ("semi_active", HOOKS),
     ("c_max_ns_per_m", HOOKS),
+    ("horizon", MPC),
+    ("sample_time_s", MPC),
+    ("preview_s", MPC),
+    ("rear_preview", MPC),
+    ("travel_penalty", MPC),
+    ("travel_limit_m", MPC),
+    ("mpc_force_limit_n", MPC),
+    ("max_iterations", MPC),
 ];
 
 /// A controller ready to run, with its design when it has one.
@@ -171,6 +230,14 @@ impl ControllerSpec {
             self.hybrid_alpha.is_some(),
             self.semi_active.is_some(),
             self.c_max_ns_per_m.is_some(),
+            self.horizon.is_some(),
+            self.sample_time_s.is_some(),
+            self.preview_s.is_some(),
+            self.rear_preview.is_some(),
+            self.travel_penalty.is_some(),
+            self.travel_limit_m.is_some(),
+            self.mpc_force_limit_n.is_some(),
+            self.max_iterations.is_some(),
         ];
         KEY_KINDS.iter().zip(set).filter(|(_, s)| *s).map(|((k, _), _)| *k).collect()
     }
@@ -220,7 +287,8 @@ impl ControllerSpec {
         }
         carry!(design_model, reduced_order, include_actuator_dynamics, weights, sensors, kp, ki, kd, derivative_filter_s,
             pid_limit_n, fuzzy_body_vel_scale_mps, fuzzy_susp_vel_scale_mps, fuzzy_force_scale_n, c_sky_ns_per_m,
-            c_ground_ns_per_m, hybrid_alpha, semi_active, c_max_ns_per_m);
+            c_ground_ns_per_m, hybrid_alpha, semi_active, c_max_ns_per_m, horizon, sample_time_s, preview_s,
+            rear_preview, travel_penalty, travel_limit_m, mpc_force_limit_n, max_iterations);
         out
     }
 
@@ -303,8 +371,23 @@ impl ControllerSpec {
         })
     }
 
+    /// The MPC options, with the force bound defaulting to `limits`'s.
+    pub fn mpc_options(&self, limits: &ActuatorLimits) -> MpcOptions {
+        let d = MpcOptions::default();
+        MpcOptions {
+            horizon: self.horizon.unwrap_or(d.horizon),
+            sample_time_s: self.sample_time_s,
+            force_limit_n: self.mpc_force_limit_n.or(limits.force_limit_n).unwrap_or(d.force_limit_n),
+            travel_limit_m: self.travel_limit_m,
+            travel_penalty: self.travel_penalty.unwrap_or(d.travel_penalty),
+            rear_preview: self.rear_preview.unwrap_or(d.rear_preview),
+            preview_s: self.preview_s.unwrap_or(d.preview_s),
+            max_iterations: self.max_iterations.unwrap_or(d.max_iterations),
+        }
+    }
+
     /// Builds the controller for `plant` (a `kind` car with `vehicle` and
-    /// `actuator`), stepping at `dt_s`.
+    /// `actuator`), stepping at `dt_s`, without scenario context.
     pub fn build(
         &self,
         plant: &Plant,
@@ -312,6 +395,19 @@ impl ControllerSpec {
         kind: ModelKind,
         actuator: &Actuator,
         dt_s: f64,
+    ) -> Result<BuiltController> {
+        self.build_in(plant, vehicle, kind, actuator, dt_s, &BuildContext::default())
+    }
+
+    /// As [`build`](Self::build), knowing the scenario's limits and road.
+    pub fn build_in(
+        &self,
+        plant: &Plant,
+        vehicle: &VehicleParams,
+        kind: ModelKind,
+        actuator: &Actuator,
+        dt_s: f64,
+        ctx: &BuildContext<'_>,
     ) -> Result<BuiltController> {
         self.validate()?;
         let k = self.kind()?;
@@ -321,6 +417,9 @@ impl ControllerSpec {
         let design = design_lqr(vehicle, kind, actuator, &self.lqr_spec()?)?;
         let controller: Box<dyn Controller> = if k == "lqr" {
             Box::new(design.controller("lqr", plant)?)
+        } else if k == "mpc" {
+            let opts = self.mpc_options(&ctx.limits);
+            Box::new(Mpc::new("mpc", plant, &design, &opts, vehicle.rattle_space_m, dt_s, ctx.road)?)
         } else {
             let sensors: Vec<String> = match &self.sensors {
                 Some(s) => s.clone(),
