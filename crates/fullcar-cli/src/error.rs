@@ -11,14 +11,18 @@ pub enum CliError {
     /// The input was fine but the computation failed.
     #[error("{0}")]
     Run(String),
+    /// Stopped by the user (Ctrl-C) before the work was done (exit 130).
+    #[error("{0}")]
+    Interrupted(String),
 }
 
 impl CliError {
-    /// 2 for bad input, 1 for a failed run.
+    /// 2 for bad input, 1 for a failed run, 130 when interrupted.
     pub fn exit_code(&self) -> i32 {
         match self {
             CliError::Input(_) => 2,
             CliError::Run(_) => 1,
+            CliError::Interrupted(_) => 130,
         }
     }
 }

@@ -30,9 +30,11 @@ fullcar model --kind quarter                   # 2-DOF quarter car\n  \
 fullcar model --actuator electro_hydraulic     # 22 states: + valve and force per corner\n  \
 fullcar model --vehicle my_car.toml --json     # matrices and poles as JSON\n  \
 fullcar scenarios                              # the built-in scenarios\n  \
-fullcar run double-bump-up --summary-json s.json\n  \
-fullcar compare thesis-comparison --controllers passive,lqr,lqg\n\n\
-Exit codes: 0 ok, 1 a run failed, 2 bad input."
+fullcar run                                    # demo: passive vs LQR, writes fullcar-demo.mcap\n  \
+fullcar run double-bump-up -o run.mcap --summary-json s.json\n  \
+fullcar compare thesis-comparison --controllers passive,lqr,lqg\n  \
+fullcar sweep examples/sweep-mass-speed.toml -o results/ --mcap\n\n\
+Exit codes: 0 ok, 1 a run failed, 2 bad input, 130 interrupted."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -49,10 +51,12 @@ enum Command {
     Reduce(cmd::reduce::ReduceCmd),
     /// List the built-in scenarios, or print one as TOML.
     Scenarios(cmd::scenarios::ScenariosCmd),
-    /// Run a scenario and print (or save) its metric summary.
+    /// Run a scenario, print its metrics, optionally log it to MCAP; no scenario: the demo.
     Run(cmd::run::RunCmd),
     /// Run several controllers on one scenario and tabulate their metrics.
     Compare(cmd::compare::CompareCmd),
+    /// Run a parameter sweep in parallel into summary.csv (resumable).
+    Sweep(cmd::sweep::SweepCmd),
 }
 
 fn main() {
@@ -64,6 +68,7 @@ fn main() {
         Command::Scenarios(c) => c.run(),
         Command::Run(c) => c.run(),
         Command::Compare(c) => c.run(),
+        Command::Sweep(c) => c.run(),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

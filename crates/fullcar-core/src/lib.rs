@@ -26,6 +26,8 @@ pub mod road;
 pub mod sim;
 pub mod metrics;
 pub mod scenario;
+pub mod log;
+pub mod sweep;
 
 pub use error::{Error, Result};
 

@@ -90,7 +90,8 @@ pub fn table_json(t: &ComparisonTable) -> serde_json::Value {
     json!({"scenario": t.scenario, "baseline": t.baseline, "controllers": t.controllers, "rows": rows})
 }
 
-fn render(t: &ComparisonTable) -> String {
+/// The table as text.
+pub fn render(t: &ComparisonTable) -> String {
     let mut header: Vec<String> = vec!["metric".into()];
     for (i, c) in t.controllers.iter().enumerate() {
         header.push(c.clone());

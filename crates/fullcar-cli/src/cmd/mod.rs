@@ -6,3 +6,4 @@ pub mod model;
 pub mod reduce;
 pub mod run;
 pub mod scenarios;
+pub mod sweep;

@@ -1,53 +1,99 @@
-//! `fullcar run`: run one scenario and summarise it.
+//! `fullcar run`: run one scenario, summarise it and optionally log it.
+//! Without a scenario: the demo (passive vs LQR on `single-bump-up`, and
+//! the LQR run's MCAP in `fullcar-demo.mcap`).
 
+use crate::cmd::compare::{render, DEFAULT_METRICS};
 use crate::error::CliError;
 use crate::summary_json::{summary_json, write_json_file};
 use clap::Args;
-use fullcar_core::scenario::{run_scenario, Scenario};
+use fullcar_core::control::ControllerSpec;
+use fullcar_core::log::write_mcap;
+use fullcar_core::scenario::{compare, run_scenario, RunOutput, Scenario};
+use std::path::PathBuf;
+
+/// The demo's scenario.
+pub const DEMO_SCENARIO: &str = "single-bump-up";
+/// The demo's MCAP file (without `-o`).
+pub const DEMO_MCAP: &str = "fullcar-demo.mcap";
 
 /// Run a scenario (a TOML file or a built-in name) and print its metrics.
 #[derive(Args, Debug)]
 #[command(after_help = "Examples:\n  \
-fullcar run single-bump-up\n  \
+fullcar run                                   # demo: passive vs LQR on single-bump-up, writes fullcar-demo.mcap\n  \
+fullcar run single-bump-up -o bump.mcap       # MCAP log for Foxglove\n  \
 fullcar run my-scenario.toml --summary-json summary.json\n\n\
 The summary JSON is {\"scenario\": NAME, \"controller\": KIND, \"metrics\": {OUTPUT: {METRIC: VALUE}}}, \
 with metrics peak_abs, rms, settling_time_s, rise_time_s for every reported output, wk_rms / we_rms \
 and vdv for accelerations, load_ratio_peak for tyre forces, power_mean_abs_w for actuator forces, \
-and an \"overall\" entry.")]
+and an \"overall\" entry.\n\n\
+The MCAP (JSON messages, jsonschema schemas, zstd chunks; log time = simulated time in ns) has \
+/road, /body, /corners, /actuator, /controller (fields named like the outputs, e.g. \
+/corners.susp_defl_fl), /tf (foxglove.FrameTransforms) and /scene (foxglove.SceneUpdate: body box \
+and wheels for the 3D panel), one message per topic every 1/log_rate_hz s of [sim] (default 100 Hz, \
+t = 0 included), and metadata records scenario, vehicle, controller_gains, summary and log.")]
 pub struct RunCmd {
-    /// Scenario: a TOML file or a built-in name (see `fullcar scenarios`).
-    scenario: String,
+    /// Scenario: a TOML file or a built-in name (see `fullcar scenarios`);
+    /// omitted: the demo.
+    scenario: Option<String>,
+    /// Write the MCAP log of the run to this file (the demo: default fullcar-demo.mcap).
+    #[arg(long, short, value_name = "FILE")]
+    output: Option<PathBuf>,
     /// Write the metric summary as JSON to this file.
     #[arg(long, value_name = "FILE")]
-    summary_json: Option<std::path::PathBuf>,
+    summary_json: Option<PathBuf>,
     /// Print nothing but errors.
-    #[arg(long, short)]
+    #[arg(long, short, conflicts_with = "verbose")]
     quiet: bool,
+    /// Print every metric of the summary.
+    #[arg(long, short)]
+    verbose: bool,
 }
 
 impl RunCmd {
     /// Runs the command.
     pub fn run(&self) -> Result<(), CliError> {
-        let scenario = Scenario::load(&self.scenario)?;
+        let name = self.scenario.as_deref().unwrap_or(DEMO_SCENARIO);
+        let scenario = Scenario::load(name)?;
+        if self.scenario.is_none() && !self.quiet {
+            let specs = [ControllerSpec::of_kind("passive"), ControllerSpec::of_kind("lqr")];
+            let metrics: Vec<String> = DEFAULT_METRICS.iter().map(|s| s.to_string()).collect();
+            print!("{}", render(&compare(&scenario, &specs, &metrics)?));
+        }
         let out = run_scenario(&scenario, None)?;
-        let json = summary_json(&scenario.name, &out.controller, &out.summary);
         if let Some(p) = &self.summary_json {
-            write_json_file(p, &json)?;
+            write_json_file(p, &summary_json(&scenario.name, &out.controller, &out.summary))?;
+        }
+        let mcap = self.output.clone().or_else(|| self.scenario.is_none().then(|| PathBuf::from(DEMO_MCAP)));
+        if let Some(p) = &mcap {
+            write_mcap(p, &scenario, &out)?;
         }
         if !self.quiet {
-            let s = &out.summary;
-            let get = |o: &str, m: &str| s.get(o, m).unwrap_or(f64::NAN);
-            println!("scenario '{}' with controller '{}': {} steps of {} s", scenario.name, out.controller, out.result.time_s.len() - 1, scenario.sim.dt_s);
-            println!("  heave peak {:.4} m, heave accel Wk RMS {:.4} m/s^2", get("heave", "peak_abs"), get("heave_accel", "wk_rms"));
-            println!("  pitch peak {:.5} rad, roll peak {:.5} rad", get("pitch", "peak_abs"), get("roll", "peak_abs"));
-            println!(
-                "  suspension travel peak {:.4} m (rattle space {:.3} m), tyre load ratio peak {:.3}",
-                get("overall", "susp_travel_peak"),
-                get("overall", "rattle_space_m"),
-                get("overall", "tyre_load_ratio_peak")
-            );
-            println!("  actuator force peak {:.1} N", get("overall", "actuator_force_peak"));
+            print_summary(&scenario, &out, self.verbose);
+            if let Some(p) = &mcap {
+                println!("MCAP log written to {} (open it in Foxglove)", p.display());
+            }
         }
         Ok(())
     }
+}
+
+fn print_summary(scenario: &Scenario, out: &RunOutput, verbose: bool) {
+    let s = &out.summary;
+    let get = |o: &str, m: &str| s.get(o, m).unwrap_or(f64::NAN);
+    println!("scenario '{}' with controller '{}': {} steps of {} s", scenario.name, out.controller, out.result.time_s.len() - 1, scenario.sim.dt_s);
+    if verbose {
+        for (name, v) in s.flatten() {
+            println!("  {name} = {v:.6e}");
+        }
+        return;
+    }
+    println!("  heave peak {:.4} m, heave accel Wk RMS {:.4} m/s^2", get("heave", "peak_abs"), get("heave_accel", "wk_rms"));
+    println!("  pitch peak {:.5} rad, roll peak {:.5} rad", get("pitch", "peak_abs"), get("roll", "peak_abs"));
+    println!(
+        "  suspension travel peak {:.4} m (rattle space {:.3} m), tyre load ratio peak {:.3}",
+        get("overall", "susp_travel_peak"),
+        get("overall", "rattle_space_m"),
+        get("overall", "tyre_load_ratio_peak")
+    );
+    println!("  actuator force peak {:.1} N", get("overall", "actuator_force_peak"));
 }

@@ -6,6 +6,7 @@ use crate::error::{Error, Result};
 use crate::metrics::{percent_improvement, summarize, Summary};
 use crate::model::build_model;
 use crate::sim::{simulate, Plant, SimResult};
+use std::collections::BTreeMap;
 
 /// The outcome of one run.
 #[derive(Debug, Clone)]
@@ -18,6 +19,10 @@ pub struct RunOutput {
     pub summary: Summary,
     /// The LQR design, for LQR and LQG.
     pub design: Option<LqrDesign>,
+    /// Controller-specific series at every step (same length as
+    /// `result.time_s`), e.g. MPC solve times or observer estimates; logged
+    /// on `/controller`. Empty for the passive, LQR and LQG controllers.
+    pub extra_series: BTreeMap<String, Vec<f64>>,
 }
 
 /// Runs `scenario` with its own controller, or with `controller` instead.
@@ -27,7 +32,7 @@ pub fn run_scenario(scenario: &Scenario, controller: Option<&ControllerSpec>) ->
     let mut built = spec.build(&plant, &scenario.vehicle, scenario.kind, &scenario.actuator, scenario.sim.dt_s)?;
     let result = simulate(&plant, built.controller.as_mut(), &scenario.road, &scenario.limits, &scenario.sim, None)?;
     let summary = summarize(&result, &scenario.vehicle)?;
-    Ok(RunOutput { controller: built.controller.name().to_string(), result, summary, design: built.design })
+    Ok(RunOutput { controller: built.controller.name().to_string(), result, summary, design: built.design, extra_series: BTreeMap::new() })
 }
 
 /// One metric across controllers.

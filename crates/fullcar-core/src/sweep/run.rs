@@ -1,0 +1,48 @@
+//! Running the runs of a sweep in parallel.
+
+use super::spec::RunSpec;
+use crate::error::{Error, Result};
+use crate::scenario::{run_scenario, RunOutput, Scenario};
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Validates and runs one run (`base_dir` resolves relative paths). A panic
+/// inside the engine is caught and becomes an error of this run.
+pub fn execute(run: &RunSpec, base_dir: &Path) -> Result<(Scenario, RunOutput)> {
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let scenario = run.spec.resolve(base_dir)?;
+        let out = run_scenario(&scenario, None)?;
+        Ok((scenario, out))
+    }));
+    caught.unwrap_or_else(|p| {
+        let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default();
+        Err(Error::Numerical(format!("internal error (panic): {msg}")))
+    })
+}
+
+/// Runs `runs` on `jobs` threads (0: one per core), calling `on_done` from
+/// the worker thread as each finishes. Once `stop` is set no new run
+/// starts; running ones finish and are reported. Returns how many ran.
+pub fn run_parallel<F>(runs: &[&RunSpec], base_dir: &Path, jobs: usize, stop: &AtomicBool, on_done: F) -> Result<usize>
+where
+    F: Fn(&RunSpec, Result<(Scenario, RunOutput)>) + Sync,
+{
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Error::Numerical(format!("starting {jobs} worker threads: {e}")))?;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    pool.install(|| {
+        // One run per task, in order, so that a stop leaves a prefix-like set.
+        runs.par_iter().with_max_len(1).for_each(|r| {
+            if stop.load(Ordering::SeqCst) {
+                return;
+            }
+            let out = execute(r, base_dir);
+            on_done(r, out);
+            done.fetch_add(1, Ordering::SeqCst);
+        })
+    });
+    Ok(done.into_inner())
+}
