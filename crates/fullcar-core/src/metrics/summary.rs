@@ -46,6 +46,30 @@ impl Summary {
     }
 }
 
+/// Metrics a summary holds only when defined (`rise_time_s` of a signal
+/// that never rises); tables with fixed columns add them for every output.
+pub const OPTIONAL_METRICS: &[&str] = &["rise_time_s"];
+
+/// Fixed table columns for summaries like the one with flatten names
+/// `names`: those names plus every [`OPTIONAL_METRICS`] of each output but
+/// `overall`, sorted.
+///
+/// ```
+/// let cols = fullcar_core::metrics::metric_columns(&["heave.peak_abs".into(), "overall.rattle_space_m".into()]);
+/// assert_eq!(cols, ["heave.peak_abs", "heave.rise_time_s", "overall.rattle_space_m"]);
+/// ```
+pub fn metric_columns(names: &[String]) -> Vec<String> {
+    let mut cols: std::collections::BTreeSet<String> = names.iter().cloned().collect();
+    for n in names {
+        if let Some((output, _)) = n.split_once('.') {
+            if output != "overall" {
+                cols.extend(OPTIONAL_METRICS.iter().map(|m| format!("{output}.{m}")));
+            }
+        }
+    }
+    cols.into_iter().collect()
+}
+
 fn reported(name: &str) -> bool {
     const EXACT: [&str; 9] =
         ["heave", "pitch", "roll", "heave_rate", "pitch_rate", "roll_rate", "heave_accel", "pitch_accel", "roll_accel"];

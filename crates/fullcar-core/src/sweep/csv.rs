@@ -3,9 +3,10 @@
 //!
 //! Columns: `id`, the swept paths, `status` (`ok` or `error`), `error`,
 //! then the metrics (`output.metric`). The metric columns are those of the
-//! first successful run (rows finished before it are held back until then,
-//! so the header is written once, complete); a metric a run lacks is an
-//! empty cell. Fields with a comma or quote are quoted; newlines in error
+//! first successful run plus the optional metrics of its outputs
+//! ([`crate::metrics::metric_columns`]); rows finished before it are held
+//! back until then, so the header is written once, complete. A metric a run
+//! lacks is an empty cell. Fields with a comma or quote are quoted; newlines in error
 //! messages become spaces, so every row is one line.
 //!
 //! On open, an existing file is cut after its last newline (a row cut by a
@@ -13,6 +14,7 @@
 //! sweep, and the ids of its rows are the runs already done.
 
 use crate::error::{Error, Result};
+use crate::metrics::metric_columns;
 use std::collections::BTreeSet;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -172,7 +174,7 @@ impl SummaryCsv {
         self.done.insert(row.id.clone());
         if self.metrics.is_none() {
             match &row.outcome {
-                Ok(values) => self.write_header(values.iter().map(|(n, _)| n.clone()).collect())?,
+                Ok(values) => self.write_header(metric_columns(&values.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>()))?,
                 Err(_) => {
                     self.held.push(row);
                     return Ok(());
