@@ -29,7 +29,8 @@
 //! let s = SweepSpec::from_toml_str(text, "doc", std::path::Path::new(".")).unwrap();
 //! let runs = s.expand().unwrap();
 //! assert_eq!(runs.len(), 4);
-//! assert_eq!(runs[1].params[0].1.as_str(), Some("lqr"));
+//! assert_eq!(runs[1].params[1].1.as_float(), Some(10.0)); // the last path varies fastest
+//! assert_eq!(runs[2].params[0].1.as_str(), Some("lqr"));
 //! assert!(runs[0].id.starts_with("0000-"));
 //! ```
 
