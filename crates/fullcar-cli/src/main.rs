@@ -30,11 +30,12 @@ fullcar model --kind quarter                   # 2-DOF quarter car\n  \
 fullcar model --actuator electro_hydraulic     # 22 states: + valve and force per corner\n  \
 fullcar model --vehicle my_car.toml --json     # matrices and poles as JSON\n  \
 fullcar scenarios                              # the built-in scenarios\n  \
-fullcar run double-bump-up --summary-json s.json\n  \
-fullcar compare thesis-comparison --controllers passive,lqr,lqg\n  \
-fullcar compare double-bump-up --controllers passive,pid,fuzzy,skyhook,lqr\n  \
-fullcar tune double-bump-up --controller skyhook --budget 32\n\n\
-Exit codes: 0 ok, 1 a run failed, 2 bad input."
+fullcar run                                    # demo: passive vs LQR, writes fullcar-demo.mcap\n  \
+fullcar run double-bump-up -o run.mcap --summary-json s.json\n  \
+fullcar compare thesis-comparison --controllers passive,pid,fuzzy,skyhook,lqr,lqg,mpc\n  \
+fullcar tune double-bump-up --controller skyhook --budget 32\n  \
+fullcar sweep examples/sweep-mass-speed.toml -o results/ --mcap\n\n\
+Exit codes: 0 ok, 1 a run failed, 2 bad input, 130 interrupted."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -51,10 +52,12 @@ enum Command {
     Reduce(cmd::reduce::ReduceCmd),
     /// List the built-in scenarios, or print one as TOML.
     Scenarios(cmd::scenarios::ScenariosCmd),
-    /// Run a scenario and print (or save) its metric summary.
+    /// Run a scenario, print its metrics, optionally log it to MCAP; no scenario: the demo.
     Run(cmd::run::RunCmd),
     /// Run several controllers on one scenario and tabulate their metrics.
     Compare(cmd::compare::CompareCmd),
+    /// Run a parameter sweep in parallel into summary.csv (resumable).
+    Sweep(cmd::sweep::SweepCmd),
     /// Tune a controller's parameters (particle swarm) on one or more scenarios.
     Tune(cmd::tune::TuneCmd),
 }
@@ -68,6 +71,7 @@ fn main() {
         Command::Scenarios(c) => c.run(),
         Command::Run(c) => c.run(),
         Command::Compare(c) => c.run(),
+        Command::Sweep(c) => c.run(),
         Command::Tune(c) => c.run(),
     };
     if let Err(e) = result {

@@ -6,4 +6,5 @@ pub mod model;
 pub mod reduce;
 pub mod run;
 pub mod scenarios;
+pub mod sweep;
 pub mod tune;

@@ -22,6 +22,10 @@ pub struct RunOutput {
     /// The controller's run statistics, if it keeps any (MPC: solve counts
     /// and times, see [`MpcStats::to_map`](crate::control::MpcStats::to_map)).
     pub controller_stats: Option<BTreeMap<String, f64>>,
+    /// Controller-specific series at every step (same length as
+    /// `result.time_s`), e.g. MPC solve times or observer estimates; logged
+    /// on `/controller`. Empty for the passive, LQR and LQG controllers.
+    pub extra_series: BTreeMap<String, Vec<f64>>,
 }
 
 /// Runs `scenario` with its own controller, or with `controller` instead.
@@ -33,7 +37,14 @@ pub fn run_scenario(scenario: &Scenario, controller: Option<&ControllerSpec>) ->
     let result = simulate(&plant, built.controller.as_mut(), &scenario.road, &scenario.limits, &scenario.sim, None)?;
     let summary = summarize(&result, &scenario.vehicle)?;
     let controller_stats = built.controller.stats();
-    Ok(RunOutput { controller: built.controller.name().to_string(), result, summary, design: built.design, controller_stats })
+    Ok(RunOutput {
+        controller: built.controller.name().to_string(),
+        result,
+        summary,
+        design: built.design,
+        controller_stats,
+        extra_series: BTreeMap::new(),
+    })
 }
 
 /// The metrics a comparison shows by default: the thesis's Tables 4.18/4.19
