@@ -1,17 +1,33 @@
-//! Criterion benchmarks of the core paths: model assembly, CARE on the full
-//! car (n = 14) and with the electro-hydraulic actuator (n = 22), balanced
-//! truncation 14 -> 10, c2d, and a whole 10 s scenario at 1 kHz.
-//! `cargo bench --bench core`; speed claims are ratios measured in one run.
+//! Criterion benchmarks of the core paths.
+//!
+//! - numerics: model assembly, CARE on the full car (n = 14) and with the
+//!   electro-hydraulic actuator (n = 22), balanced truncation 14 -> 10, c2d;
+//! - the step loop, per step (criterion's element throughput over a
+//!   1,000-step run): LQR state feedback + exact ZOH plant step, LQG
+//!   (observer + controller + plant), passive with RK4;
+//! - the yardstick: a hand-written nalgebra fixed-size loop of the same
+//!   closed loop (`x <- Acl x + Bw w`, road precomputed), the latency limit
+//!   of one dependent matrix-vector chain;
+//! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
+//!   and every metric);
+//! - a 1,000-run sweep one by one, in parallel, and batched.
+//!
+//! `cargo bench --bench core`; speed claims are ratios measured in one run
+//! (see BENCHMARKS.md). `benches/compare.py` compares with python-control.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use fullcar::control::{design_lqr, ControllerSpec, LqrSpec};
 use fullcar::lti::{balred, c2d, care, BalredMethod, ReductionOrder};
 use fullcar::model::{build_model, ModelKind};
 use fullcar::params::{Actuator, VehicleParams};
+use fullcar::road::Road;
 use fullcar::scenario::{run_scenario, Scenario};
+use fullcar::sim::{simulate, Integrator, Plant, RoadSource, SimSettings};
+use nalgebra::{SMatrix, SVector};
+use rayon::prelude::*;
 use std::hint::black_box;
 
-fn benches(c: &mut Criterion) {
+fn numerics(c: &mut Criterion) {
     let v = VehicleParams::thesis();
     c.bench_function("build_model full ideal", |b| b.iter(|| build_model(black_box(&v), ModelKind::Full, &Actuator::Ideal)));
     for (name, act) in [("care n=14", Actuator::Ideal), ("care n=22 (EH)", Actuator::ElectroHydraulic(Default::default()))] {
@@ -25,6 +41,81 @@ fn benches(c: &mut Criterion) {
     let sys = build_model(&v, ModelKind::Full, &Actuator::Ideal).expect("model").select_outputs(&["heave", "pitch", "roll"]).expect("outputs");
     c.bench_function("balred 14 -> 10", |b| b.iter(|| balred(black_box(&sys), ReductionOrder::Order(10), BalredMethod::Truncate)));
     c.bench_function("c2d n=14 dt=1ms", |b| b.iter(|| c2d(black_box(&sys), 1e-3)));
+}
+
+const STEPS: usize = 1000;
+
+fn step_loop(c: &mut Criterion) {
+    let s = Scenario::load("single-bump-up").expect("scenario");
+    let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).expect("model")).expect("plant");
+    let mut g = c.benchmark_group("step");
+    g.throughput(Throughput::Elements(STEPS as u64));
+    for (kind, integrator) in [("lqr", Integrator::Zoh), ("lqg", Integrator::Zoh), ("passive", Integrator::Rk4)] {
+        let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("controller");
+        let settings = SimSettings { duration_s: STEPS as f64 * 1e-3, dt_s: 1e-3, integrator, log_rate_hz: 100.0 };
+        // Starts at the bump (t = 4 s) so the road is not flat.
+        let road = Shifted { road: &s.road, t0_s: 3.9 };
+        g.bench_function(BenchmarkId::new(format!("{kind} {integrator:?}"), STEPS), |b| {
+            b.iter(|| simulate(&plant, built.controller.as_mut(), &road, &s.limits, &settings, None).expect("sim"))
+        });
+    }
+    g.finish();
+}
+
+struct Shifted<'a> {
+    road: &'a Road,
+    t0_s: f64,
+}
+
+impl RoadSource for Shifted<'_> {
+    fn sample(&self, t_s: f64, heights: &mut [f64; 4], rates: &mut [f64; 4]) {
+        self.road.heights_and_rates(self.t0_s + t_s, heights, rates);
+    }
+}
+
+/// The yardstick: the LQR closed loop of the full car (14 states, 4 road
+/// inputs) stepped by exact ZOH with nalgebra fixed-size matrices, road
+/// heights precomputed, states stored. 10 s at 1 kHz.
+fn yardstick(c: &mut Criterion) {
+    let mut s = Scenario::load("single-bump-up").expect("scenario");
+    s.sim.duration_s = 10.0;
+    let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).expect("model")).expect("plant");
+    let built = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("lqr");
+    let acl = built.controller.closed_loop_a(&plant).expect("linear closed loop");
+    let road_cols: Vec<usize> = plant.road_inputs.iter().map(|&(i, _)| i).collect();
+    assert_eq!((acl.nrows(), road_cols.len(), plant.road_rate_inputs.len()), (14, 4, 0), "the yardstick is sized for the ideal full car");
+    let bw = fullcar::faer::Mat::from_fn(14, 4, |i, j| plant.sys.b[(i, road_cols[j])]);
+    let cl = fullcar::lti::StateSpace::new(acl, bw, fullcar::faer::Mat::zeros(0, 14), fullcar::faer::Mat::zeros(0, 4)).expect("ss");
+    let d = c2d(&cl, 1e-3).expect("c2d");
+    let ad = SMatrix::<f64, 14, 14>::from_fn(|i, j| d.a[(i, j)]);
+    let bd = SMatrix::<f64, 14, 4>::from_fn(|i, j| d.b[(i, j)]);
+    let n = 10_001;
+    let w: Vec<SVector<f64, 4>> = (0..n)
+        .map(|k| {
+            let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+            s.road.heights_and_rates((k as f64 + 0.5) * 1e-3, &mut h, &mut r);
+            SVector::<f64, 4>::from_column_slice(&h)
+        })
+        .collect();
+    let mut xs: Vec<SVector<f64, 14>> = vec![SVector::zeros(); n];
+    c.bench_function("yardstick: nalgebra fixed-size closed loop 10 s at 1 kHz", |b| {
+        b.iter(|| {
+            let mut x = SVector::<f64, 14>::zeros();
+            for (k, wk) in w.iter().enumerate() {
+                xs[k] = x;
+                x = ad * x + bd * wk;
+            }
+            black_box(&xs);
+        })
+    });
+    let settings = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0 };
+    let mut lqr = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("lqr");
+    c.bench_function("engine: simulate LQR closed loop 10 s at 1 kHz (49 outputs logged)", |b| {
+        b.iter(|| simulate(&plant, lqr.controller.as_mut(), &s.road, &s.limits, &settings, None).expect("sim"))
+    });
+}
+
+fn scenarios(c: &mut Criterion) {
     let mut s = Scenario::load("single-bump-up").expect("scenario");
     s.sim.duration_s = 10.0;
     for kind in ["passive", "lqr", "lqg"] {
@@ -33,9 +124,41 @@ fn benches(c: &mut Criterion) {
     }
 }
 
+/// 1,000 runs of 1 s (passive and LQR over 500 sprung masses each).
+fn sweep_runs() -> Vec<Scenario> {
+    let base = Scenario::load("single-bump-up").expect("scenario");
+    (0..1000)
+        .map(|i| {
+            let mut s = base.clone();
+            s.vehicle.sprung_mass_kg = 1000.0 + (i / 2) as f64 * 0.8;
+            s.sim.duration_s = 1.0;
+            s.controller = ControllerSpec::of_kind(if i % 2 == 0 { "passive" } else { "lqr" });
+            s
+        })
+        .collect()
+}
+
+fn sweep(c: &mut Criterion) {
+    let runs = sweep_runs();
+    let mut g = c.benchmark_group("sweep 1000 runs");
+    g.throughput(Throughput::Elements(runs.len() as u64));
+    g.sample_size(10);
+    g.bench_function("one by one, 1 core", |b| b.iter(|| runs.iter().map(|s| run_scenario(s, None).expect("run")).count()));
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        g.bench_function(format!("batched, {threads} thread(s)"), |b| {
+            b.iter(|| pool.install(|| fullcar::scenario::run_batch(&runs).len()))
+        });
+        g.bench_function(format!("parallel one by one, {threads} thread(s)"), |b| {
+            b.iter(|| pool.install(|| runs.par_iter().map(|s| run_scenario(s, None).expect("run")).count()))
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = core;
     config = Criterion::default().sample_size(10);
-    targets = benches
+    targets = numerics, step_loop, yardstick, scenarios, sweep
 }
 criterion_main!(core);

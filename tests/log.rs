@@ -57,7 +57,7 @@ fn topics_schemas_counts_and_times() {
     let s = scenario("");
     let (out, log) = run(&s);
     let topics: Vec<&str> = log.messages.keys().map(|s| s.as_str()).collect();
-    assert_eq!(topics, ["/actuator", "/body", "/controller", "/corners", "/road", "/scene", "/tf"]);
+    assert_eq!(topics, ["/actuator", "/body", "/controller", "/corners", "/outputs", "/road", "/scene", "/tf"]);
     // 1 s at 1 ms, 100 Hz: every 10th of 1001 samples, t = 0 included: 101.
     assert_eq!(log_step(s.sim.dt_s, s.sim.log_rate_hz), 10);
     for (topic, msgs) in &log.messages {

@@ -6,6 +6,7 @@
 
 mod convert;
 mod lti;
+mod mcap_io;
 mod scenario;
 mod signals;
 
@@ -38,6 +39,7 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> fullcar_core
 fn _fullcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FullcarError", m.py().get_type::<FullcarError>())?;
     lti::register(m)?;
+    mcap_io::register(m)?;
     scenario::register(m)?;
     signals::register(m)?;
     Ok(())

@@ -38,3 +38,68 @@ def test_cli_mcap_reads_back(tmp_path):
     # Logged at 100 Hz, so the logged peak is at most the full-rate one and close to it.
     assert heave_peak <= metrics["heave"]["peak_abs"] + 1e-15
     assert heave_peak >= 0.99 * metrics["heave"]["peak_abs"]
+
+
+def test_simresult_round_trip_through_mcap(tmp_path):
+    import numpy as np
+
+    import fullcar
+
+    r = fullcar.simulate("double-bump-up", controller="lqr")
+    p = tmp_path / "r.mcap"
+    r.to_mcap(p)
+    log = fullcar.read_mcap(p)
+    assert {"/road", "/body", "/corners", "/actuator", "/controller", "/outputs", "/tf", "/scene"} <= set(log)
+    found = {}
+    for topic, fields in log.items():
+        for name, values in fields.items():
+            if name in r.signals:
+                found[name] = values
+    assert set(found) == set(r.signals), set(r.signals) ^ set(found)
+    for name, values in found.items():
+        # JSON numbers are written with shortest round-trip formatting: exact.
+        assert np.array_equal(values, r.signals[name]), name
+    assert np.array_equal(log["/body"]["time_s"], r.time)
+    assert len(log["/tf"]["messages"]) == len(r.time)
+    meta = fullcar.mcap_metadata(p)
+    assert meta["scenario"]["controller"] == "lqr"
+    # The summary recomputed from the signals is the engine's summary.
+    assert float(meta["summary"]["heave_accel.wk_rms"]) == r.metrics["heave_accel"]["wk_rms"]
+
+
+def test_to_mcap_decimates_and_reads_with_the_mcap_package(tmp_path):
+    import fullcar
+
+    r = fullcar.simulate("single-bump-up")
+    p = tmp_path / "r.mcap"
+    r.to_mcap(p, log_rate_hz=100)
+    with open(p, "rb") as f:
+        n = sum(1 for _s, c, _m in mcap_reader.make_reader(f).iter_messages() if c.topic == "/body")
+    assert n == (len(r.time) - 1) // 10 + 1
+    log = fullcar.read_mcap(p, topics=["/body"])
+    assert set(log) == {"/body"}
+    assert (log["/body"]["heave"] == r.signals["heave"][::10]).all()
+
+
+def test_mcap_errors_are_value_errors(tmp_path):
+    import numpy as np
+
+    import fullcar
+
+    bad = tmp_path / "not.mcap"
+    bad.write_bytes(b"this is not an mcap file")
+    with pytest.raises(ValueError):
+        fullcar.read_mcap(bad)
+    with pytest.raises(ValueError):
+        fullcar.read_mcap(tmp_path / "missing.mcap")
+    r = fullcar.simulate("single-bump-up")
+    r.signals["heave"] = r.signals["heave"].copy()
+    r.signals["heave"][3] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        r.to_mcap(tmp_path / "nan.mcap")
+    del r.signals["heave"]
+    with pytest.raises(ValueError, match="heave"):
+        r.to_mcap(tmp_path / "missing-signal.mcap")
+    assert not list(tmp_path.glob("*nan*")) and not list(tmp_path.glob("missing-signal*"))
+    with pytest.raises(ValueError):
+        fullcar.SimResult("x", "lqr", r.time, {}, {}).to_mcap(tmp_path / "nosource.mcap")

@@ -25,6 +25,12 @@ def test_simulate_matches_the_cli_summary(tmp_path):
     assert r.scenario == cli["scenario"] and r.controller == cli["controller"]
     assert r.metrics.keys() == cli["metrics"].keys()
     for o, m in cli["metrics"].items():
+        if m.get("peak_abs", 1.0) < 1e-9:
+            # Zero up to rounding (roll on a symmetric road, ~1e-16): its
+            # metrics are rounding noise, which differs between the debug
+            # CLI and the release module.
+            assert r.metrics[o]["peak_abs"] < 1e-9, o
+            continue
         for k, v in m.items():
             assert r.metrics[o][k] == pytest.approx(v, rel=1e-12, abs=1e-300), f"{o}.{k}"
 

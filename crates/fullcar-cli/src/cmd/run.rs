@@ -27,7 +27,7 @@ with metrics peak_abs, rms, settling_time_s, rise_time_s for every reported outp
 and vdv for accelerations, load_ratio_peak for tyre forces, power_mean_abs_w for actuator forces, \
 and an \"overall\" entry.\n\n\
 The MCAP (JSON messages, jsonschema schemas, zstd chunks; log time = simulated time in ns) has \
-/road, /body, /corners, /actuator, /controller (fields named like the outputs, e.g. \
+/road, /body, /corners, /actuator, /controller, /outputs (fields named like the outputs, e.g. \
 /corners.susp_defl_fl), /tf (foxglove.FrameTransforms) and /scene (foxglove.SceneUpdate: body box \
 and wheels for the 3D panel), one message per topic every 1/log_rate_hz s of [sim] (default 100 Hz, \
 t = 0 included), and metadata records scenario, vehicle, controller_gains, summary and log.")]

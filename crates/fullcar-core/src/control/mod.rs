@@ -50,6 +50,14 @@ pub trait Controller: Send {
     /// Must not allocate.
     fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]);
 
+    /// Whether [`update`](Self::update) reads the measured outputs `y`.
+    /// Laws that use only the state (state feedback, passive) return
+    /// `false`, and the loop then skips forming `y` before the update
+    /// (`y` holds zeros for them).
+    fn reads_outputs(&self) -> bool {
+        true
+    }
+
     /// Told the commands actually applied at this step (after saturation
     /// and rate limits), so that observers propagate with the true input.
     fn applied(&mut self, u: &[f64]) {
@@ -60,6 +68,14 @@ pub trait Controller: Send {
     /// states), if the law is linear; used to check an RK4 step against the
     /// fastest closed-loop eigenvalue. `None` means: check the plant alone.
     fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
+        let _ = plant;
+        None
+    }
+
+    /// The gain `K` (commands x plant states) if the law is the static
+    /// state feedback `u = -K x` (zeros for the passive car); such laws can
+    /// be stepped in batches ([`sim::batch`](crate::sim::batch)).
+    fn static_gain(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
         None
     }

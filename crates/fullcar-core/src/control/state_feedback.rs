@@ -90,6 +90,12 @@ impl Controller for StateFeedback {
             *ui = -row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
         }
     }
+    fn reads_outputs(&self) -> bool {
+        false
+    }
+    fn static_gain(&self, _plant: &Plant) -> Option<Mat<f64>> {
+        Some(self.gain.clone())
+    }
     fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
         let b = plant.b_commands();
         Some(&plant.sys.a - &b * &self.gain)

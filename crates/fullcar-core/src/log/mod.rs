@@ -8,7 +8,7 @@
 //! 8 s at 100 Hz. Chunks are zstd-compressed.
 //!
 //! Topics (schemas are `jsonschema`, messages `json`): the flat topics of
-//! [`topics`] (`/road`, `/body`, `/corners`, `/actuator`, `/controller`),
+//! [`topics`] (`/road`, `/body`, `/corners`, `/actuator`, `/controller`, `/outputs`),
 //! `/tf` (`foxglove.FrameTransforms`, `world -> body`) and `/scene`
 //! (`foxglove.SceneUpdate`, the body box and wheel cylinders, see
 //! [`scene`]). Metadata records ([`metadata`]) carry the scenario TOML, the

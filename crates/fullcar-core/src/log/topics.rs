@@ -7,6 +7,7 @@
 //! | `/corners` | `fullcar.Corners` | `body_z_*`, `wheel_z_*`, `susp_defl_*`, `tyre_defl_*`, `tyre_force_*` |
 //! | `/actuator` | `fullcar.Actuator` | the applied commands (`cmd_*` or `force_*`, N) and `actuator_force_*` (N) |
 //! | `/controller` | `fullcar.Controller` | the commands, then the controller's extra series (`RunOutput::extra_series`) |
+//! | `/outputs` | `fullcar.Outputs` | every other model output (`body_vel_*`, `susp_vel_*`, ...), so that the log holds all of them |
 //!
 //! Every field is a number named exactly like the output (flat objects plot
 //! directly in Foxglove as `/corners.susp_defl_fl`, with no array indices).
@@ -56,11 +57,15 @@ pub fn flat_topics(run: &RunOutput) -> Vec<FlatTopic<'_>> {
     actuator.extend(outputs_where(run, |n| n.starts_with("actuator_force_")));
     let mut controller = commands(run);
     controller.extend(run.extra_series.iter().map(|(n, s)| (n.clone(), s.as_slice())));
+    let logged: std::collections::BTreeSet<String> =
+        body.iter().chain(&corners).chain(&actuator).map(|(n, _)| n.clone()).collect();
+    let others = outputs_where(run, |n| !logged.contains(n));
     vec![
         FlatTopic { topic: "/road", schema: "fullcar.Road", description: "road height under each wheel, m", series: road },
         FlatTopic { topic: "/body", schema: "fullcar.Body", description: "body heave (m), pitch and roll (rad), rates and accelerations", series: body },
         FlatTopic { topic: "/corners", schema: "fullcar.Corners", description: "per corner: body and wheel heights, suspension and tyre deflections (m), tyre forces (N)", series: corners },
         FlatTopic { topic: "/actuator", schema: "fullcar.Actuator", description: "applied commands and actuator forces, N", series: actuator },
         FlatTopic { topic: "/controller", schema: "fullcar.Controller", description: "controller signals: commands and controller-specific series", series: controller },
+        FlatTopic { topic: "/outputs", schema: "fullcar.Outputs", description: "every other model output (velocities, ...), SI units", series: others },
     ]
 }

@@ -75,7 +75,7 @@ pub fn forced_response(
     }
     check::shape("U", u, m, nt)?;
     check::finite("U", u)?;
-    let mut x = match x0 {
+    let x = match x0 {
         None => vec![0.0; n],
         Some(v) if v.len() == n => v.to_vec(),
         Some(v) => return Err(Error::Dimension(format!("X0 has {} entries, the system {n} states", v.len()))),
@@ -99,42 +99,36 @@ pub fn forced_response(
         }
     });
     let e = expm(big.as_ref())?;
-    let mut states = Mat::zeros(n, nt);
-    let mut xn = vec![0.0; n];
-    for k in 0..nt {
-        for i in 0..n {
-            states[(i, k)] = x[i];
-        }
-        if k + 1 == nt {
-            break;
-        }
-        for i in 0..n {
-            let mut v = 0.0;
-            for j in 0..n {
-                v += e[(i, j)] * x[j];
+    // Row-major copies for the step loop: x+ = Ad x + B0 u_k + B1 u_{k+1}.
+    let ad: Vec<f64> = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| e[(i, j)]).collect();
+    let b1 = |i: usize, j: usize| if hold == Hold::Foh { e[(i, n + m + j)] } else { 0.0 };
+    let b0: Vec<f64> = (0..n).flat_map(|i| (0..m).map(move |j| (i, j))).map(|(i, j)| e[(i, n + j)] - b1(i, j)).collect();
+    let b1: Vec<f64> = (0..n).flat_map(|i| (0..m).map(move |j| (i, j))).map(|(i, j)| b1(i, j)).collect();
+    // Inputs and states stored one time point after the other.
+    let uc: Vec<f64> = (0..nt).flat_map(|k| (0..m).map(move |j| (j, k))).map(|(j, k)| u[(j, k)]).collect();
+    let mut xs = vec![0.0; n * nt];
+    xs[..n].copy_from_slice(&x);
+    for k in 0..nt - 1 {
+        let (done, next) = xs.split_at_mut((k + 1) * n);
+        let xk = &done[k * n..];
+        let (u0, u1) = (&uc[k * m..(k + 1) * m], &uc[(k + 1) * m..(k + 2) * m]);
+        for (i, xi) in next[..n].iter_mut().enumerate() {
+            let mut v = dot(&ad[i * n..(i + 1) * n], xk);
+            v += dot(&b0[i * m..(i + 1) * m], u0);
+            if hold == Hold::Foh {
+                v += dot(&b1[i * m..(i + 1) * m], u1);
             }
-            for j in 0..m {
-                let (u0, u1) = (u[(j, k)], u[(j, k + 1)]);
-                if hold == Hold::Foh {
-                    let b1 = e[(i, n + m + j)];
-                    v += (e[(i, n + j)] - b1) * u0 + b1 * u1;
-                } else {
-                    v += e[(i, n + j)] * u0;
-                }
-            }
-            xn[i] = v;
+            *xi = v;
         }
-        std::mem::swap(&mut x, &mut xn);
     }
-    let outputs = Mat::from_fn(p, nt, |i, k| {
-        let mut v = 0.0;
-        for j in 0..n {
-            v += sys.c[(i, j)] * states[(j, k)];
-        }
-        for j in 0..m {
-            v += sys.d[(i, j)] * u[(j, k)];
-        }
-        v
-    });
+    let states = faer::MatRef::from_column_major_slice(&xs, n, nt).to_owned();
+    let mut outputs = Mat::zeros(p, nt);
+    faer::linalg::matmul::matmul(outputs.as_mut(), faer::Accum::Replace, sys.c.as_ref(), states.as_ref(), 1.0, faer::Par::Seq);
+    faer::linalg::matmul::matmul(outputs.as_mut(), faer::Accum::Add, sys.d.as_ref(), u, 1.0, faer::Par::Seq);
     Ok(ForcedResponse { time_s: t.to_vec(), states, outputs })
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -4,8 +4,11 @@ use super::basic::rms;
 use super::check_sampled;
 use crate::error::Result;
 use num_complex::Complex64;
-use rustfft::FftPlanner;
+use realfft::RealFftPlanner;
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::f64::consts::{PI, SQRT_2};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// An ISO 2631-1 frequency weighting.
 ///
@@ -13,7 +16,7 @@ use std::f64::consts::{PI, SQRT_2};
 /// use fullcar_core::metrics::{weighting, Weighting};
 /// assert!((weighting(1.0, Weighting::Wk).norm() - 0.482).abs() < 0.005);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Weighting {
     /// Vertical (z) acceleration, seated, standing or recumbent, for health,
     /// comfort and perception.
@@ -90,15 +93,46 @@ pub fn weighting(f_hz: f64, w: Weighting) -> Complex64 {
 }
 
 /// Time the weighting filters need to forget the past: their slowest pole
-/// (the 0.4 Hz high pass) decays as `exp(-1.78 t)`, so `e^-53` after 30 s.
-const SETTLE_S: f64 = 30.0;
+/// (the 0.4 Hz high pass) decays as `exp(-1.78 t)`, so `e^-21` (1e-9)
+/// after 12 s.
+const SETTLE_S: f64 = 12.0;
+
+/// Weights `W(k fs / n)` at the bins `k = 0..=n/2` of an `n`-point real FFT.
+type Weights = Arc<Vec<Complex64>>;
+
+/// Weight vectors are the same for every signal of a length and rate (all
+/// the outputs of a run, all the runs of a sweep): computed once, kept.
+fn bin_weights(n: usize, fs_hz: f64, w: Weighting) -> Weights {
+    const KEEP: usize = 16;
+    static CACHE: OnceLock<Mutex<HashMap<(usize, u64, Weighting), Weights>>> = OnceLock::new();
+    let key = (n, fs_hz.to_bits(), w);
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(v) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return v;
+    }
+    let df = fs_hz / n as f64;
+    let v: Weights = Arc::new((0..=n / 2).map(|k| weighting(k as f64 * df, w)).collect());
+    if let Ok(mut c) = cache.lock() {
+        if c.len() >= KEEP {
+            c.clear();
+        }
+        c.insert(key, v.clone());
+    }
+    v
+}
+
+thread_local! {
+    /// FFT plans (and their twiddles) reused across calls on this thread.
+    static PLANNER: RefCell<RealFftPlanner<f64>> = RefCell::new(RealFftPlanner::new());
+}
 
 /// The frequency-weighted signal: `signal` (sampled at `fs_hz`) through the
 /// analog weighting filter, starting from rest.
 ///
-/// The signal is zero-padded by at least 30 s (so that the filter's memory
-/// does not wrap around), transformed by an FFT, multiplied at every bin by
-/// the exact analog response [`weighting`] and transformed back; the result
+/// The signal is zero-padded by at least 12 s to a power of two (so that the
+/// filter's memory does not wrap around), transformed by a real FFT,
+/// multiplied at every bin by the exact analog response [`weighting`] (its
+/// conjugate symmetry makes the result real) and transformed back; the result
 /// is the first `signal.len()` samples. At the bins this is exact; it is the
 /// causal response to a signal that is zero before its first sample, so it
 /// has the filter's start-up transient, as a measuring instrument would
@@ -120,17 +154,34 @@ pub fn weighted_signal(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<Vec<f
     }
     let n = signal.len();
     let padded = (n + (SETTLE_S * fs_hz).ceil() as usize).next_power_of_two();
-    let mut buf: Vec<Complex64> = signal.iter().map(|&x| Complex64::new(x, 0.0)).collect();
-    buf.resize(padded, Complex64::new(0.0, 0.0));
-    let mut planner = FftPlanner::<f64>::new();
-    planner.plan_fft_forward(padded).process(&mut buf);
-    let df = fs_hz / padded as f64;
-    for (k, b) in buf.iter_mut().enumerate() {
-        let f = if k <= padded / 2 { k as f64 * df } else { (k as f64 - padded as f64) * df };
-        *b *= weighting(f, w);
+    let weights = bin_weights(padded, fs_hz, w);
+    let (forward, inverse) = PLANNER.with(|p| {
+        let mut p = p.borrow_mut();
+        (p.plan_fft_forward(padded), p.plan_fft_inverse(padded))
+    });
+    let mut buf = vec![0.0; padded];
+    buf[..n].copy_from_slice(signal);
+    let mut spectrum = forward.make_output_vec();
+    forward
+        .process(&mut buf, &mut spectrum)
+        .map_err(|e| crate::error::Error::Numerical(format!("weighting FFT: {e}")))?;
+    for (b, wk) in spectrum.iter_mut().zip(weights.iter()) {
+        *b *= wk;
     }
-    planner.plan_fft_inverse(padded).process(&mut buf);
-    Ok(buf[..n].iter().map(|c| c.re / padded as f64).collect())
+    // The DC and Nyquist bins of a real signal's spectrum are real: the
+    // real part of the weighted Nyquist bin is its contribution to a real
+    // output (as the real part of a complex inverse FFT would be).
+    spectrum[0].im = 0.0;
+    if let Some(last) = spectrum.last_mut() {
+        last.im = 0.0;
+    }
+    inverse
+        .process(&mut spectrum, &mut buf)
+        .map_err(|e| crate::error::Error::Numerical(format!("weighting inverse FFT: {e}")))?;
+    buf.truncate(n);
+    let scale = 1.0 / padded as f64;
+    buf.iter_mut().for_each(|x| *x *= scale);
+    Ok(buf)
 }
 
 /// RMS of [`weighted_signal`]: ISO 2631-1's weighted r.m.s. acceleration

@@ -36,10 +36,12 @@
 //! log_rate_hz = 100.0
 //! ```
 
+mod batch;
 mod builtin;
 mod run;
 mod spec;
 
+pub use batch::run_batch;
 pub use builtin::BUILTIN_SCENARIOS;
 pub use run::{compare, run_scenario, ComparisonRow, ComparisonTable, RunOutput, DEFAULT_COMPARISON_METRICS};
 pub use spec::{Scenario, ScenarioSpec, VehicleSpec};

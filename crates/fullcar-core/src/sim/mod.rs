@@ -15,6 +15,8 @@
 //!
 //! No allocation happens inside the loop: every buffer is sized first.
 
+pub mod batch;
+mod colmajor;
 mod dense;
 pub(crate) use dense::Dense;
 mod limits;

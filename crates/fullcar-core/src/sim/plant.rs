@@ -1,6 +1,5 @@
 //! The simulated plant: a model split into command and road inputs.
 
-use super::dense::Dense;
 use crate::error::{Error, Result};
 use crate::lti::StateSpace;
 use faer::Mat;
@@ -79,14 +78,5 @@ impl Plant {
     /// `B` restricted to the command inputs.
     pub fn b_commands(&self) -> Mat<f64> {
         Mat::from_fn(self.sys.nx(), self.n_commands(), |i, j| self.sys.b[(i, self.command_inputs[j])])
-    }
-
-    pub(crate) fn dense(&self) -> (Dense, Dense, Dense, Dense) {
-        (
-            Dense::from_faer(self.sys.a.as_ref()),
-            Dense::from_faer(self.sys.b.as_ref()),
-            Dense::from_faer(self.sys.c.as_ref()),
-            Dense::from_faer(self.sys.d.as_ref()),
-        )
     }
 }

@@ -1,6 +1,6 @@
 //! The fixed-step simulation loop.
 
-use super::dense::Dense;
+use super::colmajor::{outputs_from_series, ColMajor};
 use super::limits::ActuatorLimits;
 use super::plant::Plant;
 use super::result::SimResult;
@@ -35,9 +35,10 @@ impl RoadSource for Road {
 }
 
 enum Stepper {
-    Zoh { ad: Dense, bd: Dense },
-    Rk4 { a: Dense, b: Dense },
+    Zoh { ad: ColMajor, bd: ColMajor },
+    Rk4 { a: ColMajor, b: ColMajor },
 }
+
 
 /// Simulates `plant` under `controller` over `road` from `x0` (zero if `None`).
 ///
@@ -63,14 +64,15 @@ pub fn simulate(
     let stepper = match settings.integrator {
         Integrator::Zoh => {
             let d = c2d(sys, dt)?;
-            Stepper::Zoh { ad: Dense::from_faer(d.a.as_ref()), bd: Dense::from_faer(d.b.as_ref()) }
+            Stepper::Zoh { ad: ColMajor::from_faer(d.a.as_ref()), bd: ColMajor::from_faer(d.b.as_ref()) }
         }
         Integrator::Rk4 => {
             check_rk4_step(plant, controller, dt)?;
-            Stepper::Rk4 { a: Dense::from_faer(sys.a.as_ref()), b: Dense::from_faer(sys.b.as_ref()) }
+            Stepper::Rk4 { a: ColMajor::from_faer(sys.a.as_ref()), b: ColMajor::from_faer(sys.b.as_ref()) }
         }
     };
-    let (_, _, c, d) = plant.dense();
+    let (c, d) = (ColMajor::from_faer(sys.c.as_ref()), ColMajor::from_faer(sys.d.as_ref()));
+    let reads_outputs = controller.reads_outputs();
 
     let mut x = match x0 {
         Some(v) if v.len() != nx => {
@@ -93,7 +95,12 @@ pub fn simulate(
     let n = steps + 1;
     let mut time_s = Vec::with_capacity(n);
     // (`vec![Vec::with_capacity(n); k]` would clone without the capacity.)
-    let mut outputs: Vec<Vec<f64>> = (0..ny).map(|_| Vec::with_capacity(n)).collect();
+    let series = |k: usize| -> Vec<Vec<f64>> { (0..k).map(|_| Vec::with_capacity(n)).collect() };
+    // States and inputs are logged; the outputs are formed from them after
+    // the loop (a blocked product instead of a matrix-vector per step).
+    let mut x_log = series(nx);
+    let mut w_log = series(nu_all);
+    let mut outputs = series(ny);
     let mut commands: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(n)).collect();
     let mut road_log: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
     let mut clipped = 0;
@@ -102,19 +109,22 @@ pub fn simulate(
     for k in 0..n {
         let t = k as f64 * dt;
         road.sample(t, &mut h, &mut r);
-        // Sensors read with the previous command still acting.
-        plant.assemble_input(&u_prev, &h, &r, &mut w_all);
-        c.mul_to(&x, &mut y);
-        d.mul_add(&w_all, &mut y);
+        if reads_outputs {
+            // Sensors read with the previous command still acting.
+            plant.assemble_input(&u_prev, &h, &r, &mut w_all);
+            c.mul_to(&x, &mut y);
+            d.mul_add(&w_all, &mut y);
+        }
         controller.update(t, &x, &y, &mut u);
         clipped += limits.apply(&mut u, &u_prev, dt);
         controller.applied(&u);
-        // Outputs at t with the new command applied.
+        // Outputs at t with the new command applied: logged as x and w.
         plant.assemble_input(&u, &h, &r, &mut w_all);
-        c.mul_to(&x, &mut y);
-        d.mul_add(&w_all, &mut y);
         time_s.push(t);
-        for (series, v) in outputs.iter_mut().zip(&y) {
+        for (series, v) in x_log.iter_mut().zip(&x) {
+            series.push(*v);
+        }
+        for (series, v) in w_log.iter_mut().zip(&w_all) {
             series.push(*v);
         }
         for (series, v) in commands.iter_mut().zip(&u) {
@@ -173,6 +183,7 @@ pub fn simulate(
             )));
         }
     }
+    outputs_from_series(&c, &d, &x_log, &w_log, &mut outputs);
     Ok(SimResult {
         dt_s: dt,
         time_s,

@@ -8,6 +8,7 @@ concept is the same (``K, S, E = lqr(...)``, ``X, L, G = care(...)``).
 
 from . import iso2631, road
 from ._fullcar import FullcarError
+from .logs import mcap_metadata, read_mcap
 from .mateqn import care, dare, dlyap, lyap
 from .model import model, vehicle_params
 from .modelsimp import BalredResult, balred, hsvd, minreal
@@ -21,5 +22,6 @@ __all__ = [
     "care", "dare", "lyap", "dlyap", "lqr", "dlqr", "ctrb", "obsv", "gram",
     "hsvd", "balred", "minreal", "BalredResult", "c2d", "freqresp", "forced_response", "TimeResponse",
     "simulate", "compare", "sweep", "SimResult", "builtin_scenarios", "iso2631", "road",
+    "read_mcap", "mcap_metadata",
 ]
 __version__ = "0.1.0"

@@ -31,6 +31,8 @@ class SimResult:
     metrics: dict[str, dict[str, float]]
     log_rate_hz: float = 100.0
     extra: dict[str, Any] = field(default_factory=dict)
+    source: str = ""
+    """The scenario it ran (a built-in name, a TOML path or the JSON of a dict)."""
 
     def to_pandas(self):
         """The signals as a ``pandas.DataFrame`` indexed by time (needs pandas)."""
@@ -59,9 +61,37 @@ class SimResult:
         fig.suptitle(f"{self.scenario} ({self.controller})")
         return fig
 
+    def to_mcap(self, path, log_rate_hz: float | None = None) -> None:
+        """Write the run as an MCAP log for Foxglove, like ``fullcar run -o``.
 
-def _result(d: dict) -> SimResult:
-    return SimResult(d["scenario"], d["controller"], d["time"], d["signals"], d["metrics"], d.get("log_rate_hz", 100.0))
+        Same topics, schemas and metadata as the CLI's log (``/road``,
+        ``/body``, ``/corners``, ``/actuator``, ``/controller``, ``/tf``,
+        ``/scene``); the ``summary`` metadata is recomputed from these
+        signals. ``log_rate_hz=None`` logs every sample (lossless, so
+        :func:`fullcar.read_mcap` returns exactly :attr:`signals`); a rate
+        logs every ``round(1 / (rate dt))``-th sample. Signals that are not
+        model outputs, commands or road heights go to ``/controller``. The
+        file is written atomically (temporary file, then rename).
+
+        >>> import fullcar, os, tempfile
+        >>> r = fullcar.simulate("single-bump-up")
+        >>> p = os.path.join(tempfile.mkdtemp(), "run.mcap")
+        >>> r.to_mcap(p, log_rate_hz=100)
+        >>> log = fullcar.read_mcap(p)  # doctest: +SKIP
+        """
+        if not self.source:
+            raise _fullcar.FullcarError("this SimResult has no source scenario (build it with fullcar.simulate)")
+        names = list(self.signals)
+        series = np.ascontiguousarray([np.asarray(self.signals[n], dtype=float) for n in names], dtype=float)
+        time = np.ascontiguousarray(self.time, dtype=float)
+        if series.ndim != 2:
+            raise _fullcar.FullcarError("every signal must be a 1-D array as long as time")
+        _fullcar.write_mcap(os.fspath(path), self.source, self.controller, time, names, series, log_rate_hz)
+
+
+def _result(d: dict, source: str) -> SimResult:
+    return SimResult(d["scenario"], d["controller"], d["time"], d["signals"], d["metrics"], d.get("log_rate_hz", 100.0),
+                     source=source)
 
 
 def simulate(scenario, controller: str | None = None) -> SimResult:
@@ -77,7 +107,9 @@ def simulate(scenario, controller: str | None = None) -> SimResult:
     >>> r.controller, bool(r.metrics["heave_accel"]["wk_rms"] > 0)
     ('lqr', True)
     """
-    return _result(_fullcar.simulate(_scenario_arg(scenario), controller, True))
+    spec = _scenario_arg(scenario)
+    source = os.path.abspath(spec) if os.path.isfile(spec) else spec
+    return _result(_fullcar.simulate(spec, controller, True), source)
 
 
 def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] | str | None = None):

@@ -1,0 +1,312 @@
+//! Many independent runs of equal structure, stepped together.
+//!
+//! A sweep runs the same model structure (states, inputs, outputs) many
+//! times with other parameters, roads or gains. [`simulate_batch`] steps
+//! [`LANES`] such runs at once in structure-of-arrays form: every matrix
+//! entry is a `[f64; LANES]` across runs, so each multiply-add of the step
+//! is one vector operation over the lanes (AVX2 + FMA when the CPU has
+//! them, selected at run time; portable code otherwise).
+//!
+//! Each lane is exactly the loop of [`simulate`](super::simulate) with the
+//! exact ZOH step and a static state feedback `u = -K x` (`K = 0`: the
+//! passive car), the same saturation and rate limits, the same road
+//! sampling (`t_k` for the controller and the log, the step's midpoint for
+//! the ZOH step) and the same logged series, so a lane's [`SimResult`]
+//! equals the one-by-one result up to the rounding of the products' order
+//! (tested to 1e-12 relative). A lane that diverges fails alone.
+//!
+//! ```
+//! use fullcar_core::control::ControllerSpec;
+//! use fullcar_core::model::build_model;
+//! use fullcar_core::scenario::Scenario;
+//! use fullcar_core::sim::batch::{simulate_batch, BatchRun};
+//! use fullcar_core::sim::{Plant, SimSettings};
+//! let s = Scenario::load("single-bump-up").unwrap();
+//! let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+//! let lqr = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
+//! let k = lqr.controller.static_gain(&plant).unwrap();
+//! let zero = faer::Mat::zeros(4, plant.sys.nx());
+//! let runs = [
+//!     BatchRun { plant: &plant, gain: &zero, road: &s.road, limits: s.limits },
+//!     BatchRun { plant: &plant, gain: &k, road: &s.road, limits: s.limits },
+//! ];
+//! let settings = SimSettings { duration_s: 1.0, ..SimSettings::default() };
+//! let results = simulate_batch(&runs, &settings).unwrap();
+//! assert_eq!(results.len(), 2);
+//! assert!(results.iter().all(|r| r.is_ok()));
+//! ```
+
+use super::colmajor::{outputs_from_series, ColMajor};
+use super::limits::ActuatorLimits;
+use super::plant::Plant;
+use super::result::SimResult;
+use super::run::RoadSource;
+use super::settings::{Integrator, SimSettings};
+use crate::error::{Error, Result};
+use crate::lti::c2d;
+use faer::Mat;
+
+/// Runs stepped together.
+pub const LANES: usize = 4;
+
+type Lanes = [f64; LANES];
+
+/// One run of a batch.
+pub struct BatchRun<'a> {
+    /// The plant (all runs of a batch must have the structure of the first).
+    pub plant: &'a Plant,
+    /// Static state feedback `u = -K x`, commands x states (zeros: passive).
+    pub gain: &'a Mat<f64>,
+    /// The road.
+    pub road: &'a (dyn RoadSource + Sync),
+    /// Saturation and rate limits on the commands.
+    pub limits: ActuatorLimits,
+}
+
+fn same_structure(a: &Plant, b: &Plant) -> bool {
+    a.sys.state_names == b.sys.state_names
+        && a.sys.input_names == b.sys.input_names
+        && a.sys.output_names == b.sys.output_names
+}
+
+/// Simulates `runs` (all of the same structure) with the exact ZOH step,
+/// [`LANES`] at a time. The outer error is for the batch as a whole
+/// (settings, structure, gain shapes); each run's own failure (divergence,
+/// a singular discretisation) is its entry.
+pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<Vec<Result<SimResult>>> {
+    settings.validate()?;
+    if settings.integrator != Integrator::Zoh {
+        return Err(Error::invalid("sim.integrator", "must be zoh for a batched run (rk4 runs one by one)", f64::NAN));
+    }
+    let Some(first) = runs.first() else { return Ok(Vec::new()) };
+    let (nx, nc) = (first.plant.sys.nx(), first.plant.n_commands());
+    for (i, r) in runs.iter().enumerate() {
+        r.limits.validate()?;
+        if !same_structure(first.plant, r.plant) {
+            return Err(Error::Dimension(format!("batch run {i}: its model's states, inputs or outputs differ from run 0's")));
+        }
+        if (r.gain.nrows(), r.gain.ncols()) != (nc, nx) {
+            return Err(Error::Dimension(format!(
+                "batch run {i}: gain is {}x{}, expected {nc}x{nx} (commands x states)",
+                r.gain.nrows(),
+                r.gain.ncols()
+            )));
+        }
+    }
+    let mut out = Vec::with_capacity(runs.len());
+    for chunk in runs.chunks(LANES) {
+        out.extend(simulate_lanes(chunk, settings));
+    }
+    Ok(out)
+}
+
+/// Matrices of up to LANES runs, entry-major (`m[j * rows + i][lane]`).
+struct SoaMat {
+    rows: usize,
+    data: Vec<Lanes>,
+}
+
+impl SoaMat {
+    fn new(mats: &[Mat<f64>], scale: f64) -> Self {
+        let (rows, cols) = (mats[0].nrows(), mats[0].ncols());
+        let mut data = vec![[0.0; LANES]; rows * cols];
+        for (l, m) in mats.iter().enumerate() {
+            for j in 0..cols {
+                for i in 0..rows {
+                    data[j * rows + i][l] = scale * m[(i, j)];
+                }
+            }
+        }
+        Self { rows, data }
+    }
+}
+
+/// `y += M x` over the lanes.
+#[inline(always)]
+fn soa_mul_add_portable(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+    for (col, xj) in m.data.chunks_exact(m.rows.max(1)).zip(x) {
+        for (yi, a) in y.iter_mut().zip(col) {
+            for l in 0..LANES {
+                yi[l] += a[l] * xj[l];
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn soa_mul_add_avx2(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+    // The same loop, compiled with AVX2/FMA: one 4-wide FMA per entry.
+    for (col, xj) in m.data.chunks_exact(m.rows.max(1)).zip(x) {
+        for (yi, a) in y.iter_mut().zip(col) {
+            for l in 0..LANES {
+                yi[l] = a[l].mul_add(xj[l], yi[l]);
+            }
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Kernel {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+}
+
+impl Kernel {
+    fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            return Kernel::Avx2;
+        }
+        Kernel::Portable
+    }
+
+    #[inline(always)]
+    fn mul_add(self, m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+        match self {
+            Kernel::Portable => soa_mul_add_portable(m, x, y),
+            // SAFETY: selected only when the CPU reports AVX2 and FMA.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { soa_mul_add_avx2(m, x, y) },
+        }
+    }
+}
+
+fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<SimResult>> {
+    let n_runs = runs.len();
+    let plant0 = runs[0].plant;
+    let sys0 = &plant0.sys;
+    let (nx, nu_all, nc) = (sys0.nx(), sys0.nu(), plant0.n_commands());
+    let dt = settings.dt_s;
+    let steps = settings.steps();
+    let n = steps + 1;
+    let mut failed: Vec<Option<Error>> = (0..n_runs).map(|_| None).collect();
+    // Discretise each lane; padding lanes repeat lane 0 and are dropped.
+    let mut ads = Vec::with_capacity(LANES);
+    let mut bds = Vec::with_capacity(LANES);
+    let mut ks = Vec::with_capacity(LANES);
+    for l in 0..LANES {
+        let r = &runs[l.min(n_runs - 1)];
+        match c2d(&r.plant.sys, dt) {
+            Ok(d) => {
+                ads.push(d.a);
+                bds.push(d.b);
+            }
+            Err(e) => {
+                if l < n_runs {
+                    failed[l] = Some(e);
+                }
+                ads.push(Mat::zeros(nx, nx));
+                bds.push(Mat::zeros(nx, nu_all));
+            }
+        }
+        ks.push(r.gain.to_owned());
+    }
+    let (ad, bd, k) = (SoaMat::new(&ads, 1.0), SoaMat::new(&bds, 1.0), SoaMat::new(&ks, -1.0));
+    let kernel = Kernel::detect();
+
+    let series = |count: usize| -> Vec<Vec<Vec<f64>>> {
+        (0..n_runs).map(|_| (0..count).map(|_| Vec::with_capacity(n)).collect()).collect()
+    };
+    let (mut x_log, mut w_log, mut u_log) = (series(nx), series(nu_all), series(nc));
+    let mut road_log: Vec<[Vec<f64>; 4]> = (0..n_runs).map(|_| std::array::from_fn(|_| Vec::with_capacity(n))).collect();
+    let mut time_s = Vec::with_capacity(n);
+    let mut clipped = vec![0usize; n_runs];
+
+    let mut x = vec![[0.0; LANES]; nx];
+    let mut xt = vec![[0.0; LANES]; nx];
+    let mut u = vec![[0.0; LANES]; nc];
+    let mut w = vec![[0.0; LANES]; nu_all];
+    let mut u_prev = vec![vec![0.0; nc]; n_runs];
+    let mut ul = vec![0.0; nc];
+    let mut wl = vec![0.0; nu_all];
+    let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+
+    for step in 0..n {
+        let t = step as f64 * dt;
+        time_s.push(t);
+        for c in u.iter_mut() {
+            *c = [0.0; LANES];
+        }
+        kernel.mul_add(&k, &x, &mut u);
+        for (l, run) in runs.iter().enumerate() {
+            for (c, v) in ul.iter_mut().enumerate() {
+                *v = u[c][l];
+            }
+            clipped[l] += run.limits.apply(&mut ul, &u_prev[l], dt);
+            run.road.sample(t, &mut h, &mut r);
+            run.plant.assemble_input(&ul, &h, &r, &mut wl);
+            for (series, v) in x_log[l].iter_mut().zip(&x) {
+                series.push(v[l]);
+            }
+            for (series, v) in w_log[l].iter_mut().zip(&wl) {
+                series.push(*v);
+            }
+            for (series, v) in u_log[l].iter_mut().zip(&ul) {
+                series.push(*v);
+            }
+            for (series, v) in road_log[l].iter_mut().zip(&h) {
+                series.push(*v);
+            }
+            if step < steps {
+                run.road.sample(t + 0.5 * dt, &mut h, &mut r);
+                run.plant.assemble_input(&ul, &h, &r, &mut wl);
+                for (j, v) in wl.iter().enumerate() {
+                    w[j][l] = *v;
+                }
+            }
+            u_prev[l].copy_from_slice(&ul);
+        }
+        if step == steps {
+            break;
+        }
+        for v in xt.iter_mut() {
+            *v = [0.0; LANES];
+        }
+        kernel.mul_add(&ad, &x, &mut xt);
+        kernel.mul_add(&bd, &w, &mut xt);
+        std::mem::swap(&mut x, &mut xt);
+        for l in 0..n_runs {
+            if failed[l].is_none() {
+                if let Some(i) = (0..nx).find(|&i| !x[i][l].is_finite()) {
+                    failed[l] = Some(Error::Numerical(format!(
+                        "simulation diverged at t = {:.4} s: state {} = {}",
+                        t + dt,
+                        sys0.state_names[i],
+                        x[i][l]
+                    )));
+                }
+            }
+            if failed[l].is_some() {
+                for xi in x.iter_mut() {
+                    xi[l] = 0.0;
+                }
+            }
+        }
+    }
+
+    let mut results = Vec::with_capacity(n_runs);
+    let logs = x_log.into_iter().zip(w_log).zip(u_log).zip(road_log);
+    for (l, (((xs, ws), commands), road)) in logs.enumerate() {
+        if let Some(e) = failed[l].take() {
+            results.push(Err(e));
+            continue;
+        }
+        let sys = &runs[l].plant.sys;
+        let (c, d) = (ColMajor::from_faer(sys.c.as_ref()), ColMajor::from_faer(sys.d.as_ref()));
+        let mut outputs: Vec<Vec<f64>> = (0..sys.ny()).map(|_| Vec::with_capacity(n)).collect();
+        outputs_from_series(&c, &d, &xs, &ws, &mut outputs);
+        results.push(Ok(SimResult {
+            dt_s: dt,
+            time_s: time_s.clone(),
+            output_names: sys.output_names.clone(),
+            outputs,
+            command_names: runs[l].plant.command_names(),
+            commands,
+            road,
+            clipped_commands: clipped[l],
+        }));
+    }
+    results
+}
