@@ -13,6 +13,19 @@ use rand::{Rng, SeedableRng};
 
 const BUMPS: [&str; 4] = ["single-bump-up", "double-bump-up", "single-bump-down", "double-bump-down"];
 
+/// A built-in bump scenario ending 1.25 s after its last rear bump (the
+/// built-ins run 2.5-3.5 s longer on a flat road, where the MPC only
+/// settles the car: nothing there can reach a limit the bumps did not).
+fn bump_scenario(name: &str) -> Scenario {
+    let mut s = Scenario::load(name).unwrap();
+    s.sim.duration_s = match name {
+        "single-bump-up" => 5.8,
+        "single-bump-down" => 3.0,
+        _ => 4.5,
+    };
+    s
+}
+
 fn plant_of(s: &Scenario) -> Plant {
     Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap()
 }
@@ -85,7 +98,7 @@ fn unconstrained_mpc_first_move_is_the_discrete_lqr_law() {
 #[test]
 fn mpc_respects_the_force_limit_and_the_rattle_space_on_every_bump() {
     for name in BUMPS {
-        let s = Scenario::load(name).unwrap();
+        let s = bump_scenario(name);
         let out = run_scenario(&s, Some(&ControllerSpec::of_kind("mpc"))).unwrap();
         let stats = out.controller_stats.as_ref().unwrap();
         let peak_u = out.result.commands.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -103,7 +116,7 @@ fn mpc_respects_the_force_limit_and_the_rattle_space_on_every_bump() {
 #[test]
 fn mpc_vs_saturated_lqr_on_the_double_bumps() {
     for name in ["double-bump-up", "double-bump-down"] {
-        let mut s = Scenario::load(name).unwrap();
+        let mut s = bump_scenario(name);
         s.limits.force_limit_n = Some(1000.0);
         let lqr = run_scenario(&s, Some(&ControllerSpec::of_kind("lqr"))).unwrap();
         let mpc = run_scenario(&s, Some(&ControllerSpec::of_kind("mpc"))).unwrap();
@@ -145,17 +158,77 @@ fn failed_solves_fall_back_to_the_lqr_law_and_are_counted() {
     assert_eq!(mpc.stats().to_map()["mpc_failed"], st.failed as f64);
 }
 
+/// One MPC run of `single-bump-up` (rear bump 0.3 s after the front one)
+/// with a 0.2 s horizon (20 steps of 10 ms), ending 1 s after the rear bump.
+fn bump_with_preview(rear_preview: bool, preview_s: f64) -> fullcar::scenario::RunOutput {
+    let mut s = Scenario::load("single-bump-up").unwrap();
+    s.sim.duration_s = 5.5;
+    let mut spec = ControllerSpec::of_kind("mpc");
+    spec.sample_time_s = Some(0.01);
+    spec.rear_preview = Some(rear_preview);
+    spec.preview_s = Some(preview_s);
+    let out = run_scenario(&s, Some(&spec)).unwrap();
+    let st = out.controller_stats.as_ref().unwrap();
+    assert_eq!(st["mpc_failed"] + st["mpc_inaccurate"], 0.0, "preview {rear_preview} {preview_s}: {st:?}");
+    out
+}
+
+#[test]
+fn preview_makes_the_mpc_measurably_better_on_a_bump() {
+    let metric = |o: &fullcar::scenario::RunOutput, out: &str, m: &str| o.summary.get(out, m).unwrap();
+    let none = bump_with_preview(false, 0.0);
+    let rear = bump_with_preview(true, 0.0);
+    let both = bump_with_preview(true, 0.1);
+    for (name, o) in [("no preview", &none), ("rear preview", &rear), ("rear preview + 0.1 s sensor", &both)] {
+        eprintln!(
+            "{name}: susp travel peak front {:.4} m rear {:.4} m; heave Wk RMS {:.4} m/s^2, pitch We RMS {:.4} rad/s^2",
+            metric(o, "susp_defl_fl", "peak_abs"),
+            metric(o, "susp_defl_rl", "peak_abs"),
+            metric(o, "heave_accel", "wk_rms"),
+            metric(o, "pitch_accel", "we_rms"),
+        );
+    }
+    let rear_travel = |o| metric(o, "susp_defl_rl", "peak_abs");
+    let front_travel = |o| metric(o, "susp_defl_fl", "peak_abs");
+    let heave = |o| metric(o, "heave_accel", "wk_rms");
+    let pitch = |o| metric(o, "pitch_accel", "we_rms");
+    // Measured (Dec 2026): rear preview -7 % heave Wk RMS, -14 % pitch We
+    // RMS, -2.5 % rear travel peak; with the sensor too -33 % heave, -31 %
+    // pitch, -4 % front travel peak. The bounds leave a margin.
+    // Rear preview helps the rear axle's bump; it cannot change the front's.
+    assert!(heave(&rear) < 0.97 * heave(&none), "rear preview: heave Wk RMS not reduced");
+    assert!(pitch(&rear) < 0.95 * pitch(&none), "rear preview: pitch We RMS not reduced");
+    assert!(rear_travel(&rear) < rear_travel(&none), "rear preview: rear travel larger");
+    assert!((front_travel(&rear) - front_travel(&none)).abs() <= 0.01 * front_travel(&none));
+    // The look-ahead sensor lets the front axle prepare too.
+    assert!(heave(&both) < 0.8 * heave(&none), "sensor: heave Wk RMS not reduced");
+    assert!(front_travel(&both) < 0.98 * front_travel(&none), "sensor: front travel not reduced");
+}
+
 /// `cargo test --release -p fullcar --test mpc -- --ignored --nocapture`
+/// (prints the solve-time distribution; `benches/mpc.rs` is the benchmark).
 #[test]
 #[ignore]
 fn solve_time_horizon_20() {
     let mut s = Scenario::load("double-bump-up").unwrap();
-    s.sim.duration_s = 2.0;
+    s.sim.duration_s = 4.0;
     for design in ["full", "reduced"] {
         let mut spec = ControllerSpec::of_kind("mpc");
         spec.design_model = Some(design.into());
         let out = run_scenario(&s, Some(&spec)).unwrap();
         let st = out.controller_stats.unwrap();
-        eprintln!("{design} design model, horizon 20, 4 inputs: {st:#?}");
+        let ms = |k: &str| 1e3 * st[k];
+        eprintln!(
+            "{design} design model, horizon 20, 4 inputs: solve time mean {:.3} ms, p50 {:.3} ms, p99 {:.3} ms, \
+             max {:.3} ms; {:.1} iterations/solve; solved {} inaccurate {} failed {}",
+            ms("mpc_solve_time_mean_s"),
+            ms("mpc_solve_time_p50_s"),
+            ms("mpc_solve_time_p99_s"),
+            ms("mpc_solve_time_max_s"),
+            st["mpc_iterations_mean"],
+            st["mpc_solved"],
+            st["mpc_inaccurate"],
+            st["mpc_failed"]
+        );
     }
 }

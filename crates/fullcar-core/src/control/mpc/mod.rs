@@ -44,7 +44,38 @@
 //! discrete LQR law clipped to the force limit for that step and is counted
 //! in [`MpcStats`]. The per-step path allocates nothing in this crate (the
 //! solve-time log is preallocated for 65536 samples); clarabel's `solve`
-//! itself may allocate (timers, info).
+//! itself may allocate (timers, info). Settings: clarabel's defaults except
+//! iterative refinement, which is off (see `solver.rs`).
+//!
+//! # Formulation and speed
+//!
+//! The QP keeps the predicted states as variables (the sparse, banded
+//! formulation in `qp.rs`). A condensed formulation (states eliminated with
+//! the prediction matrices, so only `q` and the travel bounds move; 80
+//! command variables, one max-over-the-horizon travel slack per corner) was
+//! built and measured, and is slower with clarabel: its Hessian and every
+//! travel row are dense in the commands, so QDLDL (clarabel's only direct
+//! solver without the `faer-sparse` feature, which would compile a second
+//! faer) factors a denser KKT matrix, and it took 13 interior-point
+//! iterations per solve against 8.7. Mean solve time for horizon 20, full
+//! model, ideal actuator, over one replay of 675 `double-bump-up` states
+//! (release build, one process, 2-core machine shared with other builds,
+//! load average about 8, so absolute times are inflated; the ratios are
+//! the result):
+//!
+//! | formulation, settings | mean, ms | iterations |
+//! |---|---|---|
+//! | sparse, clarabel defaults (before) | 9.1 | 8.7 |
+//! | sparse, iterative refinement off (now) | 6.2 | 8.7 |
+//! | sparse, refinement off, tolerances 1e-7 | 5.6 | 8.0 |
+//! | condensed, defaults | 17.5 | 13.0 |
+//! | condensed, travel rows as 2-d second-order cones, refinement off | 9.5 | 13.2 |
+//!
+//! Most of a solve is the sparse LDL factorisation (54 % in a profile of
+//! the condensed form), repeated once per iteration plus once for the
+//! initial point. The 1 ms target for horizon 20 is not reached with
+//! clarabel here; `benches/mpc.rs` measures one step and prints the
+//! solve-time distribution (mean, p50, p99) from [`MpcStats`].
 //!
 //! ```
 //! use fullcar_core::control::ControllerSpec;

@@ -149,3 +149,191 @@ impl RoadForecast {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The forecast against the road the wheels actually meet: the scenario
+    //! road evaluated at the forecast times (its rear wheels at `t - delay`
+    //! by the road's own definition), independently of the ring buffer.
+
+    use super::*;
+    use crate::model::{build_model, ModelKind};
+    use crate::params::{Actuator, VehicleParams};
+    use crate::road::{RoadContext, RoadSpec};
+
+    const DT: f64 = 1e-3;
+
+    fn plant() -> Plant {
+        Plant::new(build_model(&VehicleParams::thesis(), ModelKind::Full, &Actuator::Ideal).unwrap()).unwrap()
+    }
+
+    /// A 5 cm cosine bump under the front axle at `start_s`, 0.25 s wide, at
+    /// 6.5 m/s: the rear delay (wheelbase / speed) is not a whole number of
+    /// simulation steps.
+    fn bump_road(start_s: f64) -> Road {
+        let toml = format!(
+            "kind = \"bump\"\nheight_m = 0.05\nstart_s = {start_s}\nwidth_s = 0.25\nspeed_mps = 6.5\nsides = \"both\""
+        );
+        RoadSpec::from_toml_str(&toml, "<road>").unwrap().resolve(&RoadContext::for_vehicle(&VehicleParams::thesis())).unwrap()
+    }
+
+    /// Heights then rates of all four corners.
+    fn road_inputs() -> Vec<RoadInput> {
+        (0..8).map(|i| RoadInput { corner: i % 4, is_rate: i >= 4 }).collect()
+    }
+
+    /// Outputs whose `wheel_z - tyre_defl` is `z` (with an arbitrary split).
+    fn outputs_for(plant: &Plant, z: &[f64; 4], step: usize) -> Vec<f64> {
+        let mut y = vec![0.0; plant.sys.ny()];
+        for (c, name) in CORNERS.iter().enumerate() {
+            let split = 0.01 * ((step + c) as f64).sin();
+            y[plant.sys.output_index(&format!("wheel_z_{name}")).unwrap()] = z[c] + split;
+            y[plant.sys.output_index(&format!("tyre_defl_{name}")).unwrap()] = split;
+        }
+        y
+    }
+
+    #[test]
+    fn rear_forecast_is_the_road_the_rear_wheels_meet() {
+        let plant = plant();
+        let road = bump_road(0.6);
+        let delay = road.rear_delay_s();
+        assert!((delay / DT - (delay / DT).round()).abs() > 0.2, "delay {delay} s should not be whole steps");
+        let (ts, h) = (2.0 * DT, 20);
+        let mut f = RoadForecast::new(&plant, DT, ts, h, true, 0.0, Some(&road)).unwrap();
+        let inputs = road_inputs();
+        let mut w = vec![0.0; (h + 1) * inputs.len()];
+        let (mut z, mut z1) = ([0.0; 4], [0.0; 4]);
+        let mut worst = 0.0f64;
+        let mut checked = 0;
+        for step in 0..1400 {
+            let t = step as f64 * DT;
+            road.heights(t, &mut z);
+            f.observe(&outputs_for(&plant, &z, step));
+            f.fill(t, &inputs, &mut w);
+            for k in 0..=h {
+                let tau = k as f64 * ts;
+                road.heights(t + tau, &mut z);
+                road.heights(t + tau + ts, &mut z1);
+                for c in 0..4 {
+                    let got = w[k * 8 + c];
+                    // Front wheels: held at the measurement (no sensor).
+                    let want = if c < 2 { road_now(&road, t, c) } else { z[c] };
+                    if c >= 2 && t + tau < delay {
+                        continue; // before the start: checked in `start_up_*`
+                    }
+                    worst = worst.max((got - want).abs());
+                    checked += 1;
+                    if c >= 2 && k < h {
+                        let rate = (z1[c] - z[c]) / ts;
+                        assert!((w[k * 8 + 4 + c] - rate).abs() < 2e-5 / ts, "t {t} k {k} rate {c}");
+                    }
+                }
+            }
+        }
+        // Linear interpolation between 1 ms samples of a 0.25 s cosine bump:
+        // error <= z'' dt^2 / 8 = 2e-6 m; one step off would be ~6e-4 m.
+        assert!(checked > 50_000 && worst < 1e-5, "worst {worst} m over {checked} values");
+    }
+
+    fn road_now(road: &Road, t: f64, c: usize) -> f64 {
+        let mut z = [0.0; 4];
+        road.heights(t, &mut z);
+        z[c]
+    }
+
+    #[test]
+    fn ring_buffer_interpolates_non_integer_delays_exactly_on_a_ramp() {
+        // Linear front measurements: linear interpolation is exact, so any
+        // indexing error (one step, the wrap-around) shows at 1e-12.
+        let plant = plant();
+        let road = bump_road(0.6);
+        let delay = road.rear_delay_s();
+        let (ts, h) = (3.0 * DT, 30);
+        let mut f = RoadForecast::new(&plant, DT, ts, h, true, 0.0, Some(&road)).unwrap();
+        let inputs = road_inputs();
+        let mut w = vec![0.0; (h + 1) * inputs.len()];
+        let front = |t: f64| [0.01 + 0.2 * t, -0.02 + 0.1 * t];
+        for step in 0..3000 {
+            let t = step as f64 * DT;
+            let [l, r] = front(t);
+            f.observe(&outputs_for(&plant, &[l, r, 0.0, 0.0], step));
+            f.fill(t, &inputs, &mut w);
+            for k in 1..=h {
+                let tau = k as f64 * ts;
+                // The oldest sample held before the buffer has it.
+                let want = front((t + tau - delay).max(0.0));
+                for side in 0..2 {
+                    let got = w[k * 8 + 2 + side];
+                    assert!((got - want[side]).abs() < 1e-12, "step {step} k {k} side {side}: {got} vs {}", want[side]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn start_up_and_reset_hold_the_oldest_measurement() {
+        let plant = plant();
+        let road = bump_road(0.6);
+        let h = 10;
+        let mut f = RoadForecast::new(&plant, DT, DT, h, true, 0.0, Some(&road)).unwrap();
+        let inputs = road_inputs();
+        let mut w = vec![0.0; (h + 1) * inputs.len()];
+        for round in 0..2 {
+            f.reset();
+            // First measurement 0.03 m, then 0.04 m: the rear forecast over
+            // the whole horizon (all ages > the two samples) is the first.
+            for (step, zf) in [0.03, 0.04].into_iter().enumerate() {
+                f.observe(&outputs_for(&plant, &[zf, zf, 0.0, 0.0], step));
+            }
+            f.fill(DT, &inputs, &mut w);
+            for k in 1..=h {
+                assert!(close(w[k * 8 + 2], 0.03), "round {round} k {k}: {}", w[k * 8 + 2]);
+                assert!(close(w[k * 8 + 4 + 2], 0.0), "round {round} k {k}: rate {}", w[k * 8 + 6]);
+            }
+            // Now: the measured rear road; front held at the last measurement.
+            assert!(close(w[0], 0.04) && close(w[2], 0.0) && close(w[h * 8], 0.04), "round {round}: {w:?}");
+        }
+    }
+
+    #[test]
+    fn look_ahead_sensor_reads_the_road_ahead_up_to_its_range_then_holds() {
+        let plant = plant();
+        let road = bump_road(0.3);
+        let delay = road.rear_delay_s();
+        let (ts, h, range) = (10.0 * DT, 60, 0.1);
+        assert!(h as f64 * ts > delay + range);
+        let mut f = RoadForecast::new(&plant, DT, ts, h, true, range, Some(&road)).unwrap();
+        let inputs = road_inputs();
+        let mut w = vec![0.0; (h + 1) * inputs.len()];
+        let mut worst = 0.0f64;
+        for step in 0..1200 {
+            let t = step as f64 * DT;
+            f.observe(&outputs_for(&plant, &road_at(&road, t), step));
+            f.fill(t, &inputs, &mut w);
+            for k in 1..=h {
+                let tau = k as f64 * ts;
+                let front = road_at(&road, t + tau.min(range));
+                let rear = road_at(&road, (t + tau).min(t + range + delay));
+                for c in 0..4 {
+                    let want = if c < 2 { front[c] } else { rear[c] };
+                    if c >= 2 && t + tau < delay {
+                        continue;
+                    }
+                    worst = worst.max((w[k * 8 + c] - want).abs());
+                }
+            }
+        }
+        assert!(worst < 1e-5, "worst {worst} m");
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-15
+    }
+
+    fn road_at(road: &Road, t: f64) -> [f64; 4] {
+        let mut z = [0.0; 4];
+        road.heights(t, &mut z);
+        z
+    }
+}

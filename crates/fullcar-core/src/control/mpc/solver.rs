@@ -5,6 +5,14 @@
 //! start; the "warm" part is reusing the solver object (equilibration,
 //! symbolic KKT factorisation and every buffer), so that a step only
 //! rescales the new `q`, `b` and runs the iterations.
+//!
+//! Settings: clarabel's defaults (tolerances 1e-8, equilibration, static
+//! regularisation 1e-8, QDLDL, the only direct solver without extra
+//! features) except iterative refinement, which is off. On this problem the
+//! refinement steps cost about a third of each solve (KKT products and
+//! triangular solves after every factorisation) and changed the applied
+//! command by under 3e-3 N; looser tolerances saved one iteration in nine
+//! but moved the command by 2e-2 N, so they are kept.
 
 use super::qp::MpcQp;
 use crate::error::{Error, Result};
@@ -31,6 +39,7 @@ impl QpSolver {
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .max_threads(1)
+            .iterative_refinement_enable(false)
             .build()
             .map_err(|e| Error::NoSolution(format!("MPC solver settings: {e}")))?;
         let solver = DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &qp.cones, settings)
