@@ -4,6 +4,7 @@
 //! Long calls release the GIL; core errors become `fullcar.FullcarError`
 //! (a `ValueError`); a Rust panic is caught and reported the same way.
 
+mod analysis;
 mod convert;
 mod lti;
 mod scenario;
@@ -37,6 +38,7 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> fullcar_core
 #[pymodule]
 fn _fullcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FullcarError", m.py().get_type::<FullcarError>())?;
+    analysis::register(m)?;
     lti::register(m)?;
     scenario::register(m)?;
     signals::register(m)?;

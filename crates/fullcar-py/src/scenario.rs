@@ -1,6 +1,6 @@
 //! Models, scenarios, runs and comparisons.
 
-use crate::convert::{to_py, vec_to_py};
+use crate::convert::vec_to_py;
 use crate::{detached, guarded};
 use fullcar_core::control::ControllerSpec;
 use fullcar_core::model::{build_model, ModelKind};
@@ -17,7 +17,7 @@ fn json_err(what: &str, e: serde_json::Error) -> Error {
 }
 
 /// A vehicle: a preset name, a TOML path, or the JSON of a `VehicleOverrides` table.
-fn vehicle(v: &str) -> fullcar_core::Result<VehicleParams> {
+pub(crate) fn vehicle(v: &str) -> fullcar_core::Result<VehicleParams> {
     if v.trim_start().starts_with('{') {
         let o: VehicleOverrides = serde_json::from_str(v).map_err(|e| json_err("vehicle", e))?;
         o.resolve_in(Path::new("."))
@@ -46,15 +46,7 @@ fn model<'py>(py: Python<'py>, vehicle_spec: &str, kind: &str, actuator_json: &s
         let a: ActuatorSpec = serde_json::from_str(actuator_json).map_err(|e| json_err("actuator", e))?;
         build_model(&v, k, &a.resolve()?)
     })?;
-    let d = PyDict::new(py);
-    d.set_item("A", to_py(py, &sys.a))?;
-    d.set_item("B", to_py(py, &sys.b))?;
-    d.set_item("C", to_py(py, &sys.c))?;
-    d.set_item("D", to_py(py, &sys.d))?;
-    d.set_item("state_names", &sys.state_names)?;
-    d.set_item("input_names", &sys.input_names)?;
-    d.set_item("output_names", &sys.output_names)?;
-    Ok(d)
+    crate::analysis::ss_dict(py, &sys)
 }
 
 /// The resolved vehicle parameters as a dict.

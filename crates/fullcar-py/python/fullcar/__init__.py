@@ -7,6 +7,7 @@ concept is the same (``K, S, E = lqr(...)``, ``X, L, G = care(...)``).
 """
 
 from . import iso2631, road
+from .analysis import LqrDesign, Mode, comfort_label, lqr_design, mechanical_matrices, model_modes, modes_of
 from ._fullcar import FullcarError
 from .mateqn import care, dare, dlyap, lyap
 from .model import model, vehicle_params
@@ -21,5 +22,6 @@ __all__ = [
     "care", "dare", "lyap", "dlyap", "lqr", "dlqr", "ctrb", "obsv", "gram",
     "hsvd", "balred", "minreal", "BalredResult", "c2d", "freqresp", "forced_response", "TimeResponse",
     "simulate", "compare", "sweep", "SimResult", "builtin_scenarios", "iso2631", "road",
+    "model_modes", "modes_of", "Mode", "mechanical_matrices", "comfort_label", "lqr_design", "LqrDesign",
 ]
 __version__ = "0.1.0"
