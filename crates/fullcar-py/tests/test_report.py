@@ -110,7 +110,9 @@ def test_bump_table_percentages_follow_from_its_numbers(report):
     for r in rows:
         if r[6] not in ("-", "0") and r[7] != "-" and r[8] != "-":
             wo, wi = float(r[6]), float(r[7])
-            assert float(r[8].rstrip(" %")) == pytest.approx(100 * (wo - wi) / wo, abs=0.2)
+            # Cells carry 3 significant digits (relative error <= 0.5 % each): the percentage is known
+            # to within 100 * (wi / wo) * 1 % plus its own rounding.
+            assert float(r[8].rstrip(" %")) == pytest.approx(100 * (wo - wi) / wo, abs=0.06 + abs(wi / wo))
 
 
 def test_lyapunov_check_agrees_with_scipy(report):

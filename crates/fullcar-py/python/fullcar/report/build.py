@@ -21,10 +21,6 @@ def _gaps(ctx: Context) -> str:
     out.append("- The actuator of Table 5.2 describes a hydraulic brake (pads, disc, caliper), not a suspension "
                "actuator; it cannot be modelled without inventing physics. Our plants use a first-order lag and a "
                "linearised electro-hydraulic servo actuator from the literature (Alleyne & Hedrick 1995) instead.")
-    out.append(f"- The thesis's LQR weights ({tv.LQR_WEIGHTS['value']}, {tv.LQR_WEIGHTS['ref']}, on SI states and "
-               "newton forces) give almost no "
-               "control action on a physical model; we use an output-weighted ride cost (body accelerations, "
-               "suspension and tyre deflections, forces), which is where the cross term N of eq. 3.27 comes from.")
     out.append("- Bump heights, the actuator model and the PID/fuzzy tunings of the thesis are not stated; ours are "
                "documented choices, so magnitudes differ from the thesis's by construction.")
     return "\n".join(out) + "\n"

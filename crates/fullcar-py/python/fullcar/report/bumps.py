@@ -67,7 +67,8 @@ def section(ctx: Context, actuator: str, extra_actuators: list[str]) -> str:
         "stays within 2 % of its peak around its final value, as the thesis's values seem to be; our rise time is "
         "the 10 %-90 % duration of the first excursion, whereas the thesis's 'rise times' (4 s, 5.05 s on a bump "
         "at 4 s) are instants, so rise times are not comparable.\n")
-    worse = []
+    worse, ratios = [], []
+    wk_better = compared = 0
     for name in SCENARIOS:
         r = runs(name, actuator, ctx.fast)
         thesis = tv.BUMP_TABLES[name]
@@ -101,16 +102,23 @@ def section(ctx: Context, actuator: str, extra_actuators: list[str]) -> str:
                    "cost weighs body accelerations, suspension and tyre deflections and force, not body displacement, "
                    "so a design that knows the actuator lag buys comfort with displacement.\n")
         out.append("\n" + _figure(ctx, name, r, actuator))
-        h_ratio = _metric(r["with"], "heave", "peak_abs") / thesis["rows"]["bounce position"][0][1]
-        ctx.gap(f"{name}: our heave peaks are about {num(h_ratio, 2)} times the thesis's (LQR with actuator "
-                "dynamics); the thesis states no bump height, and its responses of 1e-5 m to a road bump would "
-                "need a bump of micrometres or a car that does not move.")
+        ratios.append((name, _metric(r["with"], "heave", "peak_abs") / thesis["rows"]["bounce position"][0][1]))
+        wk_better += int(improvement_pct(*wk) > 0)
+        compared += sum(1 for q, o in OUTPUT.items() if _metric(r["with"], o, "peak_abs") >= NOISE_FLOOR)
+    thesis_peaks = [tv.BUMP_TABLES[n]["rows"]["bounce position"][0][k] for n in SCENARIOS for k in (0, 1)]
+    ctx.gap("Bump response magnitudes: our heave peaks (LQR with actuator dynamics, 5 cm bumps) are "
+            + ", ".join(f"{num(x, 2)} times ({n})" for n, x in ratios) + " the thesis's, whose bounce peaks are "
+            f"{num(min(thesis_peaks))} to {num(max(thesis_peaks))} m; the thesis states no bump height, and "
+            "responses that small need a bump of micrometres.")
     if worse:
-        ctx.gap("Including the actuator dynamics in the design does not lower every peak, as the thesis claims for "
-                f"all of them: on the {actuator} plant the peak is larger with them for " + ", ".join(worse) + ".")
+        ctx.gap(f"Including the actuator dynamics in the design does not lower every peak, as the thesis claims: on "
+                f"the {actuator} plant the peak is larger with them in {len(worse)} of the {compared} non-zero "
+                f"peaks of the four scenarios, while the heave-acceleration Wk RMS is lower with them in "
+                f"{wk_better} of the {len(SCENARIOS)} scenarios (comfort bought with displacement, see section 4).")
+    roll = [tv.BUMP_TABLES[n]["rows"]["roll angle"][0][k] for n in SCENARIOS for k in (0, 1)]
     ctx.gap(f"Roll on the bump scenarios is zero in our runs (both sides hit together, symmetric car; peaks below "
-            f"{num(NOISE_FLOOR)} rad are rounding, shown as 0); the thesis reports roll angles of 1e-6..1e-4 rad, "
-            "which follow from its asymmetric matrix.")
+            f"{num(NOISE_FLOOR)} rad are rounding, shown as 0); the thesis reports roll-angle peaks of "
+            f"{num(min(roll))} to {num(max(roll))} rad, which follow from its asymmetric matrix.")
     for act in extra_actuators:
         rows = []
         for name in SCENARIOS:

@@ -75,7 +75,7 @@ def section(ctx: Context) -> str:
     heights = [b["height_m"] for b in builtin_scenario("thesis-comparison")["road"]["bumps"]]
     ctx.gap(f"Tables 4.18/4.19: the thesis's LQR RMS values ({num(body[1])} cm body displacement on a road with "
             f"{num(100 * min(heights))}-{num(100 * max(heights))} cm bumps) are not reproducible; our LQR improves "
-            f"body heave RMS over PID by {pct(lqr_vs_pid)}, the thesis claims {pct(body[2])}. The thesis's PID and "
+            f"body heave RMS over PID by {pct(lqr_vs_pid)} (negative: worse), the thesis claims {pct(body[2])}. The thesis's PID and "
             "fuzzy controllers are not specified, so ours (defaults of `fullcar`) are stand-ins.")
 
     metrics = [("heave RMS [m]", "heave", "rms"), ("heave accel RMS [m/s^2]", "heave_accel", "rms"),
@@ -90,6 +90,11 @@ def section(ctx: Context) -> str:
     out.append("\n### All seven controllers, with ISO 2631-1 comfort\n\nWk is the ISO 2631-1 vertical frequency "
                "weighting; the comfort class is Annex C's (overlapping ranges give two labels).\n\n")
     out.append(table(["metric"] + CONTROLLERS, rows))
+    if not ctx.fast:
+        out.append("\nThe MPC runs with its defaults (from `ControllerSpec`: a horizon of 20 samples at the "
+                   "simulation step, 1 ms, i.e. a 20 ms look-ahead, much shorter than the body modes' periods), "
+                   "the likely reason it does no better than passive here; `horizon` and `sample_time_s` are its "
+                   "tuning keys.\n")
     rattle = res["passive"].metrics["overall"]["rattle_space_m"]
     over = [c for c in CONTROLLERS if res[c].metrics["overall"]["susp_travel_peak"] > rattle]
     if over:

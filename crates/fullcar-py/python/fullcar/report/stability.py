@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import ctrb, lqr_design, lyap, obsv
+from .. import ctrb, lqr_design, lyap, obsv, simulate
 from . import thesis_values as tv
-from .common import Context, builtin_scenario, num, table
+from .common import Context, builtin_scenario, improvement_pct, num, pct, table
 
 # The LQG's default sensors: four suspension deflections and the three body accelerations.
 SENSORS = ["susp_defl_fl", "susp_defl_fr", "susp_defl_rl", "susp_defl_rr", "heave_accel", "pitch_accel", "roll_accel"]
@@ -31,6 +31,28 @@ def modal_margin(a: np.ndarray, b: np.ndarray, dual: bool = False) -> float:
     _, w = np.linalg.eig(a.T)  # columns: left eigenvectors of a
     nb = np.linalg.norm(b, 2)
     return min(float(np.linalg.norm(w[:, i].conj() @ b) / (np.linalg.norm(w[:, i]) * nb)) for i in range(w.shape[1]))
+
+
+def thesis_weights(ctx: Context) -> str:
+    """The thesis's Q = 10000 I, R = 0.01 I on our (ideal-actuator, full) model, against the passive car."""
+    sc = builtin_scenario("single-bump-up")
+    n, m = 14, 4
+    sc["controller"] = {"kind": "lqr", "weights": {"q": (1e4 * np.eye(n)).tolist(), "r": (0.01 * np.eye(m)).tolist()}}
+    d = lqr_design(sc)
+    r_thesis, r_passive, r_ride = simulate(sc), simulate("single-bump-up", "passive"), simulate("single-bump-up")
+    rows = [(label, num(r.metrics["heave"]["peak_abs"]), num(r.metrics["heave_accel"]["wk_rms"]),
+             num(r.metrics["overall"]["actuator_force_peak"])) for label, r in
+            (("passive", r_passive), ("LQR, thesis weights", r_thesis), ("LQR, ride cost", r_ride))]
+    wk = [r.metrics["heave_accel"]["wk_rms"] for r in (r_passive, r_thesis)]
+    ctx.gap(f"The thesis's weights ({tv.LQR_WEIGHTS['value']}) on SI states and newton forces make force expensive: "
+            f"on our model the gain's largest entry is {num(np.abs(d.K).max())} and the Wk RMS on single-bump-up "
+            f"changes by only {pct(improvement_pct(*wk))} against passive. We use an output-weighted ride cost "
+            "(body accelerations, suspension and tyre deflections, forces), which is where the cross term N of eq. "
+            "3.27 comes from.")
+    return (f"\n### The thesis's weights\n\nThe thesis's `{tv.LQR_WEIGHTS['value']}` ({tv.LQR_WEIGHTS['ref']}) as "
+            f"explicit weights on our 14-state model (ideal actuator), on `single-bump-up`; largest gain entry "
+            f"{num(np.abs(d.K).max())} (N per m or rad or m/s):\n\n"
+            + table(["controller", "heave peak [m]", "Wk RMS [m/s^2]", "force peak [N]"], rows))
 
 
 def section(ctx: Context, actuators: list[str]) -> str:
@@ -106,14 +128,15 @@ def section(ctx: Context, actuators: list[str]) -> str:
         out.append("\nFor " + ", ".join(semi) + " the Riccati solution is only semidefinite (smallest eigenvalue at "
                    "rounding level): the ride cost does not weigh the actuator's internal states, so `x^T P x` does "
                    "not see every direction and only the `fullcar.lyap` certificate above proves stability there.\n")
+    out.append(thesis_weights(ctx))
     fastest = min(complex(z).real for z in tv.CLOSED_LOOP_POLES["value"])
     out.append(f"\nThe thesis's closed-loop eigenvalues ({tv.CLOSED_LOOP_POLES['ref']}; its weights "
                f"{tv.LQR_WEIGHTS['value']}, {tv.LQR_WEIGHTS['ref']}): "
                + ", ".join(f"`{num(z, 6)}`" for z in tv.CLOSED_LOOP_POLES["value"]) +
                f". Values such as {num(fastest, 6)} 1/s (a time constant of {num(-1e6 / fastest, 2)} microseconds) "
                "cannot come from a suspension with the stated weights. We do not reproduce them.\n")
-    ctx.gap("The closed-loop eigenvalues of ch. 4.1 (down to -400390 1/s) do not follow from the stated Q and R; "
-            "ours are listed in section 3.")
+    ctx.gap(f"The closed-loop eigenvalues of ch. 4.1 (down to {num(fastest, 6)} 1/s) do not follow from the stated "
+            "Q and R; ours are listed in section 3.")
 
     fig, axes = plt.subplots(1, len(actuators), figsize=ctx.figsize(5 * len(actuators), 4), squeeze=False)
     for ax, act in zip(axes[0], actuators):
