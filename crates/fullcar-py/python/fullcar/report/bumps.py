@@ -33,6 +33,17 @@ def _metric(r, output: str, metric: str):
     return r.metrics.get(output, {}).get(metric)
 
 
+def _settled(r, output: str):
+    """The settling time, or None when the signal is still moving at the end of the record."""
+    t = _metric(r, output, "settling_time_s")
+    return None if t is None or t >= r.time[-1] - 0.05 else t
+
+
+def _settle_cell(r, output: str) -> str:
+    t = _settled(r, output)
+    return num(t) if t is not None else f"not settled in {num(r.time[-1])} s"
+
+
 def _figure(ctx: Context, name: str, r: dict, actuator: str) -> str:
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(4, 2, sharex=True, figsize=ctx.figsize(10, 9))
@@ -78,6 +89,8 @@ def section(ctx: Context, actuator: str, extra_actuators: list[str]) -> str:
             noise = max(_metric(r[k], o, "peak_abs") for k in ("without", "with")) < NOISE_FLOOR
             for (label, key), cl in zip(METRICS, claimed):
                 wo, wi = _metric(r["without"], o, key), _metric(r["with"], o, key)
+                if key == "settling_time_s":
+                    wo, wi = _settled(r["without"], o), _settled(r["with"], o)
                 if noise:  # zero in exact arithmetic: timings of rounding noise mean nothing
                     wo, wi = (0.0, 0.0) if key == "peak_abs" else (None, None)
                 ours = improvement_pct(wo, wi)
@@ -128,7 +141,7 @@ def section(ctx: Context, actuator: str, extra_actuators: list[str]) -> str:
                 rows.append((name if k == "passive" else "", k, num(_metric(v, "heave", "peak_abs")),
                              num(_metric(v, "heave_accel", "wk_rms")), num(_metric(v, "overall", "susp_travel_peak")),
                              num(_metric(v, "overall", "actuator_force_peak")),
-                             num(_metric(v, "heave", "settling_time_s"))))
+                             _settle_cell(v, "heave")))
         first = runs(SCENARIOS[0], act, ctx.fast)
         wk = {k: _metric(v, "heave_accel", "wk_rms") for k, v in first.items()}
         out.append(f"\n### The same scenarios on the {act} plant\n\nThe linearised servo-valve and cylinder "
