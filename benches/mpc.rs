@@ -35,7 +35,8 @@ fn benches(c: &mut Criterion) {
     let s = Scenario::load("double-bump-up").expect("scenario");
     let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).expect("model")).expect("plant");
     let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).expect("design");
-    let opts = MpcOptions { horizon: 20, ..Default::default() };
+    // One solve per simulation step (Ts = dt), so that every step is a solve.
+    let opts = MpcOptions { horizon: 20, sample_time_s: Some(s.sim.dt_s), ..Default::default() };
     let new_mpc = || Mpc::new("mpc", &plant, &design, &opts, s.vehicle.rattle_space_m, s.sim.dt_s, Some(&s.road)).expect("mpc");
     // The states of one closed-loop run (its 6000 solves are the replay).
     let mut mpc = new_mpc();

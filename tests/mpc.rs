@@ -31,7 +31,7 @@ fn plant_of(s: &Scenario) -> Plant {
 }
 
 fn unconstrained(horizon: usize) -> MpcOptions {
-    MpcOptions { horizon, force_limit_n: 1e7, travel_limit_m: Some(1e3), ..Default::default() }
+    MpcOptions { horizon, force_limit_n: 1e7, travel_limit_m: Some(1e3), sample_time_s: Some(1e-3), ..Default::default() }
 }
 
 /// The DARE gain of `design` at `dt`, on the plant states (computed here,
@@ -137,7 +137,7 @@ fn failed_solves_fall_back_to_the_lqr_law_and_are_counted() {
     let s = Scenario::load("single-bump-up").unwrap();
     let plant = plant_of(&s);
     let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).unwrap();
-    let opts = MpcOptions { max_iterations: 1, force_limit_n: 500.0, ..Default::default() };
+    let opts = MpcOptions { max_iterations: 1, force_limit_n: 500.0, sample_time_s: Some(s.sim.dt_s), ..Default::default() };
     let mut mpc = Mpc::new("mpc", &plant, &design, &opts, s.vehicle.rattle_space_m, s.sim.dt_s, None).unwrap();
     let k = mpc.lqr_gain().clone();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);

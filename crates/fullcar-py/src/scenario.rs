@@ -5,7 +5,7 @@ use crate::{detached, guarded};
 use fullcar_core::control::ControllerSpec;
 use fullcar_core::model::{build_model, ModelKind};
 use fullcar_core::params::{ActuatorSpec, VehicleOverrides, VehicleParams};
-use fullcar_core::scenario::{compare as core_compare, run_scenario, RunOutput, Scenario, ScenarioSpec, BUILTIN_SCENARIOS};
+use fullcar_core::scenario::{compare as core_compare, run_batch, run_scenario, RunOutput, Scenario, ScenarioSpec, BUILTIN_SCENARIOS};
 use fullcar_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -121,20 +121,26 @@ fn simulate<'py>(py: Python<'py>, scenario_spec: &str, controller: Option<&str>,
     Ok(d)
 }
 
-/// Runs many scenarios in parallel (rayon, GIL released); each entry is a
-/// dict or a `{"error": message}` dict, in input order.
+/// Runs many scenarios in parallel, batched (`scenario::run_batch`: shared
+/// designs, state-feedback runs stepped together; GIL released); each entry
+/// is a dict or a `{"error": message}` dict, in input order.
 #[pyfunction]
 #[pyo3(signature = (scenario_specs, signals=false))]
 fn run_many<'py>(py: Python<'py>, scenario_specs: Vec<String>, signals: bool) -> PyResult<Bound<'py, PyList>> {
     let results: Vec<Result<(String, RunOutput), String>> = py.detach(move || {
-        scenario_specs
-            .par_iter()
-            .map(|s| {
-                crate::guarded(|| {
-                    let sc = scenario(s)?;
-                    Ok((sc.name.clone(), run_scenario(&sc, None)?))
-                })
-                .map_err(|e| e.to_string())
+        let parsed: Vec<Result<Scenario, String>> =
+            scenario_specs.par_iter().map(|s| crate::guarded(|| scenario(s)).map_err(|e| e.to_string())).collect();
+        let ok: Vec<Scenario> = parsed.iter().filter_map(|p| p.as_ref().ok().cloned()).collect();
+        let mut runs = run_batch(&ok).into_iter().zip(ok.iter().map(|s| s.name.clone()));
+        parsed
+            .into_iter()
+            .map(|p| match p {
+                Err(e) => Err(e),
+                Ok(_) => match runs.next() {
+                    Some((Ok(out), name)) => Ok((name, out)),
+                    Some((Err(e), _)) => Err(format!("FullcarError: {e}")),
+                    None => Err("internal error: a batch run is missing".into()),
+                },
             })
             .collect()
     });

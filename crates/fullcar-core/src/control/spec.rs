@@ -45,7 +45,7 @@ pub const DEFAULT_REDUCED_ORDER: usize = 10;
 /// | `hybrid_alpha` (1 sky ... 0 ground) | hybrid | 0.8 |
 /// | `semi_active` | skyhook, groundhook, hybrid | false |
 /// | `c_max_ns_per_m` (semi-active bound) | skyhook, groundhook, hybrid (semi-active) | none |
-/// | `horizon` (samples), `sample_time_s` | mpc | 20, `sim.dt_s` |
+/// | `horizon` (samples), `sample_time_s` | mpc | 20, 0.01 s (nearest multiple of `sim.dt_s`) |
 /// | `preview_s` (look-ahead sensor), `rear_preview` | mpc | 0, false |
 /// | `travel_penalty`, `travel_limit_m` | mpc | 1e5, the vehicle's `rattle_space_m` |
 /// | `mpc_force_limit_n`, `max_iterations` | mpc | `actuator.force_limit_n` else 3000, 100 |
@@ -120,7 +120,7 @@ pub struct ControllerSpec {
     /// MPC horizon, samples (default 20).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub horizon: Option<usize>,
-    /// MPC sample time, s, a whole multiple of `sim.dt_s` (default `sim.dt_s`).
+    /// MPC sample time, s, a whole multiple of `sim.dt_s` (default 0.01 s, as the nearest multiple).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_time_s: Option<f64>,
     /// MPC look-ahead sensor range at the front axle, s (default 0: none).

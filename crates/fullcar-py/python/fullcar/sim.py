@@ -145,24 +145,26 @@ def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: 
     return df
 
 
-def _run_one(spec: str) -> dict:
-    """Run one scenario spec (a string) and return its metrics; picklable for executors."""
-    try:
-        d = _fullcar.simulate(spec, None, False)
-        return {"scenario": d["scenario"], "controller": d["controller"], "metrics": d["metrics"]}
-    except ValueError as e:
-        return {"error": str(e)}
+def _run_chunk(specs: list[str]) -> list[dict]:
+    """Run scenario specs (strings) as one batch and return their metrics; picklable for executors."""
+    return [
+        d if "error" in d else {"scenario": d["scenario"], "controller": d["controller"], "metrics": d["metrics"]}
+        for d in _fullcar.run_many(list(specs), False)
+    ]
 
 
-def sweep(scenarios: Iterable, executor=None) -> list[dict]:
+def sweep(scenarios: Iterable, executor=None, chunk_size: int = 16) -> list[dict]:
     """Run many scenarios; returns one dict per scenario, in order.
 
     Each dict has ``scenario``, ``controller`` and ``metrics``, or ``error``
-    (a failed run does not stop the others). Without an executor the runs
-    go to the engine's own thread pool (all cores, GIL released). With any
-    ``concurrent.futures.Executor`` -- for example a Dask ``distributed``
-    client's ``client.get_executor()`` -- the runs are mapped onto it, which
-    is how a sweep outgrows one machine::
+    (a failed run does not stop the others). The runs go through the
+    engine's batched path: runs with the same design share it, and
+    state-feedback runs (passive, LQR) are stepped several at a time.
+    Without an executor everything runs on the engine's own thread pool
+    (all cores, GIL released). With any ``concurrent.futures.Executor`` --
+    for example a Dask ``distributed`` client's ``client.get_executor()`` --
+    chunks of ``chunk_size`` runs are mapped onto it, which is how a sweep
+    outgrows one machine; the results are the same bit for bit::
 
         from dask.distributed import Client, LocalCluster
         client = Client(LocalCluster(n_workers=2))
@@ -170,11 +172,11 @@ def sweep(scenarios: Iterable, executor=None) -> list[dict]:
     """
     specs = [_scenario_arg(s) for s in scenarios]
     if executor is None:
-        return [
-            d if "error" in d else {"scenario": d["scenario"], "controller": d["controller"], "metrics": d["metrics"]}
-            for d in _fullcar.run_many(specs, False)
-        ]
-    return list(executor.map(_run_one, specs))
+        return _run_chunk(specs)
+    if not (isinstance(chunk_size, int) and chunk_size >= 1):
+        raise ValueError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
+    chunks = [specs[i:i + chunk_size] for i in range(0, len(specs), chunk_size)]
+    return [r for chunk in executor.map(_run_chunk, chunks) for r in chunk]
 
 
 def builtin_scenarios() -> dict[str, str]:

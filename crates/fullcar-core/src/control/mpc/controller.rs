@@ -16,6 +16,12 @@ use std::time::Instant;
 
 /// Default horizon, MPC steps.
 pub const DEFAULT_HORIZON: usize = 20;
+/// Default MPC sample time, s: with the default horizon a 0.2 s look-ahead,
+/// about the body's heave/pitch period over two (a 1 ms sample would look
+/// only 20 ms ahead, too short to act on a bump: worse than passive on
+/// `thesis-comparison`). Used as the whole multiple of `sim.dt_s` nearest
+/// to it (at least one step).
+pub const DEFAULT_SAMPLE_TIME_S: f64 = 0.01;
 /// Default command bound when neither `mpc_force_limit_n` nor the
 /// scenario's `actuator.force_limit_n` is given, N.
 pub const DEFAULT_MPC_FORCE_LIMIT_N: f64 = 3000.0;
@@ -39,7 +45,7 @@ pub struct MpcOptions {
     /// Horizon, MPC steps (default [`DEFAULT_HORIZON`]).
     pub horizon: usize,
     /// MPC sample time, s: a whole multiple of the simulation step
-    /// (`None`: the simulation step). The command is held between samples.
+    /// (`None`: [`DEFAULT_SAMPLE_TIME_S`] as the nearest multiple). The command is held between samples.
     pub sample_time_s: Option<f64>,
     /// Hard bound on every command, N.
     pub force_limit_n: f64,
@@ -90,7 +96,7 @@ impl MpcOptions {
             return Err(Error::invalid("controller.max_iterations", "must be >= 1", 0.0));
         }
         match self.sample_time_s {
-            None => Ok(1),
+            None => Ok(((DEFAULT_SAMPLE_TIME_S / dt_s).round() as usize).max(1)),
             Some(ts) => {
                 Rule::Positive.check("controller.sample_time_s", ts)?;
                 let ratio = (ts / dt_s).round();

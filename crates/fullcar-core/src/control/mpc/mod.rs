@@ -2,9 +2,10 @@
 //!
 //! **Model.** The LQR's design model (`design_model` full or reduced,
 //! `include_actuator_dynamics` on or off: the same [`LqrSpec`](crate::control::LqrSpec)),
-//! discretised by ZOH at the MPC sample time `Ts` (`sample_time_s`, default
-//! the simulation step; otherwise a whole multiple of it, the command being
-//! held between samples). Its road inputs are the disturbance; their
+//! discretised by ZOH at the MPC sample time `Ts` (`sample_time_s`, a whole
+//! multiple of the simulation step, the command being held between
+//! samples; default [`DEFAULT_SAMPLE_TIME_S`] = 10 ms, i.e. a 0.2 s
+//! look-ahead with the default horizon of 20). Its road inputs are the disturbance; their
 //! forecast is described under [Road forecast](#road-forecast).
 //!
 //! **Cost.** The LQR's quadratic cost (`weights`: Q, R, N, e.g. the ride
@@ -98,6 +99,7 @@ mod solver;
 mod stats;
 
 pub use controller::{
-    Mpc, MpcOptions, DEFAULT_HORIZON, DEFAULT_MAX_ITERATIONS, DEFAULT_MPC_FORCE_LIMIT_N, DEFAULT_TRAVEL_PENALTY,
+    Mpc, MpcOptions, DEFAULT_HORIZON, DEFAULT_MAX_ITERATIONS, DEFAULT_MPC_FORCE_LIMIT_N, DEFAULT_SAMPLE_TIME_S,
+    DEFAULT_TRAVEL_PENALTY,
 };
 pub use stats::MpcStats;
