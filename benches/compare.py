@@ -176,8 +176,8 @@ def main() -> None:
     # --- whole scenarios and a sweep (no python-control equivalent: a
     # scenario also designs the controller, simulates and computes every
     # metric incl. ISO 2631 weighting) --------------------------------------
-    scen = {"name": "bench", "base": "single-bump-up", "sim": {"duration_s": 10.0, "dt_s": 1e-3},
-            "controller": {"kind": "lqr"}}
+    road = {"kind": "bump", "height_m": 0.05, "start_s": 1.0, "width_s": 0.25, "speed_mps": 9.33, "sides": "both"}
+    scen = {"name": "bench", "road": road, "sim": {"duration_s": 10.0, "dt_s": 1e-3}, "controller": {"kind": "lqr"}}
     t_scen = median_time(lambda: fullcar.simulate(scen), reps)
     t_fr = next(r["reference_s"] for r in rows if r["work"].startswith("closed loop"))
     rows.append({"work": "scenario 10 s @ 1 kHz, LQR design + sim + metrics (fullcar.simulate)",
@@ -185,7 +185,7 @@ def main() -> None:
                  "reference_s": t_fr, "ratio": t_scen / t_fr, "accuracy": "-"})
     print(f"  scenario: {t_scen * 1e3:.3f} ms", flush=True)
     n_runs = 200 if args.quick else 1000
-    specs = [{"name": f"s{i}", "base": "single-bump-up",
+    specs = [{"name": f"s{i}", "road": road,
               "vehicle": {"sprung_mass_kg": 1000.0 + i % 50 * 10.0},
               "controller": {"kind": "lqr" if i % 2 else "passive"}, "sim": {"duration_s": 4.0}}
              for i in range(n_runs)]
