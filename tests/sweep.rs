@@ -100,9 +100,12 @@ fn summary_csv_resumes_after_a_cut_line_and_checks_the_header() {
     drop(csv);
     let text = std::fs::read_to_string(&p).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "id,road.speed_mps,status,error,heave.peak_abs,heave.rise_time_s,heave.rms");
-    assert_eq!(parse_csv_line(lines[1]), ["0000-a", "-1", "error", "bad, \"very\" bad", "", "", ""]);
-    assert_eq!(lines[2], "0001-b,1,ok,,1,,0.5");
+    assert_eq!(
+        lines[0],
+        "id,road.speed_mps,status,error,controller.mpc_failed,controller.mpc_inaccurate,controller.mpc_solved,heave.peak_abs,heave.rise_time_s,heave.rms"
+    );
+    assert_eq!(parse_csv_line(lines[1]), ["0000-a", "-1", "error", "bad, \"very\" bad", "", "", "", "", "", ""]);
+    assert_eq!(lines[2], "0001-b,1,ok,,,,,1,,0.5");
     // A kill mid-row: the cut line is dropped, the complete rows are done.
     std::fs::write(&p, format!("{text}0002-c,1,ok,,0.")).unwrap();
     let mut csv = SummaryCsv::open(&p, &params).unwrap();

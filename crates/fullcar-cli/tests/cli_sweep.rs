@@ -27,8 +27,18 @@ fn rows(csv: &Path) -> usize {
     std::fs::read_to_string(csv).map(|t| t.matches('\n').count().saturating_sub(1)).unwrap_or(0)
 }
 
-/// Starts the sweep and SIGKILLs it once summary.csv has `at_rows` rows.
-fn run_and_kill(dir: &Path, at_rows: usize) {
+/// When to kill a sweep.
+#[derive(Debug, Clone, Copy)]
+enum KillAt {
+    /// This long after the start (start-up, directory checks, the first runs).
+    After(Duration),
+    /// Once summary.csv has this many more rows than when it started.
+    MoreRows(usize),
+}
+
+/// Starts the sweep and SIGKILLs it at `at`.
+fn run_and_kill(dir: &Path, at: KillAt) {
+    let csv = dir.join("results/summary.csv");
     let mut child = bin()
         .args(["sweep", "sweep.toml", "-o", "results", "--mcap", "--jobs", "2", "--quiet"])
         .current_dir(dir)
@@ -36,14 +46,19 @@ fn run_and_kill(dir: &Path, at_rows: usize) {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let start = Instant::now();
-    let csv = dir.join("results/summary.csv");
-    while rows(&csv) < at_rows {
-        if child.try_wait().unwrap().is_some() {
-            panic!("sweep finished before {at_rows} rows: make the runs longer");
+    match at {
+        KillAt::After(t) => std::thread::sleep(t),
+        KillAt::MoreRows(n) => {
+            let at_rows = rows(&csv) + n;
+            let start = Instant::now();
+            while rows(&csv) < at_rows {
+                if child.try_wait().unwrap().is_some() {
+                    panic!("sweep finished before {at_rows} rows: make the runs longer");
+                }
+                assert!(start.elapsed() < Duration::from_secs(120), "no progress");
+                std::thread::sleep(Duration::from_millis(5));
+            }
         }
-        assert!(start.elapsed() < Duration::from_secs(120), "no progress");
-        std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
@@ -53,10 +68,20 @@ fn run_and_kill(dir: &Path, at_rows: usize) {
 fn a_killed_sweep_resumes_and_ends_with_one_row_per_run() {
     let d = tmpdir("kill");
     std::fs::write(d.join("sweep.toml"), SWEEP).unwrap();
-    run_and_kill(&d, 15);
-    let after_first = rows(&d.join("results/summary.csv"));
-    assert!(after_first < 200);
-    run_and_kill(&d, after_first + 40);
+    let csv = d.join("results/summary.csv");
+    // Kill points: during start-up, before the first row, right after a
+    // row, and at several later points; each start resumes the last one.
+    for at in [
+        KillAt::After(Duration::from_millis(2)),
+        KillAt::After(Duration::from_millis(40)),
+        KillAt::MoreRows(1),
+        KillAt::MoreRows(1),
+        KillAt::MoreRows(15),
+        KillAt::MoreRows(40),
+    ] {
+        run_and_kill(&d, at);
+        assert!(rows(&csv) < 200, "{at:?}: the sweep finished before the kill");
+    }
     let out = bin().args(["sweep", "sweep.toml", "-o", "results", "--mcap", "--jobs", "2", "--quiet"]).current_dir(&d).output().unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(d.join("results/summary.csv")).unwrap();
@@ -78,6 +103,10 @@ fn a_killed_sweep_resumes_and_ends_with_one_row_per_run() {
     assert!(files.iter().all(|f| !f.contains(".tmp")), "temporary files left: {files:?}");
     for id in ids.keys() {
         assert!(files.contains(&format!("run-{id}.mcap")), "run-{id}.mcap missing");
+        // Complete: every message and the summary section read back.
+        let bytes = std::fs::read(d.join(format!("results/run-{id}.mcap"))).unwrap();
+        assert!(mcap::MessageStream::new(&bytes).unwrap().all(|m| m.is_ok()), "run-{id}.mcap is corrupt");
+        assert!(mcap::Summary::read(&bytes).unwrap().is_some(), "run-{id}.mcap has no summary");
     }
     // A rerun of the finished sweep does nothing and succeeds.
     let out = bin().args(["sweep", "sweep.toml", "-o", "results"]).current_dir(&d).output().unwrap();

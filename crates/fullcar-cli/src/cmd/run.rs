@@ -7,7 +7,7 @@ use crate::error::CliError;
 use crate::summary_json::{summary_json, write_json_file};
 use clap::Args;
 use fullcar_core::control::ControllerSpec;
-use fullcar_core::log::write_mcap;
+use fullcar_core::log::{check_writable, write_mcap};
 use fullcar_core::scenario::{compare, run_scenario, RunOutput, Scenario, DEFAULT_COMPARISON_METRICS};
 use std::path::PathBuf;
 
@@ -54,6 +54,11 @@ impl RunCmd {
     pub fn run(&self) -> Result<(), CliError> {
         let name = self.scenario.as_deref().unwrap_or(DEMO_SCENARIO);
         let scenario = Scenario::load(name)?;
+        let mcap = self.output.clone().or_else(|| self.scenario.is_none().then(|| PathBuf::from(DEMO_MCAP)));
+        // Fail before the simulation, not after it, when an output cannot be written.
+        for p in mcap.iter().chain(&self.summary_json) {
+            check_writable(p)?;
+        }
         if self.scenario.is_none() && !self.quiet {
             let specs = [ControllerSpec::of_kind("passive"), ControllerSpec::of_kind("lqr")];
             let metrics: Vec<String> = DEFAULT_COMPARISON_METRICS.iter().map(|s| s.to_string()).collect();
@@ -63,7 +68,6 @@ impl RunCmd {
         if let Some(p) = &self.summary_json {
             write_json_file(p, &summary_json(&scenario.name, &out.controller, &out.summary))?;
         }
-        let mcap = self.output.clone().or_else(|| self.scenario.is_none().then(|| PathBuf::from(DEMO_MCAP)));
         if let Some(p) = &mcap {
             write_mcap(p, &scenario, &out)?;
         }

@@ -4,6 +4,7 @@
 use crate::error::CliError;
 use clap::Args;
 use fullcar_core::log::write_mcap;
+use fullcar_core::scenario::RunOutput;
 use fullcar_core::sweep::{format_param, prepare_output_dir, run_parallel, RunRow, RunSpec, SummaryCsv, SweepSpec};
 use fullcar_core::Error as CoreError;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -81,19 +82,22 @@ impl SweepCmd {
         let sink = Mutex::new(Sink { csv, error: None });
         let out_dir = self.output.clone();
         let ran = run_parallel(&todo, &spec.base_dir, self.jobs.unwrap_or(0), &stop, |run, outcome| {
-            let outcome = outcome.and_then(|(scenario, out)| {
-                if self.mcap {
-                    write_mcap(&out_dir.join(format!("run-{}.mcap", run.id)), &scenario, &out)?;
-                }
-                Ok(out.summary.flatten())
-            });
-            let row = RunRow {
-                id: run.id.clone(),
-                params: run.params.iter().map(|(_, v)| format_param(v)).collect(),
-                outcome: outcome.map_err(|e| e.to_string()),
+            // A run that fails is recorded with its error; an output that
+            // cannot be written (disk full) stops the sweep without recording
+            // the run, so that a rerun does it again.
+            let written = match &outcome {
+                Ok((scenario, out)) if self.mcap => write_mcap(&out_dir.join(format!("run-{}.mcap", run.id)), scenario, out),
+                _ => Ok(()),
             };
             let mut s = sink.lock().unwrap_or_else(|p| p.into_inner());
-            if let Err(e) = s.csv.record(row) {
+            let recorded = written.and_then(|()| {
+                s.csv.record(RunRow {
+                    id: run.id.clone(),
+                    params: run.params.iter().map(|(_, v)| format_param(v)).collect(),
+                    outcome: outcome.map(|(_, out)| row_values(&out)).map_err(|e| e.to_string()),
+                })
+            });
+            if let Err(e) = recorded {
                 s.error.get_or_insert(e);
                 stop.store(true, Ordering::SeqCst);
             }
@@ -102,7 +106,11 @@ impl SweepCmd {
         bar.finish_and_clear();
         let mut sink = sink.into_inner().unwrap_or_else(|p| p.into_inner());
         if let Some(e) = sink.error {
-            return Err(CliError::Run(format!("writing the sweep results: {e}")));
+            return Err(CliError::Run(format!(
+                "writing the sweep results: {e}; the {} runs recorded in {} are kept, rerun the same command to finish",
+                sink.csv.done().len(),
+                self.output.join("summary.csv").display()
+            )));
         }
         let complete = ran == todo.len();
         if complete {
@@ -135,4 +143,12 @@ impl SweepCmd {
         }
         Ok(())
     }
+}
+
+/// The metrics of a run plus its controller's statistics as
+/// `controller.<name>` (summary.csv keeps the MPC step counts).
+fn row_values(out: &RunOutput) -> Vec<(String, f64)> {
+    let mut v = out.summary.flatten();
+    v.extend(out.controller_stats.iter().flatten().map(|(k, x)| (format!("controller.{k}"), *x)));
+    v
 }

@@ -39,6 +39,38 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
+/// Proves `dir` writable by creating and removing a probe file in it.
+pub(crate) fn probe_dir(dir: &Path) -> std::io::Result<()> {
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let probe = dir.join(format!(".fullcar-write-probe{TMP_MARKER}{}-{n}", std::process::id()));
+    std::fs::write(&probe, b"probe")?;
+    std::fs::remove_file(&probe)
+}
+
+/// Checks, before any work is done, that [`write_atomic`] can later write
+/// `path`: its directory exists and accepts a new file, and `path` is not a
+/// directory. The error names `path`. (A disk that fills up meanwhile still
+/// fails the write itself, which then leaves nothing under `path`.)
+///
+/// ```
+/// use fullcar_core::log::check_writable;
+/// assert!(check_writable(&std::env::temp_dir().join("fullcar-check-doc.mcap")).is_ok());
+/// let e = check_writable(std::path::Path::new("/etc/passwd/x.mcap")).unwrap_err();
+/// assert!(e.to_string().starts_with("/etc/passwd/x.mcap: cannot write here"));
+/// ```
+pub fn check_writable(path: &Path) -> Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let err = |message: String| Error::Io { path: path.display().to_string(), message: format!("cannot write here ({message})") };
+    if path.is_dir() {
+        return Err(err("it is a directory".into()));
+    }
+    if !dir.is_dir() {
+        let what = if dir.exists() { "is not a directory" } else { "does not exist" };
+        return Err(err(format!("{} {what}", dir.display())));
+    }
+    probe_dir(dir).map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))
+}
+
 /// Whether `file_name` is a temporary file left by [`write_atomic`] (e.g.
 /// by a killed process).
 pub fn is_temp_file(file_name: &str) -> bool {

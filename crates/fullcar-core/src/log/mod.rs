@@ -36,5 +36,6 @@ pub mod schema;
 pub mod topics;
 mod writer;
 
-pub use atomic::{is_temp_file, write_atomic, TMP_MARKER};
+pub(crate) use atomic::probe_dir;
+pub use atomic::{check_writable, is_temp_file, write_atomic, TMP_MARKER};
 pub use writer::{log_indices, log_step, mcap_bytes, write_mcap, SCENE_TOPIC, TF_TOPIC};

@@ -118,8 +118,10 @@ fn schur_method(p: &Problem) -> Result<Mat<f64>> {
     let tol = BOUNDARY_TOL * h.norm_l2();
     if let Some(l) = s.eigenvalues().into_iter().find(|l| l.re.abs() <= tol) {
         return Err(Error::NoSolution(format!(
-            "the Hamiltonian has eigenvalue {} on the imaginary axis: (Q, A) has an \
-             undetectable mode on the imaginary axis (or (A, B) an uncontrollable one)",
+            "the Hamiltonian has eigenvalue {} on the imaginary axis to working precision \
+             (|Re| <= {BOUNDARY_TOL:e} ||H|| = {tol:.3e}): (Q, A) has an undetectable mode on the \
+             imaginary axis, (A, B) an uncontrollable one, or the problem is too badly scaled \
+             (e.g. R tiny against B' X B)",
             fmt_mode(l)
         )));
     }

@@ -115,6 +115,7 @@ const SETTLE_S: f64 = 30.0;
 /// ```
 pub fn weighted_signal(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<Vec<f64>> {
     check_sampled(signal, "fs_hz", fs_hz)?;
+    check_fft_len(signal.len(), fs_hz)?;
     if signal.is_empty() {
         return Ok(Vec::new());
     }
@@ -145,4 +146,21 @@ pub fn weighted_signal(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<Vec<f
 /// ```
 pub fn weighted_rms(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<f64> {
     Ok(rms(&weighted_signal(signal, fs_hz, w)?))
+}
+
+/// Most FFT points of [`weighted_signal`] (samples plus the settling pad):
+/// 2^25, 512 MiB of complex buffer. A larger request is an error instead of
+/// an allocation that aborts the process.
+pub const MAX_WEIGHTING_FFT_LEN: usize = 1 << 25;
+
+fn check_fft_len(n: usize, fs_hz: f64) -> Result<()> {
+    let points = n as f64 + (SETTLE_S * fs_hz).ceil();
+    if points > MAX_WEIGHTING_FFT_LEN as f64 {
+        return Err(crate::error::Error::invalid(
+            "fs_hz",
+            format!("with {n} samples and the {SETTLE_S} s settling pad needs more than {MAX_WEIGHTING_FFT_LEN} FFT points"),
+            fs_hz,
+        ));
+    }
+    Ok(())
 }

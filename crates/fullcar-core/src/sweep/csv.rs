@@ -2,7 +2,9 @@
 //! finishes, resumable after an interruption.
 //!
 //! Columns: `id`, the swept paths, `status` (`ok` or `error`), `error`,
-//! then the metrics (`output.metric`). The metric columns are those of the
+//! then the metrics (`output.metric`, with the MPC step counts
+//! `controller.mpc_solved`, `controller.mpc_inaccurate`,
+//! `controller.mpc_failed` among them, empty for other controllers). The metric columns are those of the
 //! first successful run plus the optional metrics of its outputs
 //! ([`crate::metrics::metric_columns`]); rows finished before it are held
 //! back until then, so the header is written once, complete. A metric a run
@@ -14,6 +16,7 @@
 //! sweep, and the ids of its rows are the runs already done.
 
 use crate::error::{Error, Result};
+use crate::control::mpc::MPC_STEP_COUNTS;
 use crate::metrics::metric_columns;
 use std::collections::BTreeSet;
 use std::fs::{File, OpenOptions};
@@ -62,6 +65,15 @@ pub struct RunRow {
     pub outcome: std::result::Result<Vec<(String, f64)>, String>,
 }
 
+/// The metric columns for a first successful run with `values`: its
+/// metrics, their optional metrics, and the MPC step counts
+/// (`controller.mpc_failed` ...) that any run of the sweep may report.
+fn columns(values: &[(String, f64)]) -> Vec<String> {
+    let mut cols: BTreeSet<String> = metric_columns(&values.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>()).into_iter().collect();
+    cols.extend(MPC_STEP_COUNTS.iter().map(|k| format!("controller.{k}")));
+    cols.into_iter().collect()
+}
+
 /// The summary file of a sweep.
 pub struct SummaryCsv {
     path: PathBuf,
@@ -71,6 +83,10 @@ pub struct SummaryCsv {
     held: Vec<RunRow>,
     done: BTreeSet<String>,
     failed: usize,
+    /// Length of the file after the last complete write.
+    len: u64,
+    /// The first failed write; set, nothing more is written.
+    broken: Option<Error>,
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -126,7 +142,8 @@ impl SummaryCsv {
             }
         }
         let file = OpenOptions::new().create(true).append(true).open(path).map_err(io(path))?;
-        Ok(Self { path: path.to_path_buf(), file, fixed, metrics, held: Vec::new(), done, failed })
+        let len = file.metadata().map_err(io(path))?.len();
+        Ok(Self { path: path.to_path_buf(), file, fixed, metrics, held: Vec::new(), done, failed, len, broken: None })
     }
 
     /// Ids of the rows in the file.
@@ -161,20 +178,45 @@ impl SummaryCsv {
         s
     }
 
+    /// Appends `text` and syncs it. A failed write (disk full) is cut off
+    /// again, so the file keeps only whole rows, and every later write is
+    /// refused: no row can be glued to a partial one.
     fn append(&mut self, text: &str) -> Result<()> {
-        self.file.write_all(text.as_bytes()).and_then(|_| self.file.flush()).and_then(|_| self.file.sync_data()).map_err(io(&self.path))
+        if let Some(e) = &self.broken {
+            return Err(e.clone());
+        }
+        let written = self.file.write_all(text.as_bytes()).and_then(|_| self.file.flush()).and_then(|_| self.file.sync_data());
+        match written {
+            Ok(()) => {
+                self.len += text.len() as u64;
+                Ok(())
+            }
+            Err(e) => {
+                let _ = self.file.set_len(self.len).and_then(|_| self.file.sync_all());
+                let e = io(&self.path)(e);
+                self.broken = Some(e.clone());
+                Err(e)
+            }
+        }
     }
 
     /// Records a finished run: writes it (with the header first, once the
     /// metric columns are known) and flushes it to disk.
+    /// A run counts as done once its row is written (or held back).
     pub fn record(&mut self, row: RunRow) -> Result<()> {
-        if row.outcome.is_err() {
+        let (id, failed) = (row.id.clone(), row.outcome.is_err());
+        self.write_row(row)?;
+        self.done.insert(id);
+        if failed {
             self.failed += 1;
         }
-        self.done.insert(row.id.clone());
+        Ok(())
+    }
+
+    fn write_row(&mut self, row: RunRow) -> Result<()> {
         if self.metrics.is_none() {
             match &row.outcome {
-                Ok(values) => self.write_header(metric_columns(&values.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>()))?,
+                Ok(values) => self.write_header(columns(values))?,
                 Err(_) => {
                     self.held.push(row);
                     return Ok(());

@@ -46,7 +46,7 @@ pub use outdir::prepare_output_dir;
 pub use path::with_fields;
 pub use random::Draw;
 pub use run::{execute, run_parallel};
-pub use spec::{run_id, RunSpec, SweepSpec};
+pub use spec::{run_id, RunSpec, SweepSpec, MAX_SWEEP_RUNS};
 
 /// A swept value as written in `summary.csv` (strings bare, numbers as TOML).
 pub fn format_param(v: &toml::Value) -> String {

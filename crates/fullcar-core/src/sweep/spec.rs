@@ -9,6 +9,10 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
+/// Most runs a sweep may have (grid points x samples); larger sweeps are
+/// refused when the file is read, before anything is expanded.
+pub const MAX_SWEEP_RUNS: usize = 1_000_000;
+
 /// The sweep file as written (see the [module docs](super)).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -121,6 +125,14 @@ impl SweepSpec {
         };
         if grid.is_empty() && random.is_empty() {
             return Err(Error::InapplicableParameter { field: "grid".into(), reason: "a sweep needs [grid] or [random] parameters".into() });
+        }
+        let runs = grid.iter().try_fold(samples.max(1), |n, (_, v)| n.checked_mul(v.len()));
+        if runs.is_none_or(|n| n > MAX_SWEEP_RUNS) {
+            let count = runs.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string());
+            return Err(Error::InapplicableParameter {
+                field: "grid".into(),
+                reason: format!("and samples give {count} runs; a sweep has at most {MAX_SWEEP_RUNS} runs"),
+            });
         }
         let s = SweepSpec { base, base_dir, grid, random, samples, seed: f.seed.unwrap_or(0) };
         // Every path must name a scenario field: try the first value of each.

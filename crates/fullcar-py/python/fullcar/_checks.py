@@ -54,4 +54,29 @@ def vec(x, name: str) -> np.ndarray:
     return a
 
 
-__all__ = ["mat", "vec", "FullcarError"]
+def real(x, name: str) -> float:
+    """``x`` as a finite float; TypeError for non-numbers, ValueError for NaN,
+    infinity or an int too large for a float (never OverflowError)."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {type(x).__name__}")
+    try:
+        v = float(x)
+    except OverflowError:
+        raise ValueError(f"{name} is too large, got {x}") from None
+    if not np.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v}")
+    return v
+
+
+def integer(x, name: str, lo: int = 0, hi: int = 2**63 - 1) -> int:
+    """``x`` as an int in ``[lo, hi]``; TypeError for non-integers, ValueError
+    out of range (never OverflowError)."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(x).__name__}")
+    v = int(x)
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be in [{lo}, {hi}], got {v}")
+    return v
+
+
+__all__ = ["mat", "vec", "real", "integer", "FullcarError"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _fullcar
-from ._checks import vec
+from ._checks import real, vec
 
 
 def weighting(f, weighting: str = "wk") -> np.ndarray:
@@ -25,4 +25,4 @@ def weighted_rms(signal, fs: float, weighting: str = "wk") -> float:
     >>> bool(abs(fullcar.iso2631.weighted_rms(a, 1000.0) - w / 2 ** 0.5) < 0.01 * w)
     True
     """
-    return _fullcar.weighted_rms(vec(signal, "signal"), float(fs), weighting)
+    return _fullcar.weighted_rms(vec(signal, "signal"), real(fs, "fs"), weighting)

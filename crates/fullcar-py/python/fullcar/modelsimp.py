@@ -8,6 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from . import _fullcar
+from ._checks import integer, real
 from .statesp import StateSpace, as_ss
 
 
@@ -56,8 +57,8 @@ def balred(sys, orders: int, method: str = "truncate", return_info: bool = False
     """
     s = as_ss(sys)
     if isinstance(orders, (list, tuple, np.ndarray)):
-        return [balred(s, int(o), method, return_info) for o in orders]
-    (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), int(orders), method)
+        return [balred(s, o, method, return_info) for o in orders]
+    (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), integer(orders, "orders"), method)
     r = StateSpace(a, b, c, d, [f"xr{i}" for i in range(a.shape[0])], s.input_names, s.output_names)
     return (r, BalredResult(hsv, bound, tl, tr, nu)) if return_info else r
 
@@ -69,7 +70,7 @@ def minreal(sys, tol: float | None = None, return_info: bool = False):
     tolerance used and the removed uncontrollable / unobservable modes.
     """
     s = as_ss(sys)
-    (a, b, c, d), tol_used, unc, unobs = _fullcar.minreal(*s._abcd(), tol)
+    (a, b, c, d), tol_used, unc, unobs = _fullcar.minreal(*s._abcd(), None if tol is None else real(tol, "tol"))
     names = s.state_names if a.shape[0] == s.nstates else None
     r = StateSpace(a, b, c, d, names, s.input_names, s.output_names)
     info = {"tol_used": tol_used, "removed_uncontrollable": unc, "removed_unobservable": unobs}

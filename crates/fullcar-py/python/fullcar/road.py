@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _fullcar
+from ._checks import integer, real
 
 
 def iso8608(cls: str, length_m: float, speed_mps: float, seed: int = 0, dx_m: float = 0.05):
@@ -20,4 +21,7 @@ def iso8608(cls: str, length_m: float, speed_mps: float, seed: int = 0, dx_m: fl
     >>> len(x) == len(l) == len(r) == 2001
     True
     """
-    return _fullcar.iso8608(str(cls), float(length_m), float(speed_mps), int(seed), float(dx_m))
+    if not isinstance(cls, str):
+        raise TypeError(f"cls must be a class letter, got {type(cls).__name__}")
+    return _fullcar.iso8608(cls, real(length_m, "length_m"), real(speed_mps, "speed_mps"),
+                            integer(seed, "seed", 0, 2**64 - 1), real(dx_m, "dx_m"))

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _fullcar
-from ._checks import mat, vec
+from ._checks import mat, real, vec
 from .statesp import StateSpace, as_ss
 
 
@@ -59,8 +59,9 @@ def forced_response(sys, T, U=0.0, X0=0.0, hold: str = "foh") -> TimeResponse:
 def c2d(sys, dt: float) -> StateSpace:
     """Zero-order-hold discretisation with sample time ``dt`` (matrix exponential, Higham 2005)."""
     s = as_ss(sys)
-    a, b, c, d = _fullcar.c2d(*s._abcd(), float(dt))
-    return StateSpace(a, b, c, d, s.state_names, s.input_names, s.output_names, dt=float(dt))
+    dt = real(dt, "dt")
+    a, b, c, d = _fullcar.c2d(*s._abcd(), dt)
+    return StateSpace(a, b, c, d, s.state_names, s.input_names, s.output_names, dt=dt)
 
 
 def freqresp(sys, omega) -> np.ndarray:

@@ -69,4 +69,4 @@ mod stats;
 pub use controller::{
     Mpc, MpcOptions, DEFAULT_HORIZON, DEFAULT_MAX_ITERATIONS, DEFAULT_MPC_FORCE_LIMIT_N, DEFAULT_TRAVEL_PENALTY,
 };
-pub use stats::MpcStats;
+pub use stats::{MpcStats, MPC_STEP_COUNTS};

@@ -2,6 +2,12 @@
 
 use std::collections::BTreeMap;
 
+/// The step counts of [`MpcStats::to_map`] (deterministic, unlike the
+/// solve times): QPs solved, solved inaccurately, and failed (infeasible or
+/// not converged); the last two steps use the LQR fallback. Sweeps record them
+/// per run as `controller.<name>` columns.
+pub const MPC_STEP_COUNTS: [&str; 3] = ["mpc_solved", "mpc_inaccurate", "mpc_failed"];
+
 /// What the MPC's solver did over a run: how many steps solved, solved
 /// inaccurately, or failed (both of the latter fall back to the saturated
 /// discrete LQR law for that step), and the wall time of every solve
@@ -58,7 +64,8 @@ impl MpcStats {
         (n > 0).then(|| self.solve_times_s.iter().sum::<f64>() / n as f64)
     }
 
-    /// Flat summary: `mpc_solved`, `mpc_inaccurate`, `mpc_failed`,
+    /// Flat summary: `mpc_solved`, `mpc_inaccurate`, `mpc_failed` (the
+    /// [`MPC_STEP_COUNTS`]),
     /// `mpc_iterations_mean`, `mpc_solve_time_{mean,p50,p99,max}_s`.
     pub fn to_map(&self) -> BTreeMap<String, f64> {
         let mut m = BTreeMap::new();
