@@ -60,7 +60,7 @@ def machine() -> str:
         f"- CPU: {cpu}\n"
         f"- OS: {platform.platform()}\n"
         f"- Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
-        f"fullcar {fullcar.__version__} ({rustc}, release build)\n"
+        f"fullcar {fullcar.__version__} ({rustc})\n"
     )
 
 

@@ -22,12 +22,15 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
 fi
 
 # The grown corpus goes to a scratch directory: the committed corpus stays
-# the small seed set.
+# the small seed set. Valid inputs may be expensive by design (an ISO 8608
+# road of 45 km takes ~10 s under the sanitizer and up to 2^26 samples are
+# allowed), so the per-input timeout and memory limit are generous: only a
+# hang or a runaway allocation counts as a crash.
 work="${CARGO_TARGET_DIR:-target}/fuzz-corpus"
 for target in $(cargo +nightly fuzz list --fuzz-dir fuzz); do
   echo "== fuzz: $target for ${seconds} s"
   mkdir -p "$work/$target"
   cargo +nightly fuzz run --fuzz-dir fuzz "$target" "$work/$target" "fuzz/corpus/$target" -- \
-    -max_total_time="$seconds" -max_len=4096 -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 2>&1 | tail -n 20
+    -max_total_time="$seconds" -max_len=4096 -rss_limit_mb=6144 -timeout=120 -print_final_stats=1 2>&1 | tail -n 20
 done
 echo "== fuzz: no crash"

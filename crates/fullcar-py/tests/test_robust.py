@@ -188,6 +188,7 @@ def test_simulate_dicts_accept_anything(road, controller, model):
     lambda: fullcar.minreal(SYS, 10**400),
     lambda: fullcar.iso2631.weighted_rms(np.ones(8), 10**400),
     lambda: fullcar.iso2631.weighted_rms(np.ones(8), math.nan),
+    lambda: fullcar.iso2631.weighted_rms(np.ones(64), 170944676),
 ])
 def test_out_of_range_scalars_are_value_or_type_errors(call):
     with pytest.raises((ValueError, TypeError)) as e:
