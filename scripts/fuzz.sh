@@ -8,6 +8,7 @@
 #
 #   scripts/fuzz.sh          # 60 s per target
 #   scripts/fuzz.sh 600      # 10 minutes per target
+#   FUZZ_SEED=$RANDOM scripts/fuzz.sh   # another random stream (default seed 1, so CI is repeatable)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
@@ -31,6 +32,6 @@ for target in $(cargo +nightly fuzz list --fuzz-dir fuzz); do
   echo "== fuzz: $target for ${seconds} s"
   mkdir -p "$work/$target"
   cargo +nightly fuzz run --fuzz-dir fuzz "$target" "$work/$target" "fuzz/corpus/$target" -- \
-    -max_total_time="$seconds" -max_len=4096 -rss_limit_mb=6144 -timeout=120 -print_final_stats=1 2>&1 | tail -n 20
+    -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -max_len=4096 -rss_limit_mb=6144 -timeout=120 -print_final_stats=1 2>&1 | tail -n 20
 done
 echo "== fuzz: no crash"
