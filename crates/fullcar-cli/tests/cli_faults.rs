@@ -199,7 +199,7 @@ fn divergent_infeasible_and_failed_design_runs_are_recorded_per_run() {
     let sweep = "[base]\n[base.road]\nkind = \"bump\"\nheight_m = 0.05\nstart_s = 0.1\nwidth_s = 0.1\nspeed_mps = 10.0\n\
 [base.sim]\nduration_s = 1.0\ndt_s = 0.002\nlog_rate_hz = 10.0\n\
 [grid]\n\"controller\" = [{ kind = \"passive\" }, { kind = \"lqr\", design_model = \"reduced\", weights = \"bryson\" }, \
-{ kind = \"mpc\", max_iterations = 1, horizon = 5 }, { kind = \"pid\", kp = 1e9, kd = 1e8 }]\n";
+{ kind = \"mpc\", max_iterations = 1, horizon = 5, sample_time_s = 0.002 }, { kind = \"pid\", kp = 1e9, kd = 1e8 }]\n";
     std::fs::write(d.join("sweep.toml"), sweep).unwrap();
     let out = bin().args(["sweep", "sweep.toml", "-o", "res", "-q", "--jobs", "2"]).current_dir(&d).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
