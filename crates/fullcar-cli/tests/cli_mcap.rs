@@ -42,7 +42,7 @@ fn run_writes_an_mcap_that_reads_back() {
     let out = fullcar(&d, &["run", "s.toml", "-o", "run.mcap", "--summary-json", "s.json", "-q"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let (topics, meta) = read(&std::fs::read(d.join("run.mcap")).unwrap());
-    assert_eq!(topics.len(), 7);
+    assert_eq!(topics.len(), 8); // 6 flat topics (incl. /outputs), /tf, /scene
     for (t, msgs) in &topics {
         // 1.5 s x 100 Hz + the sample at t = 0.
         assert_eq!(msgs.len(), 151, "{t}");
