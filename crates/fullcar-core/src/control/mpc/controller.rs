@@ -35,7 +35,7 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 100;
 ///
 /// ```
 /// use fullcar_core::control::MpcOptions;
-/// assert_eq!(MpcOptions::default().validate(1e-3).unwrap(), 1);
+/// assert_eq!(MpcOptions::default().validate(1e-3).unwrap(), 10); // the default 10 ms at dt = 1 ms
 /// let o = MpcOptions { sample_time_s: Some(5e-3), ..Default::default() };
 /// assert_eq!(o.validate(1e-3).unwrap(), 5); // simulation steps per sample
 /// assert!(MpcOptions { sample_time_s: Some(2.5e-3), ..o }.validate(1e-3).is_err());
