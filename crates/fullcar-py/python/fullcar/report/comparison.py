@@ -91,10 +91,15 @@ def section(ctx: Context) -> str:
                "weighting; the comfort class is Annex C's (overlapping ranges give two labels).\n\n")
     out.append(table(["metric"] + CONTROLLERS, rows))
     if not ctx.fast:
-        out.append("\nThe MPC runs with its defaults (from `ControllerSpec`: a horizon of 20 samples at the "
-                   "simulation step, 1 ms, i.e. a 20 ms look-ahead, much shorter than the body modes' periods), "
-                   "the likely reason it does no better than passive here; `horizon` and `sample_time_s` are its "
-                   "tuning keys.\n")
+        ov = {c: res[c].metrics["overall"] for c in ("passive", "lqr", "mpc")}
+        out.append(
+            "\nThe MPC runs with its defaults (horizon 20 samples of 10 ms, i.e. a 0.2 s look-ahead; force bound "
+            f"{num(ov['mpc']['actuator_force_peak'])} N reached; soft travel limit at the rattle space). Of the active "
+            f"laws it alone stays (softly) at the rattle space: travel peak {num(ov['mpc']['susp_travel_peak'])} m against "
+            f"{num(ov['lqr']['susp_travel_peak'])} m for the LQR and {num(ov['passive']['susp_travel_peak'])} m passive "
+            f"(limit {num(ov['passive']['rattle_space_m'])} m). On these 0.30/0.20 m bumps keeping the travel in the "
+            "rattle space costs ride comfort: the unconstrained laws buy their Wk RMS with travel the car does not "
+            "have.\n")
     rattle = res["passive"].metrics["overall"]["rattle_space_m"]
     over = [c for c in CONTROLLERS if res[c].metrics["overall"]["susp_travel_peak"] > rattle]
     if over:
