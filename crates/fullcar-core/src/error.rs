@@ -105,3 +105,13 @@ pub(crate) fn format_value(v: f64) -> String {
         format!("{v}")
     }
 }
+
+/// Runs `f`, turning a panic inside the engine into an error of this call
+/// (`internal error (panic): ...`), so one bad run never takes down a sweep
+/// or a batch.
+pub(crate) fn catch_panic<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default();
+        Err(Error::Numerical(format!("internal error (panic): {msg}")))
+    })
+}

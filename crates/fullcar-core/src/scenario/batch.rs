@@ -33,7 +33,7 @@
 use super::run::RunOutput;
 use super::spec::Scenario;
 use crate::control::BuildContext;
-use crate::error::{Error, Result};
+use crate::error::{catch_panic, Error, Result};
 use crate::metrics::summarize;
 use crate::model::build_model;
 use crate::sim::batch::{simulate_batch, BatchRun, LANES};
@@ -67,13 +67,6 @@ fn build(s: &Scenario) -> Result<Design> {
     Ok(Design { name: built.controller.name().to_string(), lqr: built.design, plant, gain })
 }
 
-fn caught<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
-        let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default();
-        Err(Error::Numerical(format!("internal error (panic): {msg}")))
-    })
-}
-
 fn output_of(s: &Scenario, d: &Design, result: crate::sim::SimResult) -> Result<RunOutput> {
     let summary = summarize(&result, &s.vehicle)?;
     Ok(RunOutput {
@@ -97,7 +90,7 @@ pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
     }
     let mut unique: Vec<usize> = first_of.values().copied().collect();
     unique.sort_unstable();
-    let designs: Vec<Result<Design>> = unique.par_iter().map(|&i| caught(|| build(&scenarios[i]))).collect();
+    let designs: Vec<Result<Design>> = unique.par_iter().map(|&i| catch_panic(|| build(&scenarios[i]))).collect();
     let design_of: HashMap<&str, &Result<Design>> = unique.iter().map(|&i| keys[i].as_str()).zip(&designs).collect();
 
     // 2. Batchable runs grouped by structure, step and duration.
@@ -130,7 +123,7 @@ pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
                     d.gain.as_ref().map(|gain| BatchRun { plant: &d.plant, gain, road: &s.road, limits: s.limits })
                 })
                 .collect();
-            match caught(|| simulate_batch(&runs, &scenarios[idx[0]].sim)) {
+            match catch_panic(|| simulate_batch(&runs, &scenarios[idx[0]].sim)) {
                 Ok(results) => idx
                     .iter()
                     .zip(ds)
@@ -142,7 +135,7 @@ pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
         })
         .collect();
     let singles: Vec<(usize, Result<RunOutput>)> =
-        single.par_iter().map(|&i| (i, caught(|| super::run::run_scenario(&scenarios[i], None)))).collect();
+        single.par_iter().map(|&i| (i, catch_panic(|| super::run::run_scenario(&scenarios[i], None)))).collect();
     for (i, r) in batched.into_iter().flatten().chain(singles) {
         out[i] = Some(r);
     }

@@ -1,7 +1,7 @@
 //! Running the runs of a sweep in parallel.
 
 use super::spec::RunSpec;
-use crate::error::{Error, Result};
+use crate::error::{catch_panic, Error, Result};
 use crate::scenario::{run_scenario, RunOutput, Scenario};
 use rayon::prelude::*;
 use std::path::Path;
@@ -10,14 +10,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Validates and runs one run (`base_dir` resolves relative paths). A panic
 /// inside the engine is caught and becomes an error of this run.
 pub fn execute(run: &RunSpec, base_dir: &Path) -> Result<(Scenario, RunOutput)> {
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    catch_panic(|| {
         let scenario = run.spec.resolve(base_dir)?;
         let out = run_scenario(&scenario, None)?;
         Ok((scenario, out))
-    }));
-    caught.unwrap_or_else(|p| {
-        let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default();
-        Err(Error::Numerical(format!("internal error (panic): {msg}")))
     })
 }
 
