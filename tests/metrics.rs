@@ -204,6 +204,9 @@ fn percent_improvement_is_relative_to_baseline() {
     assert_eq!(percent_improvement(4.0, 3.0), Some(25.0));
     assert_eq!(percent_improvement(4.0, 5.0), Some(-25.0));
     assert_eq!(percent_improvement(0.0, 0.0), None);
+    // Rounding noise (roll on a symmetric road) gives no percentage.
+    assert_eq!(percent_improvement(5.7e-16, 1.7e-16), None);
+    assert_eq!(percent_improvement(-2e-12, -1e-12), Some(50.0));
     assert_eq!(percent_improvement(f64::NAN, 1.0), None);
 }
 

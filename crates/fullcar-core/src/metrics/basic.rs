@@ -44,15 +44,18 @@ pub fn vdv(signal: &[f64], dt_s: f64) -> Result<f64> {
 /// Improvement of `candidate` over `baseline` in percent,
 /// `100 (baseline - candidate) / baseline`: positive when the candidate is
 /// smaller (better, for a cost such as an RMS acceleration). `None` when the
-/// baseline is 0 or either value is not finite.
+/// baseline is numerically zero (`|baseline| < 1e-12` in SI units: e.g. roll
+/// on a symmetric road is rounding noise of ~1e-16, whose ratios mean
+/// nothing) or either value is not finite.
 ///
 /// ```
 /// use fullcar_core::metrics::percent_improvement;
 /// assert_eq!(percent_improvement(2.0, 1.5), Some(25.0));
 /// assert_eq!(percent_improvement(0.0, 1.0), None);
+/// assert_eq!(percent_improvement(5.7e-16, 1.7e-16), None);
 /// ```
 pub fn percent_improvement(baseline: f64, candidate: f64) -> Option<f64> {
-    if baseline == 0.0 || !baseline.is_finite() || !candidate.is_finite() {
+    if !(baseline.abs() >= 1e-12) || !baseline.is_finite() || !candidate.is_finite() {
         return None;
     }
     Some(100.0 * (baseline - candidate) / baseline)
