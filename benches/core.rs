@@ -22,7 +22,7 @@ use fullcar::model::{build_model, ModelKind};
 use fullcar::params::{Actuator, VehicleParams};
 use fullcar::road::Road;
 use fullcar::scenario::{run_scenario, Scenario};
-use fullcar::sim::{simulate, Integrator, Plant, RoadSource, SimSettings};
+use fullcar::sim::{simulate, ClosedLoop, Integrator, Plant, RoadSource, SimSettings};
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -60,6 +60,37 @@ fn step_loop(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The control step alone: controller, limits and the exact ZOH plant
+    // step (`ClosedLoop::control` + `advance`), the road under the wheels
+    // held (a constant source: no road model in the step).
+    let mut g = c.benchmark_group("control step");
+    g.throughput(Throughput::Elements(STEPS as u64));
+    let road = Constant([0.01, 0.012, -0.005, 0.0]);
+    for kind in ["lqr", "lqg"] {
+        let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("controller");
+        let mut cl = ClosedLoop::new(&plant, built.controller.as_mut(), s.limits, Integrator::Zoh, 1e-3, None).expect("loop");
+        g.bench_function(BenchmarkId::new(format!("{kind} + ZOH plant"), STEPS), |b| {
+            b.iter(|| {
+                for k in 0..STEPS {
+                    let t = k as f64 * 1e-3;
+                    cl.control(t, &road.0, &[0.0; 4]);
+                    cl.advance(t, &road).expect("finite");
+                }
+                black_box(cl.state());
+            })
+        });
+    }
+    g.finish();
+}
+
+/// Road heights held constant.
+struct Constant([f64; 4]);
+
+impl RoadSource for Constant {
+    fn sample(&self, _t_s: f64, heights: &mut [f64; 4], rates: &mut [f64; 4]) {
+        *heights = self.0;
+        rates.fill(0.0);
+    }
 }
 
 struct Shifted<'a> {

@@ -2,7 +2,7 @@
 
 use super::Controller;
 use crate::error::{Error, Result};
-use crate::sim::Plant;
+use crate::sim::{ColMajor, Plant};
 use faer::Mat;
 
 /// `u = -K x_plant`, with `K` already expressed in plant coordinates
@@ -11,19 +11,16 @@ use faer::Mat;
 #[derive(Debug, Clone)]
 pub struct StateFeedback {
     name: String,
-    /// Row-major gain, `nu x nx_plant`.
-    k: Vec<f64>,
-    nu: usize,
-    nx: usize,
+    /// `-K`, column-major for the step loop.
+    minus_k: ColMajor,
     gain: Mat<f64>,
 }
 
 impl StateFeedback {
     /// A controller from a gain in plant coordinates (`nu x nx`).
     pub fn new(name: &str, k_plant: Mat<f64>) -> Self {
-        let (nu, nx) = (k_plant.nrows(), k_plant.ncols());
-        let k = (0..nu).flat_map(|i| (0..nx).map(move |j| (i, j))).map(|(i, j)| k_plant[(i, j)]).collect();
-        Self { name: name.to_string(), k, nu, nx, gain: k_plant }
+        let minus_k = ColMajor::from_faer((-&k_plant).as_ref());
+        Self { name: name.to_string(), minus_k, gain: k_plant }
     }
 
     /// Maps a gain designed on `design_states` (named states; `k_design` is
@@ -85,10 +82,7 @@ impl Controller for StateFeedback {
     }
     fn reset(&mut self) {}
     fn update(&mut self, _t_s: f64, x: &[f64], _y: &[f64], u: &mut [f64]) {
-        for (i, ui) in u.iter_mut().enumerate().take(self.nu) {
-            let row = &self.k[i * self.nx..(i + 1) * self.nx];
-            *ui = -row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
-        }
+        self.minus_k.mul_to(x, u);
     }
     fn reads_outputs(&self) -> bool {
         false

@@ -97,28 +97,45 @@ pub fn weighting(f_hz: f64, w: Weighting) -> Complex64 {
 /// after 12 s.
 const SETTLE_S: f64 = 12.0;
 
-/// Weights `W(k fs / n)` at the bins `k = 0..=n/2` of an `n`-point real FFT.
-type Weights = Arc<Vec<Complex64>>;
+/// Weights `W(k fs / n)` at the bins `k = 0..=n/2` of an `n`-point real FFT
+/// (DC and Nyquist bins real: see [`weighted_signal`]), or the spectrum of a
+/// short convolution kernel (see [`short_kernel`]).
+type Spectrum = Arc<Vec<Complex64>>;
 
-/// Weight vectors are the same for every signal of a length and rate (all
-/// the outputs of a run, all the runs of a sweep): computed once, kept.
-fn bin_weights(n: usize, fs_hz: f64, w: Weighting) -> Weights {
-    const KEEP: usize = 16;
-    static CACHE: OnceLock<Mutex<HashMap<(usize, u64, Weighting), Weights>>> = OnceLock::new();
-    let key = (n, fs_hz.to_bits(), w);
+/// Spectra are the same for every signal of a length and rate (all the
+/// outputs of a run, all the runs of a sweep): computed once, kept.
+fn cached(kind: u8, n: usize, fs_hz: f64, w: Weighting, make: impl FnOnce() -> Result<Vec<Complex64>>) -> Result<Spectrum> {
+    const KEEP: usize = 32;
+    type Key = (u8, usize, u64, Weighting);
+    static CACHE: OnceLock<Mutex<HashMap<Key, Spectrum>>> = OnceLock::new();
+    let key = (kind, n, fs_hz.to_bits(), w);
     let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
     if let Some(v) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
-        return v;
+        return Ok(v);
     }
-    let df = fs_hz / n as f64;
-    let v: Weights = Arc::new((0..=n / 2).map(|k| weighting(k as f64 * df, w)).collect());
+    let v: Spectrum = Arc::new(make()?);
     if let Ok(mut c) = cache.lock() {
         if c.len() >= KEEP {
             c.clear();
         }
         c.insert(key, v.clone());
     }
-    v
+    Ok(v)
+}
+
+/// [`weighting`] at the bins of an `n`-point real FFT at `fs_hz`, with the
+/// DC and Nyquist bins' imaginary parts dropped (a real signal's spectrum is
+/// real there, so only the real part of the weight acts).
+fn bin_weights(n: usize, fs_hz: f64, w: Weighting) -> Result<Spectrum> {
+    cached(0, n, fs_hz, w, || {
+        let df = fs_hz / n as f64;
+        let mut v: Vec<Complex64> = (0..=n / 2).map(|k| weighting(k as f64 * df, w)).collect();
+        v[0].im = 0.0;
+        if let Some(last) = v.last_mut() {
+            last.im = 0.0;
+        }
+        Ok(v)
+    })
 }
 
 thread_local! {
@@ -126,20 +143,77 @@ thread_local! {
     static PLANNER: RefCell<RealFftPlanner<f64>> = RefCell::new(RealFftPlanner::new());
 }
 
+fn fft_error(e: impl std::fmt::Display) -> crate::error::Error {
+    crate::error::Error::Numerical(format!("weighting FFT: {e}"))
+}
+
+/// `x <- IFFT(S . FFT(x)) / len(x)` for a real `x` of even length and the
+/// half spectrum `s` of the same length.
+fn filter_in_place(x: &mut [f64], s: &[Complex64]) -> Result<()> {
+    let len = x.len();
+    let (forward, inverse) = PLANNER.with(|p| {
+        let mut p = p.borrow_mut();
+        (p.plan_fft_forward(len), p.plan_fft_inverse(len))
+    });
+    let mut spectrum = forward.make_output_vec();
+    forward.process(x, &mut spectrum).map_err(fft_error)?;
+    for (b, wk) in spectrum.iter_mut().zip(s) {
+        *b *= wk;
+    }
+    // The DC and Nyquist bins of the product are real up to rounding.
+    spectrum[0].im = 0.0;
+    if let Some(last) = spectrum.last_mut() {
+        last.im = 0.0;
+    }
+    inverse.process(&mut spectrum, x).map_err(fft_error)?;
+    let scale = 1.0 / len as f64;
+    x.iter_mut().for_each(|v| *v *= scale);
+    Ok(())
+}
+
+/// The spectrum, at `m = (2n - 1).next_power_of_two()` points, of the kernel
+/// `g[k] = h[(k - (n - 1)) mod big]`, `k = 0..2n-1`, where `h` is the
+/// `big`-periodic impulse response with spectrum [`bin_weights`]`(big)`.
+/// Then the first `n` samples of the `big`-point circular filtering of a
+/// signal of `n` samples are samples `n-1 .. 2n-1` of its linear
+/// convolution with `g`, which an `m`-point FFT computes exactly (`m >=
+/// 2n - 1` keeps those samples free of wrap-around).
+fn short_kernel(n: usize, big: usize, fs_hz: f64, w: Weighting) -> Result<Spectrum> {
+    cached(1, n, fs_hz, w, || {
+        let mut h = vec![0.0; big];
+        h[0] = 1.0;
+        filter_in_place(&mut h, &bin_weights(big, fs_hz, w)?)?;
+        let m = (2 * n - 1).next_power_of_two();
+        let mut g: Vec<f64> = (0..m).map(|k| if k < 2 * n - 1 { h[(k + big - (n - 1)) % big] } else { 0.0 }).collect();
+        let forward = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(m));
+        let mut spectrum = forward.make_output_vec();
+        forward.process(&mut g, &mut spectrum).map_err(fft_error)?;
+        Ok(spectrum)
+    })
+}
+
 /// The frequency-weighted signal: `signal` (sampled at `fs_hz`) through the
 /// analog weighting filter, starting from rest.
 ///
-/// The signal is zero-padded by at least 12 s to a power of two (so that the
-/// filter's memory does not wrap around), transformed by a real FFT,
-/// multiplied at every bin by the exact analog response [`weighting`] (its
-/// conjugate symmetry makes the result real) and transformed back; the result
-/// is the first `signal.len()` samples. At the bins this is exact; it is the
-/// causal response to a signal that is zero before its first sample, so it
-/// has the filter's start-up transient, as a measuring instrument would
-/// (for a sine of 0.5 Hz switched on at t = 0, the RMS over 10 s is 5 %
-/// below the steady state; the transient is gone after about 5 s). Cutting
-/// the analog response at the Nyquist frequency leaves a small ringing
-/// before sharp events (about 0.1 % of an impulse response's peak at 500 Hz).
+/// The signal is zero-padded by at least 12 s to a power of two `N` (so
+/// that the filter's memory does not wrap around), transformed by a real
+/// FFT, multiplied at every bin by the exact analog response [`weighting`]
+/// (its conjugate symmetry makes the result real) and transformed back; the
+/// result is the first `signal.len()` samples. At the bins this is exact;
+/// it is the causal response to a signal that is zero before its first
+/// sample, so it has the filter's start-up transient, as a measuring
+/// instrument would (for a sine of 0.5 Hz switched on at t = 0, the RMS
+/// over 10 s is 5 % below the steady state; the transient is gone after
+/// about 5 s). Cutting the analog response at the Nyquist frequency leaves
+/// a small ringing before sharp events (about 0.1 % of an impulse
+/// response's peak at 500 Hz).
+///
+/// For a record much shorter than the pad (`2n - 1` rounded up to a power
+/// of two below `N`), the same result is computed without transforming the
+/// pad: as the linear convolution of the signal with the `2n - 1` samples
+/// of the `N`-periodic impulse response that can reach it, by FFTs of that
+/// smaller size (the kernel's spectrum is computed once per length and
+/// rate). Both ways agree to rounding (tested to 1e-13 of the peak).
 /// Errors if `fs_hz` is not finite and > 0 or a sample is not finite.
 ///
 /// ```
@@ -150,38 +224,30 @@ thread_local! {
 pub fn weighted_signal(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<Vec<f64>> {
     check_sampled(signal, "fs_hz", fs_hz)?;
     check_fft_len(signal.len(), fs_hz)?;
-    if signal.is_empty() {
+    let n = signal.len();
+    if n == 0 {
         return Ok(Vec::new());
     }
-    let n = signal.len();
-    let padded = (n + (SETTLE_S * fs_hz).ceil() as usize).next_power_of_two();
-    let weights = bin_weights(padded, fs_hz, w);
-    let (forward, inverse) = PLANNER.with(|p| {
-        let mut p = p.borrow_mut();
-        (p.plan_fft_forward(padded), p.plan_fft_inverse(padded))
-    });
-    let mut buf = vec![0.0; padded];
-    buf[..n].copy_from_slice(signal);
-    let mut spectrum = forward.make_output_vec();
-    forward
-        .process(&mut buf, &mut spectrum)
-        .map_err(|e| crate::error::Error::Numerical(format!("weighting FFT: {e}")))?;
-    for (b, wk) in spectrum.iter_mut().zip(weights.iter()) {
-        *b *= wk;
+    let big = (n + (SETTLE_S * fs_hz).ceil() as usize).next_power_of_two();
+    let short = (2 * n - 1).next_power_of_two();
+    if n >= 2 && short < big {
+        let kernel = short_kernel(n, big, fs_hz, w)?;
+        let mut buf = vec![0.0; short];
+        buf[..n].copy_from_slice(signal);
+        filter_in_place(&mut buf, &kernel)?;
+        buf.copy_within(n - 1..2 * n - 1, 0);
+        buf.truncate(n);
+        return Ok(buf);
     }
-    // The DC and Nyquist bins of a real signal's spectrum are real: the
-    // real part of the weighted Nyquist bin is its contribution to a real
-    // output (as the real part of a complex inverse FFT would be).
-    spectrum[0].im = 0.0;
-    if let Some(last) = spectrum.last_mut() {
-        last.im = 0.0;
-    }
-    inverse
-        .process(&mut spectrum, &mut buf)
-        .map_err(|e| crate::error::Error::Numerical(format!("weighting inverse FFT: {e}")))?;
-    buf.truncate(n);
-    let scale = 1.0 / padded as f64;
-    buf.iter_mut().for_each(|x| *x *= scale);
+    weighted_signal_padded(signal, big, fs_hz, w)
+}
+
+/// [`weighted_signal`] by the `big`-point padded FFT.
+fn weighted_signal_padded(signal: &[f64], big: usize, fs_hz: f64, w: Weighting) -> Result<Vec<f64>> {
+    let mut buf = vec![0.0; big];
+    buf[..signal.len()].copy_from_slice(signal);
+    filter_in_place(&mut buf, &bin_weights(big, fs_hz, w)?)?;
+    buf.truncate(signal.len());
     Ok(buf)
 }
 
@@ -214,4 +280,32 @@ fn check_fft_len(n: usize, fs_hz: f64) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_convolution_equals_the_padded_fft() {
+        for (n, fs, w) in [(2, 1000.0, Weighting::Wk), (1001, 1000.0, Weighting::Wk), (1500, 500.0, Weighting::We), (3000, 1000.0, Weighting::Wd)] {
+            // A bump, a step and noise-like content (deterministic).
+            let x: Vec<f64> = (0..n)
+                .map(|i| {
+                    let t = i as f64 / fs;
+                    (if (0.1..0.3).contains(&t) { 1.0 - (10.0 * PI * t).cos() } else { 0.0 }) + if i > n / 2 { 0.5 } else { 0.0 }
+                        + 0.1 * ((i * 7919 % 104729) as f64 / 104729.0 - 0.5)
+                })
+                .collect();
+            let big = (n + (SETTLE_S * fs).ceil() as usize).next_power_of_two();
+            assert!((2 * n - 1).next_power_of_two() < big, "n = {n} must take the short path");
+            let fast = weighted_signal(&x, fs, w).unwrap();
+            let reference = weighted_signal_padded(&x, big, fs, w).unwrap();
+            let peak = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert_eq!(fast.len(), n);
+            for (i, (a, b)) in fast.iter().zip(&reference).enumerate() {
+                assert!((a - b).abs() <= 1e-13 * peak, "n = {n} sample {i}: {a} vs {b} (peak {peak})");
+            }
+        }
+    }
 }

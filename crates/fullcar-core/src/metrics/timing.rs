@@ -96,8 +96,11 @@ pub fn rise_time_s(signal: &[f64], dt_s: f64) -> Result<Option<f64>> {
     }
     // Excursions in the direction of the reference, as fractions of it.
     let frac = |i: usize| (signal[i] - x0) / reference;
+    // `frac(i) >= level` without a division per sample.
+    let reached = |i: usize, bound: f64| if reference > 0.0 { signal[i] - x0 >= bound } else { signal[i] - x0 <= bound };
     let crossing = |level: f64| -> Option<f64> {
-        let i = (0..signal.len()).find(|&i| frac(i) >= level)?;
+        let bound = level * reference;
+        let i = (0..signal.len()).find(|&i| reached(i, bound))?;
         if i == 0 {
             return Some(0.0);
         }

@@ -36,9 +36,9 @@
 //! assert!(results.iter().all(|r| r.is_ok()));
 //! ```
 
-use super::colmajor::{outputs_from_series, ColMajor};
 use super::limits::ActuatorLimits;
 use super::plant::Plant;
+use super::record::Recorder;
 use super::result::SimResult;
 use super::run::RoadSource;
 use super::settings::{Integrator, SimSettings};
@@ -206,12 +206,7 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<S
     let (ad, bd, k) = (SoaMat::new(&ads, 1.0), SoaMat::new(&bds, 1.0), SoaMat::new(&ks, -1.0));
     let kernel = Kernel::detect();
 
-    let series = |count: usize| -> Vec<Vec<Vec<f64>>> {
-        (0..n_runs).map(|_| (0..count).map(|_| Vec::with_capacity(n)).collect()).collect()
-    };
-    let (mut x_log, mut w_log, mut u_log) = (series(nx), series(nu_all), series(nc));
-    let mut road_log: Vec<[Vec<f64>; 4]> = (0..n_runs).map(|_| std::array::from_fn(|_| Vec::with_capacity(n))).collect();
-    let mut time_s = Vec::with_capacity(n);
+    let mut recorders: Vec<Recorder> = runs.iter().map(|r| Recorder::new(&r.plant.sys, nc, n)).collect();
     let mut clipped = vec![0usize; n_runs];
 
     let mut x = vec![[0.0; LANES]; nx];
@@ -225,7 +220,6 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<S
 
     for step in 0..n {
         let t = step as f64 * dt;
-        time_s.push(t);
         for c in u.iter_mut() {
             *c = [0.0; LANES];
         }
@@ -237,18 +231,7 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<S
             clipped[l] += run.limits.apply(&mut ul, &u_prev[l], dt);
             run.road.sample(t, &mut h, &mut r);
             run.plant.assemble_input(&ul, &h, &r, &mut wl);
-            for (series, v) in x_log[l].iter_mut().zip(&x) {
-                series.push(v[l]);
-            }
-            for (series, v) in w_log[l].iter_mut().zip(&wl) {
-                series.push(*v);
-            }
-            for (series, v) in u_log[l].iter_mut().zip(&ul) {
-                series.push(*v);
-            }
-            for (series, v) in road_log[l].iter_mut().zip(&h) {
-                series.push(*v);
-            }
+            recorders[l].record_lane(t, &x, l, &wl, &ul, &h);
             if step < steps {
                 run.road.sample(t + 0.5 * dt, &mut h, &mut r);
                 run.plant.assemble_input(&ul, &h, &r, &mut wl);
@@ -287,26 +270,11 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<S
     }
 
     let mut results = Vec::with_capacity(n_runs);
-    let logs = x_log.into_iter().zip(w_log).zip(u_log).zip(road_log);
-    for (l, (((xs, ws), commands), road)) in logs.enumerate() {
-        if let Some(e) = failed[l].take() {
-            results.push(Err(e));
-            continue;
-        }
-        let sys = &runs[l].plant.sys;
-        let (c, d) = (ColMajor::from_faer(sys.c.as_ref()), ColMajor::from_faer(sys.d.as_ref()));
-        let mut outputs: Vec<Vec<f64>> = (0..sys.ny()).map(|_| Vec::with_capacity(n)).collect();
-        outputs_from_series(&c, &d, &xs, &ws, &mut outputs);
-        results.push(Ok(SimResult {
-            dt_s: dt,
-            time_s: time_s.clone(),
-            output_names: sys.output_names.clone(),
-            outputs,
-            command_names: runs[l].plant.command_names(),
-            commands,
-            road,
-            clipped_commands: clipped[l],
-        }));
+    for (l, rec) in recorders.into_iter().enumerate() {
+        results.push(match failed[l].take() {
+            Some(e) => Err(e),
+            None => Ok(rec.finish(&runs[l].plant.sys, runs[l].plant.command_names(), dt, clipped[l])),
+        });
     }
     results
 }

@@ -1,23 +1,39 @@
 //! Column-major matrix-vector kernels for the step loop (no allocation).
 //!
 //! `y += M x` is written as a sum of column `axpy`s, so the inner loop runs
-//! over the rows of one column: independent lanes the compiler vectorises
-//! without reassociating any sum (the result is bit-for-bit that of the
-//! column-ordered sum on every target).
+//! over the rows of one column: independent lanes the compiler vectorises.
+//! Up to 32 rows, even and odd columns go to two register accumulators
+//! (summed at the end), which halves the dependent chain of additions per
+//! entry; larger matrices accumulate in `y` column by column. The order of
+//! every sum is fixed, so a given input gives the same bits on every target. On
+//! x86-64 CPUs with AVX the same code runs 4 lanes wide (chosen once per
+//! matrix at run time; separate multiplies and adds, no FMA, hence the
+//! same bits as the portable path).
 
-/// A column-major copy of a faer matrix for the hot loop.
+/// A column-major copy of a faer matrix for the hot loop; each column is
+/// padded with zeros to `stride` rows so that small products run with the
+/// accumulators in registers (fixed-size kernels for strides 4 to 32).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ColMajor {
-    pub rows: usize,
-    pub cols: usize,
-    pub data: Vec<f64>,
+    rows: usize,
+    cols: usize,
+    stride: usize,
+    data: Vec<f64>,
+    wide: bool,
 }
+
+/// Strides with a fixed-size kernel (larger matrices use the generic loop).
+const STRIDES: [usize; 6] = [4, 8, 12, 16, 24, 32];
 
 impl ColMajor {
     pub fn from_faer(m: faer::MatRef<'_, f64>) -> Self {
         let (rows, cols) = (m.nrows(), m.ncols());
-        let data = (0..cols).flat_map(|j| (0..rows).map(move |i| (i, j))).map(|(i, j)| m[(i, j)]).collect();
-        Self { rows, cols, data }
+        let stride = STRIDES.iter().copied().find(|&s| s >= rows).unwrap_or(rows.max(1));
+        let data = (0..cols)
+            .flat_map(|j| (0..stride).map(move |i| (i, j)))
+            .map(|(i, j)| if i < rows { m[(i, j)] } else { 0.0 })
+            .collect();
+        Self { rows, cols, stride, data, wide: has_avx() }
     }
 
     /// `y = M x` (overwrites `y`).
@@ -30,42 +46,74 @@ impl ColMajor {
     /// `y += M x`.
     #[inline]
     pub fn mul_add(&self, x: &[f64], y: &mut [f64]) {
-        let y = &mut y[..self.rows];
-        for (col, &xj) in self.data.chunks_exact(self.rows.max(1)).zip(&x[..self.cols]) {
-            for (yi, a) in y.iter_mut().zip(col) {
-                *yi += a * xj;
-            }
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: `wide` is set only when the CPU reports AVX.
+            unsafe { mul_add_avx(self, x, y) };
+            return;
         }
+        dispatch(self, x, y);
     }
 }
 
-/// Time samples per block when the logged outputs are formed from the
-/// logged states and inputs after the loop (the block stays in L1).
-const OUTPUT_BLOCK: usize = 256;
-
-/// `out[i][k] = sum_j c[i][j] xs[j][k] + sum_j d[i][j] ws[j][k]`, in time
-/// blocks; `out` must hold `ny` empty series with capacity for every sample.
-pub(crate) fn outputs_from_series(c: &ColMajor, d: &ColMajor, xs: &[Vec<f64>], ws: &[Vec<f64>], out: &mut [Vec<f64>]) {
-    let n = xs.first().or(ws.first()).map_or(0, |v| v.len());
-    for series in out.iter_mut() {
-        series.resize(n, 0.0);
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx")
     }
-    let mut start = 0;
-    while start < n {
-        let end = (start + OUTPUT_BLOCK).min(n);
-        for (m, src) in [(c, xs), (d, ws)] {
-            for (j, sj) in src.iter().enumerate() {
-                let col = &m.data[j * m.rows..(j + 1) * m.rows];
-                for (yi, &a) in out.iter_mut().zip(col) {
-                    if a != 0.0 {
-                        for (y, v) in yi[start..end].iter_mut().zip(&sj[start..end]) {
-                            *y += a * v;
-                        }
-                    }
-                }
-            }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn mul_add_avx(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    dispatch(m, x, y);
+}
+
+#[inline(always)]
+fn dispatch(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    match m.stride {
+        4 => fixed::<4>(m, x, y),
+        8 => fixed::<8>(m, x, y),
+        12 => fixed::<12>(m, x, y),
+        16 => fixed::<16>(m, x, y),
+        24 => fixed::<24>(m, x, y),
+        32 => fixed::<32>(m, x, y),
+        _ => generic(m, x, y),
+    }
+}
+
+/// Stride `S` known at compile time: two accumulators (even and odd
+/// columns) of `S` entries that stay in registers.
+#[inline(always)]
+fn fixed<const S: usize>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    let (mut even, mut odd) = ([0.0; S], [0.0; S]);
+    let mut cols = m.data.chunks_exact(S).zip(&x[..m.cols]);
+    while let Some((c0, &x0)) = cols.next() {
+        for i in 0..S {
+            even[i] += c0[i] * x0;
         }
-        start = end;
+        let Some((c1, &x1)) = cols.next() else { break };
+        for i in 0..S {
+            odd[i] += c1[i] * x1;
+        }
+    }
+    for (i, yi) in y[..m.rows].iter_mut().enumerate() {
+        *yi += even[i] + odd[i];
+    }
+}
+
+/// Any size: one accumulator, `y` itself (no scratch, so no allocation).
+#[inline(always)]
+fn generic(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    let y = &mut y[..m.rows];
+    for (col, &xj) in m.data.chunks_exact(m.stride).zip(&x[..m.cols]) {
+        for (yi, a) in y.iter_mut().zip(col) {
+            *yi += a * xj;
+        }
     }
 }
 
@@ -86,5 +134,24 @@ mod tests {
         }
         k.mul_add(&x, &mut y);
         assert_eq!(y[2], 2.0 * (0..4).map(|j| m[(2, j)] * x[j]).sum::<f64>());
+    }
+
+    #[test]
+    fn wide_and_portable_paths_agree_bit_for_bit() {
+        for (rows, cols) in [(14, 14), (14, 8), (4, 14), (5, 3), (40, 7), (1, 1), (22, 30), (0, 3), (3, 0)] {
+            let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 7 + j * 13) % 11) as f64 / 3.0 - 1.7);
+            let x: Vec<f64> = (0..cols).map(|j| (j as f64 * 0.37).sin()).collect();
+            let mut k = ColMajor::from_faer(m.as_ref());
+            let mut y_wide = vec![0.25; rows];
+            k.mul_add(&x, &mut y_wide);
+            k.wide = false;
+            let mut y_port = vec![0.25; rows];
+            k.mul_add(&x, &mut y_port);
+            assert_eq!(y_wide, y_port, "{rows}x{cols}");
+            for i in 0..rows {
+                let want = 0.25 + (0..cols).map(|j| m[(i, j)] * x[j]).sum::<f64>();
+                assert!((y_port[i] - want).abs() < 1e-13, "{rows}x{cols} row {i}");
+            }
+        }
     }
 }

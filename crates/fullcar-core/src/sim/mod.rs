@@ -16,16 +16,20 @@
 //! No allocation happens inside the loop: every buffer is sized first.
 
 pub mod batch;
+mod closed_loop;
 mod colmajor;
+pub(crate) use colmajor::ColMajor;
 mod dense;
 pub(crate) use dense::Dense;
 mod limits;
 mod plant;
+mod record;
 mod result;
 mod rk4;
 mod run;
 mod settings;
 
+pub use closed_loop::ClosedLoop;
 pub use limits::ActuatorLimits;
 pub use plant::{Plant, CORNERS};
 pub use result::SimResult;

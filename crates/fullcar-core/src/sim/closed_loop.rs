@@ -1,0 +1,254 @@
+//! One closed loop (plant, controller, limits) advanced sample by sample.
+//!
+//! [`simulate`](super::simulate) is a loop over [`ClosedLoop`]; the type is
+//! public for callers that own the loop themselves (co-simulation,
+//! hardware in the loop, a road that is only known as the run goes). A step
+//! is two calls:
+//!
+//! 1. [`ClosedLoop::control`] at `t_k` with the road under the wheels: the
+//!    controller reads `x_k` (and `y_k = C x_k + D [u_{k-1}; w(t_k)]` if it
+//!    uses outputs), the limits act, the command `u_k` is applied;
+//! 2. [`ClosedLoop::advance`] to `t_{k+1}` with `u_k` held: exact ZOH with
+//!    the road at the step's midpoint, or RK4 with the road at `t_k`,
+//!    `t_k + dt/2`, `t_k + dt`.
+//!
+//! Neither call allocates.
+//!
+//! ```
+//! use fullcar_core::control::ControllerSpec;
+//! use fullcar_core::model::build_model;
+//! use fullcar_core::scenario::Scenario;
+//! use fullcar_core::sim::{ClosedLoop, Integrator, Plant};
+//!
+//! let s = Scenario::load("single-bump-up").unwrap();
+//! let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+//! let mut lqr = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
+//! let mut cl = ClosedLoop::new(&plant, lqr.controller.as_mut(), s.limits, Integrator::Zoh, 1e-3, None).unwrap();
+//! let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+//! for k in 0..5000 {
+//!     let t = k as f64 * 1e-3;
+//!     s.road.heights_and_rates(t, &mut h, &mut r);
+//!     cl.control(t, &h, &r);
+//!     cl.advance(t, &s.road).unwrap();
+//! }
+//! assert!(cl.state().iter().all(|v| v.is_finite()));
+//! assert_eq!(cl.command().len(), 4);
+//! ```
+
+use super::colmajor::ColMajor;
+use super::limits::ActuatorLimits;
+use super::plant::Plant;
+use super::rk4::rk4_largest_stable_dt;
+use super::run::RoadSource;
+use super::settings::Integrator;
+use crate::control::Controller;
+use crate::error::{Error, Result};
+use crate::lti::{c2d, StateSpace};
+
+enum Stepper {
+    Zoh { ad: ColMajor, bd: ColMajor },
+    Rk4 { a: ColMajor, b: ColMajor },
+}
+
+/// A plant under a controller and limits, stepped by the caller; see the
+/// module docs.
+pub struct ClosedLoop<'a> {
+    plant: &'a Plant,
+    controller: &'a mut dyn Controller,
+    limits: ActuatorLimits,
+    dt_s: f64,
+    stepper: Stepper,
+    c: ColMajor,
+    d: ColMajor,
+    reads_outputs: bool,
+    x: Vec<f64>,
+    u: Vec<f64>,
+    u_prev: Vec<f64>,
+    /// Inputs at `t_k` with `u_k` applied (what the log records).
+    w: Vec<f64>,
+    /// Inputs of the step's stages.
+    w_step: Vec<f64>,
+    y: Vec<f64>,
+    k: [Vec<f64>; 4],
+    xt: Vec<f64>,
+    clipped: usize,
+}
+
+impl<'a> ClosedLoop<'a> {
+    /// Discretises the plant (ZOH) or checks the RK4 step against the
+    /// closed loop's eigenvalues (the controller's linear closed loop if it
+    /// has one, else the plant's), resets the controller and starts from
+    /// `x0` (zero if `None`).
+    ///
+    /// Errors: invalid limits or `dt_s`, an initial state of the wrong
+    /// length, an unstable RK4 step (naming the largest stable one), a
+    /// failed discretisation.
+    pub fn new(
+        plant: &'a Plant,
+        controller: &'a mut dyn Controller,
+        limits: ActuatorLimits,
+        integrator: Integrator,
+        dt_s: f64,
+        x0: Option<&[f64]>,
+    ) -> Result<Self> {
+        limits.validate()?;
+        crate::params::Rule::Positive.check("sim.dt_s", dt_s)?;
+        let sys = &plant.sys;
+        let (nx, nw, ny, nc) = (sys.nx(), sys.nu(), sys.ny(), plant.n_commands());
+        let stepper = match integrator {
+            Integrator::Zoh => {
+                let d = c2d(sys, dt_s)?;
+                Stepper::Zoh { ad: ColMajor::from_faer(d.a.as_ref()), bd: ColMajor::from_faer(d.b.as_ref()) }
+            }
+            Integrator::Rk4 => {
+                check_rk4_step(plant, &*controller, dt_s)?;
+                Stepper::Rk4 { a: ColMajor::from_faer(sys.a.as_ref()), b: ColMajor::from_faer(sys.b.as_ref()) }
+            }
+        };
+        let x = match x0 {
+            Some(v) if v.len() != nx => {
+                return Err(Error::Dimension(format!("initial state has {} entries, the plant {nx} states", v.len())))
+            }
+            Some(v) => v.to_vec(),
+            None => vec![0.0; nx],
+        };
+        controller.reset();
+        let reads_outputs = controller.reads_outputs();
+        Ok(Self {
+            plant,
+            controller,
+            limits,
+            dt_s,
+            stepper,
+            c: ColMajor::from_faer(sys.c.as_ref()),
+            d: ColMajor::from_faer(sys.d.as_ref()),
+            reads_outputs,
+            x,
+            u: vec![0.0; nc],
+            u_prev: vec![0.0; nc],
+            w: vec![0.0; nw],
+            w_step: vec![0.0; nw],
+            y: vec![0.0; ny],
+            k: std::array::from_fn(|_| vec![0.0; nx]),
+            xt: vec![0.0; nx],
+            clipped: 0,
+        })
+    }
+
+    /// The controller acts at `t_s` with road `heights` and `rates` under
+    /// the wheels `[fl, fr, rl, rr]`; returns the applied (limited) command.
+    #[inline]
+    pub fn control(&mut self, t_s: f64, heights: &[f64; 4], rates: &[f64; 4]) -> &[f64] {
+        let p = self.plant;
+        if self.reads_outputs {
+            // Sensors read with the previous command still acting.
+            p.assemble_input(&self.u_prev, heights, rates, &mut self.w);
+            self.c.mul_to(&self.x, &mut self.y);
+            self.d.mul_add(&self.w, &mut self.y);
+        }
+        self.controller.update(t_s, &self.x, &self.y, &mut self.u);
+        self.clipped += self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
+        self.controller.applied(&self.u);
+        p.assemble_input(&self.u, heights, rates, &mut self.w);
+        &self.u
+    }
+
+    /// Advances from `t_s` to `t_s + dt` with the last command held,
+    /// sampling `road` where the integrator needs it.
+    ///
+    /// Errors: a state that became non-finite ([`Error::Numerical`] with the
+    /// time and the state's name); the loop is then spent.
+    #[inline]
+    pub fn advance(&mut self, t_s: f64, road: &dyn RoadSource) -> Result<()> {
+        let (p, dt) = (self.plant, self.dt_s);
+        let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+        match &self.stepper {
+            Stepper::Zoh { ad, bd } => {
+                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
+                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
+                ad.mul_to(&self.x, &mut self.xt);
+                bd.mul_add(&self.w_step, &mut self.xt);
+                std::mem::swap(&mut self.x, &mut self.xt);
+            }
+            Stepper::Rk4 { a, b } => {
+                let [k1, k2, k3, k4] = &mut self.k;
+                let (x, xt) = (&mut self.x, &mut self.xt);
+                a.mul_to(x, k1);
+                b.mul_add(&self.w, k1);
+                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
+                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
+                for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k1.iter()) {
+                    *t = xi + 0.5 * dt * ki;
+                }
+                a.mul_to(xt, k2);
+                b.mul_add(&self.w_step, k2);
+                for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k2.iter()) {
+                    *t = xi + 0.5 * dt * ki;
+                }
+                a.mul_to(xt, k3);
+                b.mul_add(&self.w_step, k3);
+                road.sample(t_s + dt, &mut h, &mut r);
+                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
+                for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k3.iter()) {
+                    *t = xi + dt * ki;
+                }
+                a.mul_to(xt, k4);
+                b.mul_add(&self.w_step, k4);
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                }
+            }
+        }
+        self.u_prev.copy_from_slice(&self.u);
+        if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
+            return Err(Error::Numerical(format!(
+                "simulation diverged at t = {:.4} s: state {} = {}",
+                t_s + dt,
+                p.sys.state_names[i],
+                self.x[i]
+            )));
+        }
+        Ok(())
+    }
+
+    /// The state `x_k` (plant state order).
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The last applied command.
+    pub fn command(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// The plant's full input vector at the last [`control`](Self::control)
+    /// (commands applied, road heights and rates).
+    pub fn inputs(&self) -> &[f64] {
+        &self.w
+    }
+
+    /// How many command samples the limits have clipped so far.
+    pub fn clipped_commands(&self) -> usize {
+        self.clipped
+    }
+}
+
+fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result<()> {
+    let a = controller.closed_loop_a(plant).unwrap_or_else(|| plant.sys.a.clone());
+    let probe = StateSpace::new(a, faer::Mat::zeros(plant.sys.nx(), 0), faer::Mat::zeros(0, plant.sys.nx()), faer::Mat::zeros(0, 0))?;
+    let eig = probe.poles()?;
+    if let Some(max_dt) = rk4_largest_stable_dt(&eig) {
+        if dt > max_dt {
+            let fastest = eig.iter().max_by(|a, b| a.norm().total_cmp(&b.norm())).copied().unwrap_or_default();
+            return Err(Error::invalid(
+                "sim.dt_s",
+                format!(
+                    "is an unstable RK4 step for this closed loop (fastest eigenvalue {:.1}{:+.1}i); the largest stable dt_s is {:.3e}",
+                    fastest.re, fastest.im, max_dt
+                ),
+                dt,
+            ));
+        }
+    }
+    Ok(())
+}
