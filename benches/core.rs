@@ -169,21 +169,77 @@ fn sweep_runs() -> Vec<Scenario> {
         .collect()
 }
 
+/// Runs per batch in the batched variants (the Python sweep's default chunk).
+const CHUNK: usize = 16;
+
 fn sweep(c: &mut Criterion) {
     let runs = sweep_runs();
     let mut g = c.benchmark_group("sweep 1000 runs");
     g.throughput(Throughput::Elements(runs.len() as u64));
     g.sample_size(10);
-    g.bench_function("one by one, 1 core", |b| b.iter(|| runs.iter().map(|s| run_scenario(s, None).expect("run")).count()));
+    // Every variant keeps what a sweep reports (the summaries) and drops
+    // the time series as it goes; batches are chunks of CHUNK runs, as the
+    // Python sweep sends them (all 1,000 series at once would be 460 MB).
+    let summary = |o: fullcar::scenario::RunOutput| o.summary;
+    g.bench_function("one by one, 1 core", |b| b.iter(|| runs.iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()));
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
         g.bench_function(format!("batched, {threads} thread(s)"), |b| {
-            b.iter(|| pool.install(|| fullcar::scenario::run_batch(&runs).len()))
+            b.iter(|| {
+                pool.install(|| {
+                    runs.par_chunks(CHUNK)
+                        .flat_map_iter(|c| fullcar::scenario::run_batch(c).into_iter().map(|r| summary(r.expect("run"))))
+                        .collect::<Vec<_>>()
+                        .len()
+                })
+            })
         });
         g.bench_function(format!("parallel one by one, {threads} thread(s)"), |b| {
-            b.iter(|| pool.install(|| runs.par_iter().map(|s| run_scenario(s, None).expect("run")).count()))
+            b.iter(|| pool.install(|| runs.par_iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()))
         });
     }
+    // The engine alone (models and gains built beforehand, no metrics):
+    // `simulate` one by one vs `simulate_batch`, on one core.
+    let built: Vec<(Plant, fullcar::faer::Mat<f64>)> = runs
+        .iter()
+        .map(|s| {
+            let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).expect("model")).expect("plant");
+            let law = s.controller.build(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s).expect("law");
+            let k = law.controller.static_gain(&plant).expect("static gain");
+            (plant, k)
+        })
+        .collect();
+    let settings = runs[0].sim;
+    g.bench_function("engine only, one by one", |b| {
+        b.iter(|| {
+            built
+                .iter()
+                .zip(&runs)
+                .map(|((plant, k), s)| {
+                    let mut law = fullcar::control::StateFeedback::new("k", k.clone());
+                    let r = simulate(plant, &mut law, &s.road, &s.limits, &settings, None).expect("sim");
+                    r.outputs[0][r.outputs[0].len() - 1]
+                })
+                .sum::<f64>()
+        })
+    });
+    let batch: Vec<fullcar::sim::batch::BatchRun<'_>> = built
+        .iter()
+        .zip(&runs)
+        .map(|((plant, gain), s)| fullcar::sim::batch::BatchRun { plant, gain, road: &s.road, limits: s.limits })
+        .collect();
+    g.bench_function("engine only, simulate_batch", |b| {
+        b.iter(|| {
+            batch
+                .chunks(CHUNK)
+                .flat_map(|c| fullcar::sim::batch::simulate_batch(c, &settings).expect("batch"))
+                .map(|r| {
+                    let r = r.expect("sim");
+                    r.outputs[0][r.outputs[0].len() - 1]
+                })
+                .sum::<f64>()
+        })
+    });
     g.finish();
 }
 

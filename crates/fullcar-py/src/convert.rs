@@ -24,8 +24,32 @@ pub fn vec1(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
 }
 
 /// A faer matrix as a new 2-D numpy array.
+/// (C order; the column-major matrix is transposed in tiles that stay in
+/// cache, which matters for long time series such as 49 x 10,001 outputs).
 pub fn to_py<'py>(py: Python<'py>, m: &Mat<f64>) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+    const TILE: usize = 32;
+    let (rows, cols) = (m.nrows(), m.ncols());
+    let mut out = vec![0.0; rows * cols];
+    for j0 in (0..cols).step_by(TILE) {
+        let j1 = (j0 + TILE).min(cols);
+        for i0 in (0..rows).step_by(TILE) {
+            let i1 = (i0 + TILE).min(rows);
+            for j in j0..j1 {
+                let col = m.col(j).try_as_col_major().map(|c| c.as_slice());
+                for i in i0..i1 {
+                    out[i * cols + j] = match col {
+                        Some(c) => c[i],
+                        None => m[(i, j)],
+                    };
+                }
+            }
+        }
+    }
+    match Array2::from_shape_vec((rows, cols), out) {
+        Ok(a) => a.into_pyarray(py),
+        // (rows * cols entries by construction)
+        Err(_) => Array2::from_shape_fn((rows, cols), |(i, j)| m[(i, j)]).into_pyarray(py),
+    }
 }
 
 /// Complex values as a 1-D numpy array.

@@ -2,7 +2,8 @@
 
 use super::Controller;
 use crate::error::{Error, Result};
-use crate::sim::{ColMajor, Plant};
+use crate::lti::ColMajor;
+use crate::sim::Plant;
 use faer::Mat;
 
 /// `u = -K x_plant`, with `K` already expressed in plant coordinates

@@ -23,6 +23,8 @@ pub use schur::{complex_schur, complex_schur_cplx, ComplexSchur};
 pub use statespace::{balanced, StateSpace};
 mod balred;
 mod c2d;
+mod colmajor;
+pub(crate) use colmajor::ColMajor;
 mod ctrb;
 mod dense;
 mod freqresp;

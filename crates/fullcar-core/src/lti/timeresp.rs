@@ -2,7 +2,7 @@
 //! computed exactly by the matrix exponential (python-control's
 //! `forced_response`).
 
-use super::{c2d::expm, check, StateSpace};
+use super::{c2d::expm, check, ColMajor, StateSpace};
 use crate::error::{Error, Result};
 use faer::Mat;
 
@@ -99,26 +99,23 @@ pub fn forced_response(
         }
     });
     let e = expm(big.as_ref())?;
-    // Row-major copies for the step loop: x+ = Ad x + B0 u_k + B1 u_{k+1}.
-    let ad: Vec<f64> = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| e[(i, j)]).collect();
+    // Column-major kernels for the step loop: x+ = Ad x + B0 u_k + B1 u_{k+1}.
+    let ad = ColMajor::from_faer(e.as_ref().submatrix(0, 0, n, n));
     let b1 = |i: usize, j: usize| if hold == Hold::Foh { e[(i, n + m + j)] } else { 0.0 };
-    let b0: Vec<f64> = (0..n).flat_map(|i| (0..m).map(move |j| (i, j))).map(|(i, j)| e[(i, n + j)] - b1(i, j)).collect();
-    let b1: Vec<f64> = (0..n).flat_map(|i| (0..m).map(move |j| (i, j))).map(|(i, j)| b1(i, j)).collect();
+    let b0 = ColMajor::from_faer(Mat::from_fn(n, m, |i, j| e[(i, n + j)] - b1(i, j)).as_ref());
+    let b1 = ColMajor::from_faer(Mat::from_fn(n, m, b1).as_ref());
     // Inputs and states stored one time point after the other.
     let uc: Vec<f64> = (0..nt).flat_map(|k| (0..m).map(move |j| (j, k))).map(|(j, k)| u[(j, k)]).collect();
     let mut xs = vec![0.0; n * nt];
     xs[..n].copy_from_slice(&x);
     for k in 0..nt - 1 {
         let (done, next) = xs.split_at_mut((k + 1) * n);
-        let xk = &done[k * n..];
+        let (xk, next) = (&done[k * n..], &mut next[..n]);
         let (u0, u1) = (&uc[k * m..(k + 1) * m], &uc[(k + 1) * m..(k + 2) * m]);
-        for (i, xi) in next[..n].iter_mut().enumerate() {
-            let mut v = dot(&ad[i * n..(i + 1) * n], xk);
-            v += dot(&b0[i * m..(i + 1) * m], u0);
-            if hold == Hold::Foh {
-                v += dot(&b1[i * m..(i + 1) * m], u1);
-            }
-            *xi = v;
+        ad.mul_to(xk, next);
+        b0.mul_add(u0, next);
+        if hold == Hold::Foh {
+            b1.mul_add(u1, next);
         }
     }
     let states = faer::MatRef::from_column_major_slice(&xs, n, nt).to_owned();
@@ -126,9 +123,4 @@ pub fn forced_response(
     faer::linalg::matmul::matmul(outputs.as_mut(), faer::Accum::Replace, sys.c.as_ref(), states.as_ref(), 1.0, faer::Par::Seq);
     faer::linalg::matmul::matmul(outputs.as_mut(), faer::Accum::Add, sys.d.as_ref(), u, 1.0, faer::Par::Seq);
     Ok(ForcedResponse { time_s: t.to_vec(), states, outputs })
-}
-
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -89,7 +89,30 @@ pub fn rise_time_s(signal: &[f64], dt_s: f64) -> Result<Option<f64>> {
     let (Some(&x0), Some(&last)) = (signal.first(), signal.last()) else {
         return Ok(None);
     };
-    let peak = signal.iter().map(|x| x - x0).fold(0.0f64, |m, e| if e.abs() > m.abs() { e } else { m });
+    // The largest excursion with its sign: the first sample of the largest
+    // |x - x0| (the extremes found in four vectorised lanes).
+    let (mut hi4, mut lo4) = ([x0; 4], [x0; 4]);
+    let mut chunks = signal.chunks_exact(4);
+    for c in &mut chunks {
+        for l in 0..4 {
+            hi4[l] = if c[l] > hi4[l] { c[l] } else { hi4[l] };
+            lo4[l] = if c[l] < lo4[l] { c[l] } else { lo4[l] };
+        }
+    }
+    for &x in chunks.remainder() {
+        hi4[0] = if x > hi4[0] { x } else { hi4[0] };
+        lo4[0] = if x < lo4[0] { x } else { lo4[0] };
+    }
+    let hi = hi4.iter().fold(x0, |m, &v| if v > m { v } else { m });
+    let lo = lo4.iter().fold(x0, |m, &v| if v < m { v } else { m });
+    let peak = if hi - x0 > x0 - lo {
+        hi - x0
+    } else if x0 - lo > hi - x0 {
+        lo - x0
+    } else {
+        // A tie: the excursion met first, as a scan would report it.
+        signal.iter().map(|x| x - x0).find(|e| e.abs() == hi - x0).unwrap_or(0.0)
+    };
     let reference = if (last - x0).abs() >= 0.1 * peak.abs() { last - x0 } else { peak };
     if reference == 0.0 {
         return Ok(None);
@@ -110,5 +133,49 @@ pub fn rise_time_s(signal: &[f64], dt_s: f64) -> Result<Option<f64>> {
     match (crossing(0.1), crossing(0.9)) {
         (Some(t10), Some(t90)) => Ok(Some((t90 - t10) * dt_s)),
         _ => Ok(None),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rise time as first defined: a scan for the signed largest
+    /// excursion and a division per sample.
+    fn naive_rise(signal: &[f64], dt: f64) -> Option<f64> {
+        let (x0, last) = (signal[0], *signal.last()?);
+        let peak = signal.iter().map(|x| x - x0).fold(0.0f64, |m, e| if e.abs() > m.abs() { e } else { m });
+        let reference = if (last - x0).abs() >= 0.1 * peak.abs() { last - x0 } else { peak };
+        if reference == 0.0 {
+            return None;
+        }
+        let frac = |i: usize| (signal[i] - x0) / reference;
+        let crossing = |level: f64| {
+            let i = (0..signal.len()).find(|&i| frac(i) >= level)?;
+            if i == 0 {
+                return Some(0.0);
+            }
+            Some((i - 1) as f64 + (level - frac(i - 1)) / (frac(i) - frac(i - 1)))
+        };
+        Some((crossing(0.9)? - crossing(0.1)?) * dt)
+    }
+
+    #[test]
+    fn rise_time_matches_its_first_definition() {
+        let cases: Vec<Vec<f64>> = vec![
+            vec![0.0, 1.0, -1.0, 0.0],
+            vec![0.0, -1.0, 1.0, 0.0],
+            vec![0.5, 0.5, 0.5],
+            vec![0.0, 0.3, 0.8, 1.0, 1.0],
+            (0..103).map(|i| -(i as f64 * 0.05).sin() * (1.0 - i as f64 / 103.0)).collect(),
+            (0..57).map(|i| 2.0 - (-(i as f64) / 9.0).exp()).collect(),
+        ];
+        for s in cases {
+            let (got, want) = (rise_time_s(&s, 0.01).unwrap(), naive_rise(&s, 0.01));
+            match (got, want) {
+                (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-12, "{s:?}: {a} vs {b}"),
+                (a, b) => assert_eq!(a, b, "{s:?}"),
+            }
+        }
     }
 }

@@ -35,7 +35,6 @@
 //! assert_eq!(cl.command().len(), 4);
 //! ```
 
-use super::colmajor::ColMajor;
 use super::limits::ActuatorLimits;
 use super::plant::Plant;
 use super::rk4::rk4_largest_stable_dt;
@@ -43,7 +42,7 @@ use super::run::RoadSource;
 use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
-use crate::lti::{c2d, StateSpace};
+use crate::lti::{c2d, ColMajor, StateSpace};
 
 enum Stepper {
     Zoh { ad: ColMajor, bd: ColMajor },

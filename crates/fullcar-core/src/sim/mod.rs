@@ -17,8 +17,6 @@
 
 pub mod batch;
 mod closed_loop;
-mod colmajor;
-pub(crate) use colmajor::ColMajor;
 mod dense;
 pub(crate) use dense::Dense;
 mod limits;

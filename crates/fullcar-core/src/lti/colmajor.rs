@@ -1,4 +1,5 @@
-//! Column-major matrix-vector kernels for the step loop (no allocation).
+//! Column-major matrix-vector kernels for step loops (simulation,
+//! `forced_response`; no allocation).
 //!
 //! `y += M x` is written as a sum of column `axpy`s, so the inner loop runs
 //! over the rows of one column: independent lanes the compiler vectorises.
