@@ -1,7 +1,11 @@
-//! The batched engine gives the one-by-one results.
+//! `run_batch` and the structure-of-arrays engine `simulate_batch` give the
+//! one-by-one results.
 
 use fullcar::control::ControllerSpec;
+use fullcar::model::build_model;
 use fullcar::scenario::{run_batch, run_scenario, Scenario};
+use fullcar::sim::batch::{simulate_batch, BatchRun};
+use fullcar::sim::{simulate, Plant};
 
 fn runs() -> Vec<Scenario> {
     let mut out = Vec::new();
@@ -60,11 +64,64 @@ fn batched_runs_equal_one_by_one_runs() {
 #[test]
 fn a_diverging_or_failing_run_fails_alone() {
     let mut runs = runs();
-    runs[1].sim.integrator = fullcar::sim::Integrator::Rk4; // not batchable: runs one by one
+    runs[1].sim.integrator = fullcar::sim::Integrator::Rk4; // a static gain stepped by RK4
     runs[2].vehicle.sprung_mass_kg = -5.0; // invalid: its design fails
     let batch = run_batch(&runs);
     assert!(batch[2].is_err(), "the invalid vehicle must fail");
     assert!(batch[1].is_ok() && batch[0].is_ok() && batch[3].is_ok());
     let one = run_scenario(&runs[1], None).unwrap();
     assert_eq!(batch[1].as_ref().unwrap().summary, one.summary);
+}
+
+/// Run 4 has no limits (its NaN gain must reach the state).
+fn limits_of(i: usize, s: &Scenario) -> fullcar::sim::ActuatorLimits {
+    if i == 4 { fullcar::sim::ActuatorLimits::default() } else { s.limits }
+}
+
+#[test]
+fn soa_lanes_equal_one_by_one_simulations() {
+    // Six runs: one full batch of four lanes and a partial one (padding
+    // lanes); run 4 is given a NaN gain so that it diverges alone.
+    let runs = runs();
+    let built: Vec<(Plant, fullcar::faer::Mat<f64>)> = runs
+        .iter()
+        .map(|s| {
+            let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+            let law = s.controller.build(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s).unwrap();
+            let k = law.controller.static_gain(&plant).unwrap();
+            (plant, k)
+        })
+        .collect();
+    let nan_gain = fullcar::faer::Mat::from_fn(4, 14, |i, j| if j == 0 && i < 4 { f64::NAN } else { 0.0 });
+    let batch: Vec<BatchRun<'_>> = built
+        .iter()
+        .zip(&runs)
+        .enumerate()
+        .map(|(i, ((plant, k), s))| BatchRun { plant, gain: if i == 4 { &nan_gain } else { k }, road: &s.road, limits: limits_of(i, s) })
+        .collect();
+    // One duration and step for all (a batch shares its settings).
+    let settings = runs[0].sim;
+    let results = simulate_batch(&batch, &settings).unwrap();
+    assert_eq!(results.len(), runs.len());
+    for (i, (r, ((plant, k), s))) in results.iter().zip(built.iter().zip(&runs)).enumerate() {
+        let gain = if i == 4 { nan_gain.clone() } else { k.clone() };
+        let mut law = fullcar::control::StateFeedback::new("k", gain);
+        let one = simulate(plant, &mut law, &s.road, &limits_of(i, s), &settings, None);
+        if i == 4 {
+            let e1 = r.as_ref().err().map(|e| e.to_string()).unwrap_or_default();
+            let e2 = one.err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(e1.contains("diverged") && e2.contains("diverged"), "{e1} / {e2}");
+            continue;
+        }
+        let (r, one) = (r.as_ref().unwrap(), one.unwrap());
+        assert_eq!(r.time_s, one.time_s);
+        assert_eq!(r.road, one.road);
+        for (name, (x, y)) in one.output_names.iter().zip(r.outputs.iter().zip(&one.outputs)) {
+            let d = max_rel_diff(x, y);
+            assert!(d < 1.0, "run {i} output {name}: difference {d:e} x (1e-12 peak + 1e-13)");
+        }
+        for (x, y) in r.commands.iter().zip(&one.commands) {
+            assert!(max_rel_diff(x, y) < 1.0, "run {i} commands");
+        }
+    }
 }

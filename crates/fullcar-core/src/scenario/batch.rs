@@ -1,4 +1,4 @@
-//! Running many scenarios as a batch: shared designs, batched stepping.
+//! Running many scenarios as a batch: shared designs, parallel runs.
 //!
 //! [`run_batch`] gives the same [`RunOutput`]s as [`run_scenario`] on each
 //! scenario (in order, each run failing alone), faster for sweeps:
@@ -6,12 +6,17 @@
 //! 1. **Shared designs.** Runs with the same vehicle, model kind, actuator,
 //!    controller spec, limits and step build their model and controller
 //!    once (a sweep over roads or speeds designs one LQR, not hundreds).
-//! 2. **Batched stepping.** Runs whose law is a static state feedback
-//!    (passive, LQR) with the exact ZOH step are grouped by model structure,
-//!    step and duration and stepped [`LANES`](crate::sim::batch::LANES) at
-//!    a time ([`simulate_batch`]); the others run one by one.
-//! 3. Designs, batches and metric summaries run on rayon's pool (all
-//!    cores, or the pool the caller installs).
+//! 2. **No rebuild for static gains.** A run whose law is a static state
+//!    feedback (passive, LQR) is simulated with the shared plant and gain;
+//!    other laws (LQG, PID, fuzzy, skyhook, MPC) are built per run.
+//! 3. Designs and runs (simulation and metric summary) run on rayon's pool
+//!    (all cores, or the pool the caller installs).
+//!
+//! The structure-of-arrays engine [`simulate_batch`](crate::sim::batch::simulate_batch)
+//! is not used here: with every output logged at every sample, a run's
+//! time goes to logging and road sampling that are per run anyway, and the
+//! batched stepping measured slower than the one-by-one loop (BENCHMARKS.md,
+//! "engine only" rows).
 //!
 //! ```
 //! use fullcar_core::scenario::{run_batch, run_scenario, Scenario};
@@ -33,11 +38,11 @@
 use super::run::RunOutput;
 use super::spec::Scenario;
 use crate::control::BuildContext;
-use crate::error::{catch_panic, Error, Result};
+use crate::error::{catch_panic, Result};
 use crate::metrics::summarize;
 use crate::model::build_model;
-use crate::sim::batch::{simulate_batch, BatchRun, LANES};
-use crate::sim::{Integrator, Plant};
+use crate::control::StateFeedback;
+use crate::sim::{simulate, Plant};
 use faer::Mat;
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
@@ -93,53 +98,23 @@ pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
     let designs: Vec<Result<Design>> = unique.par_iter().map(|&i| catch_panic(|| build(&scenarios[i]))).collect();
     let design_of: HashMap<&str, &Result<Design>> = unique.iter().map(|&i| keys[i].as_str()).zip(&designs).collect();
 
-    // 2. Batchable runs grouped by structure, step and duration.
-    let mut out: Vec<Option<Result<RunOutput>>> = (0..scenarios.len()).map(|_| None).collect();
-    let mut groups: BTreeMap<String, Vec<usize>> = BTreeMap::new();
-    let mut single = Vec::new();
-    for (i, s) in scenarios.iter().enumerate() {
-        match design_of[keys[i].as_str()] {
-            Err(e) => out[i] = Some(Err(e.clone())),
-            Ok(d) if d.gain.is_some() && s.sim.integrator == Integrator::Zoh && s.sim.validate().is_ok() => {
-                let sys = &d.plant.sys;
-                let g = format!("{:?}|{:?}|{:?}|{:e}|{}", sys.state_names, sys.input_names, sys.output_names, s.sim.dt_s, s.sim.steps());
-                groups.entry(g).or_default().push(i);
-            }
-            Ok(_) => single.push(i),
-        }
-    }
-
-    // 3. Batches and single runs in parallel.
-    let chunks: Vec<&[usize]> = groups.values().flat_map(|v| v.chunks(LANES)).collect();
-    let batched: Vec<Vec<(usize, Result<RunOutput>)>> = chunks
+    // 2. Every run on its design, in parallel: a static gain on the shared
+    // plant (no rebuild), any other law built and run one by one.
+    scenarios
         .par_iter()
-        .map(|idx| {
-            let ds: Vec<&Design> = idx.iter().filter_map(|&i| design_of[keys[i].as_str()].as_ref().ok()).collect();
-            let runs: Vec<BatchRun<'_>> = idx
-                .iter()
-                .zip(&ds)
-                .filter_map(|(&i, d)| {
-                    let s = &scenarios[i];
-                    d.gain.as_ref().map(|gain| BatchRun { plant: &d.plant, gain, road: &s.road, limits: s.limits })
-                })
-                .collect();
-            match catch_panic(|| simulate_batch(&runs, &scenarios[idx[0]].sim)) {
-                Ok(results) => idx
-                    .iter()
-                    .zip(ds)
-                    .zip(results)
-                    .map(|((&i, d), r)| (i, r.and_then(|r| output_of(&scenarios[i], d, r))))
-                    .collect(),
-                Err(e) => idx.iter().map(|&i| (i, Err(e.clone()))).collect(),
+        .zip(&keys)
+        .map(|(s, key)| {
+            match design_of[key.as_str()] {
+                Err(e) => Err(e.clone()),
+                Ok(d) => match &d.gain {
+                    Some(k) => catch_panic(|| {
+                        let mut law = StateFeedback::new(&d.name, k.clone());
+                        let r = simulate(&d.plant, &mut law, &s.road, &s.limits, &s.sim, None)?;
+                        output_of(s, d, r)
+                    }),
+                    None => catch_panic(|| super::run::run_scenario(s, None)),
+                },
             }
         })
-        .collect();
-    let singles: Vec<(usize, Result<RunOutput>)> =
-        single.par_iter().map(|&i| (i, catch_panic(|| super::run::run_scenario(&scenarios[i], None)))).collect();
-    for (i, r) in batched.into_iter().flatten().chain(singles) {
-        out[i] = Some(r);
-    }
-    out.into_iter()
-        .map(|r| r.unwrap_or_else(|| Err(Error::Numerical("internal error: a batch run produced no result".into()))))
         .collect()
 }

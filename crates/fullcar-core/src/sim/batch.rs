@@ -100,50 +100,65 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
     Ok(out)
 }
 
-/// Matrices of up to LANES runs, entry-major (`m[j * rows + i][lane]`).
+/// Matrices of up to LANES runs, entry-major (`m[j * stride + i][lane]`),
+/// each column padded with zero rows to a multiple of [`ROW_BLOCK`].
 struct SoaMat {
     rows: usize,
+    cols: usize,
+    stride: usize,
     data: Vec<Lanes>,
 }
+
+/// Rows per register block of the kernels: 8 accumulators of 4 lanes.
+const ROW_BLOCK: usize = 8;
 
 impl SoaMat {
     fn new(mats: &[Mat<f64>], scale: f64) -> Self {
         let (rows, cols) = (mats[0].nrows(), mats[0].ncols());
-        let mut data = vec![[0.0; LANES]; rows * cols];
+        let stride = rows.div_ceil(ROW_BLOCK) * ROW_BLOCK;
+        let mut data = vec![[0.0; LANES]; stride * cols];
         for (l, m) in mats.iter().enumerate() {
             for j in 0..cols {
                 for i in 0..rows {
-                    data[j * rows + i][l] = scale * m[(i, j)];
+                    data[j * stride + i][l] = scale * m[(i, j)];
                 }
             }
         }
-        Self { rows, data }
+        Self { rows, cols, stride, data }
     }
 }
 
-/// `y += M x` over the lanes.
+/// `y += M x` over the lanes, a block of [`ROW_BLOCK`] rows at a time with
+/// the block's sums in registers; `FMA` fuses each multiply-add.
 #[inline(always)]
-fn soa_mul_add_portable(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
-    for (col, xj) in m.data.chunks_exact(m.rows.max(1)).zip(x) {
-        for (yi, a) in y.iter_mut().zip(col) {
+fn soa_mul_add<const FMA: bool>(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+    for r0 in (0..m.rows).step_by(ROW_BLOCK) {
+        let mut acc = [[0.0; LANES]; ROW_BLOCK];
+        for (j, xj) in x[..m.cols].iter().enumerate() {
+            let col = &m.data[j * m.stride + r0..j * m.stride + r0 + ROW_BLOCK];
+            for r in 0..ROW_BLOCK {
+                for l in 0..LANES {
+                    acc[r][l] = if FMA { col[r][l].mul_add(xj[l], acc[r][l]) } else { acc[r][l] + col[r][l] * xj[l] };
+                }
+            }
+        }
+        for (yi, a) in y[r0..m.rows.min(r0 + ROW_BLOCK)].iter_mut().zip(&acc) {
             for l in 0..LANES {
-                yi[l] += a[l] * xj[l];
+                yi[l] += a[l];
             }
         }
     }
+}
+
+fn soa_mul_add_portable(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+    soa_mul_add::<false>(m, x, y);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn soa_mul_add_avx2(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
     // The same loop, compiled with AVX2/FMA: one 4-wide FMA per entry.
-    for (col, xj) in m.data.chunks_exact(m.rows.max(1)).zip(x) {
-        for (yi, a) in y.iter_mut().zip(col) {
-            for l in 0..LANES {
-                yi[l] = a[l].mul_add(xj[l], yi[l]);
-            }
-        }
-    }
+    soa_mul_add::<true>(m, x, y);
 }
 
 #[derive(Clone, Copy)]
@@ -250,7 +265,12 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<S
         kernel.mul_add(&ad, &x, &mut xt);
         kernel.mul_add(&bd, &w, &mut xt);
         std::mem::swap(&mut x, &mut xt);
+        // (The common case, every lane finite, checked in one pass.)
+        let all_finite = x.iter().all(|v| v.iter().all(|e| e.is_finite()));
         for l in 0..n_runs {
+            if all_finite && failed[l].is_none() {
+                continue;
+            }
             if failed[l].is_none() {
                 if let Some(i) = (0..nx).find(|&i| !x[i][l].is_finite()) {
                     failed[l] = Some(Error::Numerical(format!(
