@@ -1,6 +1,7 @@
-//! MPC: equivalence with the discrete LQR when unconstrained, constraint
-//! satisfaction on the built-in bumps, MPC vs saturated LQR, solver-failure
-//! fallback, and (ignored, release) solve-time measurement.
+//! MPC: equivalence with the discrete LQR when unconstrained, the
+//! unconstrained shortcut against clarabel, constraint satisfaction on the
+//! built-in bumps, MPC vs saturated LQR, solver-failure fallback, and
+//! (ignored, release) solve-time measurement.
 
 use faer::Mat;
 use fullcar::control::mpc::DEFAULT_MPC_FORCE_LIMIT_N;
@@ -8,7 +9,7 @@ use fullcar::control::*;
 use fullcar::lti::{c2d, dare};
 use fullcar::model::build_model;
 use fullcar::scenario::{run_scenario, Scenario};
-use fullcar::sim::Plant;
+use fullcar::sim::{simulate, Plant};
 use rand::{Rng, SeedableRng};
 
 const BUMPS: [&str; 4] = ["single-bump-up", "double-bump-up", "single-bump-down", "double-bump-down"];
@@ -93,6 +94,83 @@ fn unconstrained_mpc_first_move_is_the_discrete_lqr_law() {
             assert!(err <= 1e-6 * norm, "{dm:?} trial {trial}: MPC {u:?} vs LQR {want:?} (rel {:e})", err / norm);
         }
     }
+}
+
+/// Drives the plant with `fast` (shortcut on) and feeds the same inputs to
+/// `slow` (every step solved by clarabel); records, per MPC sample, whether
+/// `fast` took the shortcut and the largest command difference, N.
+struct Pair {
+    fast: Mpc,
+    slow: Mpc,
+    u_slow: Vec<f64>,
+    samples: Vec<(bool, f64)>,
+}
+
+impl Controller for Pair {
+    fn name(&self) -> &str {
+        "pair"
+    }
+    fn reset(&mut self) {
+        self.fast.reset();
+        self.slow.reset();
+        self.samples.clear();
+    }
+    fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]) {
+        let (solves, shortcuts) = (self.fast.stats().solves(), self.fast.stats().unconstrained);
+        self.fast.update(t_s, x, y, u);
+        self.slow.update(t_s, x, y, &mut self.u_slow);
+        if self.fast.stats().solves() > solves {
+            let gap = u.iter().zip(&self.u_slow).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            self.samples.push((self.fast.stats().unconstrained > shortcuts, gap));
+        }
+    }
+}
+
+#[test]
+fn unconstrained_shortcut_gives_clarabels_command_and_leaves_active_bounds_to_clarabel() {
+    let mut s = Scenario::load("double-bump-up").unwrap();
+    s.sim.duration_s = 2.0;
+    let plant = plant_of(&s);
+    let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).unwrap();
+    // A tight force bound, so that the bumps make it active.
+    let opts = MpcOptions { force_limit_n: 800.0, ..Default::default() };
+    let slow_opts = MpcOptions { unconstrained_shortcut: false, ..opts.clone() };
+    let new = |o: &MpcOptions| Mpc::new("mpc", &plant, &design, o, s.vehicle.rattle_space_m, s.sim.dt_s, Some(&s.road)).unwrap();
+    let mut pair = Pair { fast: new(&opts), slow: new(&slow_opts), u_slow: vec![0.0; plant.n_commands()], samples: Vec::new() };
+    simulate(&plant, &mut pair, &s.road, &s.limits, &s.sim, None).unwrap();
+    let (fast, slow) = (pair.fast.stats(), pair.slow.stats());
+    eprintln!("shortcut {} of {} samples, {} clarabel iterations", fast.unconstrained, fast.solves(), fast.iterations);
+    assert_eq!(slow.unconstrained, 0, "shortcut off, yet used");
+    assert_eq!(slow.fallbacks() + fast.fallbacks(), 0, "{slow:?} {fast:?}");
+    assert!(fast.unconstrained > 0, "shortcut never taken");
+    assert!(fast.clarabel_solves() > 0, "the bumps never activated a bound");
+    let worst = |shortcut: bool| pair.samples.iter().filter(|s| s.0 == shortcut).fold(0.0f64, |m, s| m.max(s.1));
+    let (gap_short, gap_clarabel) = (worst(true), worst(false));
+    eprintln!("largest command gap to clarabel: shortcut steps {gap_short:e} N, clarabel steps {gap_clarabel:e} N");
+    // Clarabel's tolerances (1e-8) give the command to about 3e-4 N here
+    // (measured, Dec 2026); the same QP on the clarabel steps.
+    assert!(gap_short <= 5e-3, "shortcut differs from clarabel by {gap_short} N");
+    assert!(gap_clarabel <= 1e-9, "clarabel steps differ by {gap_clarabel} N");
+}
+
+#[test]
+fn an_active_force_bound_is_solved_by_clarabel() {
+    let s = Scenario::load("single-bump-up").unwrap();
+    let plant = plant_of(&s);
+    let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).unwrap();
+    let opts = MpcOptions { force_limit_n: 100.0, sample_time_s: Some(s.sim.dt_s), ..Default::default() };
+    let mut mpc = Mpc::new("mpc", &plant, &design, &opts, s.vehicle.rattle_space_m, s.sim.dt_s, None).unwrap();
+    let mut x = vec![0.0; plant.sys.nx()];
+    x[plant.sys.state_index("heave_rate").unwrap()] = 1.0;
+    let k = mpc.lqr_gain();
+    let lqr_peak = (0..k.nrows()).map(|i| (0..x.len()).map(|j| k[(i, j)] * x[j]).sum::<f64>().abs()).fold(0.0, f64::max);
+    assert!(lqr_peak > 2.0 * opts.force_limit_n, "the state must drive the unconstrained command past the bound: {lqr_peak}");
+    let mut u = vec![0.0; plant.n_commands()];
+    mpc.update(0.0, &x, &outputs(&plant, &x), &mut u);
+    let st = mpc.stats();
+    assert_eq!((st.solved, st.unconstrained), (1, 0), "{st:?}");
+    let peak = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(peak <= opts.force_limit_n * (1.0 + 1e-6) && peak >= opts.force_limit_n * (1.0 - 1e-4), "{u:?}");
 }
 
 #[test]

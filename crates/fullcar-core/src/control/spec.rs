@@ -383,6 +383,7 @@ impl ControllerSpec {
             rear_preview: self.rear_preview.unwrap_or(d.rear_preview),
             preview_s: self.preview_s.unwrap_or(d.preview_s),
             max_iterations: self.max_iterations.unwrap_or(d.max_iterations),
+            unconstrained_shortcut: d.unconstrained_shortcut,
         }
     }
 

@@ -5,6 +5,7 @@ use super::preview::RoadForecast;
 use super::qp::MpcQp;
 use super::solver::{Outcome, QpSolver};
 use super::stats::MpcStats;
+use super::unconstrained::Unconstrained;
 use crate::control::{Controller, LqrDesign};
 use crate::error::{Error, Result};
 use crate::params::Rule;
@@ -60,6 +61,11 @@ pub struct MpcOptions {
     pub preview_s: f64,
     /// Solver iteration limit (default [`DEFAULT_MAX_ITERATIONS`]).
     pub max_iterations: u32,
+    /// Skip clarabel on steps where the QP's unconstrained minimiser
+    /// satisfies every bound: it is then the exact solution (see the
+    /// [module docs](crate::control::mpc#formulation-and-speed)). Default
+    /// true; false solves every step with clarabel (for comparisons).
+    pub unconstrained_shortcut: bool,
 }
 
 impl Default for MpcOptions {
@@ -73,6 +79,7 @@ impl Default for MpcOptions {
             rear_preview: false,
             preview_s: 0.0,
             max_iterations: DEFAULT_MAX_ITERATIONS,
+            unconstrained_shortcut: true,
         }
     }
 }
@@ -138,6 +145,7 @@ pub struct Mpc {
     name: String,
     qp: MpcQp,
     solver: QpSolver,
+    shortcut: Option<Unconstrained>,
     forecast: RoadForecast,
     road_inputs: Vec<super::model::RoadInput>,
     from_plant: Dense,
@@ -174,6 +182,7 @@ impl Mpc {
         let travel = opts.travel_limit_m.unwrap_or(rattle_space_m);
         let qp = MpcQp::new(&model, opts.horizon, opts.force_limit_n, travel, opts.travel_penalty);
         let solver = QpSolver::new(&qp, opts.max_iterations)?;
+        let shortcut = opts.unconstrained_shortcut.then(|| Unconstrained::new(&model, &qp));
         let forecast =
             RoadForecast::new(plant, dt_s, ts_s, opts.horizon, opts.rear_preview, opts.preview_s, road)?;
         let k_plant = &model.k * Mat::from_fn(model.n, plant.sys.nx(), |i, j| model.from_plant.data[i * plant.sys.nx() + j]);
@@ -193,6 +202,7 @@ impl Mpc {
             step: 0,
             qp,
             solver,
+            shortcut,
             forecast,
             stats,
         })
@@ -219,6 +229,15 @@ impl Mpc {
         self.forecast.fill(t_s, &self.road_inputs, &mut self.w);
         self.qp.fill(&self.x0, &self.w);
         let start = Instant::now();
+        if let Some(sc) = self.shortcut.as_mut() {
+            if sc.solve(&self.qp) {
+                self.qp.first_move(sc.z(), u);
+                self.stats.solve_times_s.push(start.elapsed().as_secs_f64());
+                self.stats.solved += 1;
+                self.stats.unconstrained += 1;
+                return;
+            }
+        }
         let outcome = self.solver.solve(&self.qp.q, &self.qp.b);
         self.stats.solve_times_s.push(start.elapsed().as_secs_f64());
         self.stats.iterations += u64::from(self.solver.iterations());

@@ -97,6 +97,7 @@ mod preview;
 mod qp;
 mod solver;
 mod stats;
+mod unconstrained;
 
 pub use controller::{
     Mpc, MpcOptions, DEFAULT_HORIZON, DEFAULT_MAX_ITERATIONS, DEFAULT_MPC_FORCE_LIMIT_N, DEFAULT_SAMPLE_TIME_S,

@@ -33,10 +33,10 @@ pub(crate) struct Layout {
 }
 
 impl Layout {
-    fn u(&self, k: usize) -> usize {
+    pub fn u(&self, k: usize) -> usize {
         k * self.m
     }
-    fn x(&self, k: usize) -> usize {
+    pub fn x(&self, k: usize) -> usize {
         self.h * self.m + (k - 1) * self.n
     }
     fn e(&self, k: usize) -> usize {

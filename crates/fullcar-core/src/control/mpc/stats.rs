@@ -8,10 +8,13 @@ use std::collections::BTreeMap;
 /// per run as `controller.<name>` columns.
 pub const MPC_STEP_COUNTS: [&str; 3] = ["mpc_solved", "mpc_inaccurate", "mpc_failed"];
 
-/// What the MPC's solver did over a run: how many steps solved, solved
-/// inaccurately, or failed (both of the latter fall back to the saturated
-/// discrete LQR law for that step), and the wall time of every solve
-/// (data update plus interior-point solve), s.
+/// What the MPC's solver did over a run: how many steps solved (by
+/// clarabel, or exactly by the unconstrained shortcut when no bound is
+/// active: `unconstrained`, a subset of `solved`), solved inaccurately, or
+/// failed (both of the latter fall back to the saturated discrete LQR law
+/// for that step), and the wall time of every solve (the shortcut and its
+/// bound check, then, if needed, clarabel's data update and interior-point
+/// solve), s.
 ///
 /// ```
 /// use fullcar_core::control::MpcStats;
@@ -22,14 +25,18 @@ pub const MPC_STEP_COUNTS: [&str; 3] = ["mpc_solved", "mpc_inaccurate", "mpc_fai
 /// ```
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MpcStats {
-    /// Solves that met clarabel's full accuracy.
+    /// Steps whose QP was solved: by clarabel to full accuracy, or exactly
+    /// by the unconstrained shortcut.
     pub solved: usize,
+    /// Of `solved`, the steps on which no bound was active, so that the
+    /// unconstrained minimiser was the solution and clarabel was not called.
+    pub unconstrained: usize,
     /// Solves that ended `AlmostSolved` (reduced accuracy): fell back to LQR.
     pub inaccurate: usize,
     /// Solves that failed (iteration or time limit, numerical error,
     /// infeasibility, refused data update): fell back to LQR.
     pub failed: usize,
-    /// Interior-point iterations over all solves.
+    /// Interior-point iterations over all clarabel solves.
     pub iterations: u64,
     /// Wall time of each solve, s, in step order.
     pub solve_times_s: Vec<f64>,
@@ -39,6 +46,11 @@ impl MpcStats {
     /// Number of solves attempted.
     pub fn solves(&self) -> usize {
         self.solved + self.inaccurate + self.failed
+    }
+
+    /// Steps that called clarabel (not solved by the shortcut).
+    pub fn clarabel_solves(&self) -> usize {
+        self.solves() - self.unconstrained
     }
 
     /// Steps that fell back to the LQR law.
@@ -66,14 +78,16 @@ impl MpcStats {
 
     /// Flat summary: `mpc_solved`, `mpc_inaccurate`, `mpc_failed` (the
     /// [`MPC_STEP_COUNTS`]),
-    /// `mpc_iterations_mean`, `mpc_solve_time_{mean,p50,p99,max}_s`.
+    /// `mpc_unconstrained`, `mpc_iterations_mean` (per clarabel solve),
+    /// `mpc_solve_time_{mean,p50,p99,max}_s` (over every step).
     pub fn to_map(&self) -> BTreeMap<String, f64> {
         let mut m = BTreeMap::new();
         m.insert("mpc_solved".into(), self.solved as f64);
         m.insert("mpc_inaccurate".into(), self.inaccurate as f64);
         m.insert("mpc_failed".into(), self.failed as f64);
+        m.insert("mpc_unconstrained".into(), self.unconstrained as f64);
         if let Some(mean) = self.mean_s() {
-            m.insert("mpc_iterations_mean".into(), self.iterations as f64 / self.solves().max(1) as f64);
+            m.insert("mpc_iterations_mean".into(), self.iterations as f64 / self.clarabel_solves().max(1) as f64);
             m.insert("mpc_solve_time_mean_s".into(), mean);
             for (k, p) in [("p50", 50.0), ("p99", 99.0), ("max", 100.0)] {
                 if let Some(v) = self.percentile_s(p) {

@@ -1,0 +1,171 @@
+//! The MPC QP's exact minimiser when no inequality is active, so that
+//! clarabel can be skipped.
+//!
+//! Without its inequalities (and with the slacks at `e = 0`) the QP of
+//! `qp.rs` is an equality-constrained LQ problem in the commands `v_k` and
+//! the states `x_k`: stage cost `1/2 v'Rv v + x'Nv v + 1/2 x'Qx x + qv_k'v +
+//! qx_k'x` (no state terms at `k = 0`, where `x_0` is data already folded
+//! into `qv_0` and `d_0`), terminal cost `1/2 x'Xx x + qx_H'x`, dynamics
+//! `x_{k+1} = Ad x_k + Bv v_k + d_k`, with `Rv, Nv, Qx, Xx, Bv` the blocks of
+//! `P` and `A` and `qv, qx, d` read from the filled `q` and `b`. Its
+//! minimiser comes from the backward Riccati recursion
+//!
+//! ```text
+//! G_k = Rv + Bv'S_{k+1}Bv,  M_k = Nv' + Bv'S_{k+1}Ad,  K_k = G_k^-1 M_k,
+//! S_k = Qx + Ad'S_{k+1}Ad - M_k'K_k,  S_H = Xx,
+//! ```
+//!
+//! (fixed: computed once at construction, time-varying so that it does not
+//! rely on `Xx` being the DARE solution), then per step the linear terms
+//! `t_k = S_{k+1} d_k + p_{k+1}`, `g_k = qv_k + Bv't_k`,
+//! `p_k = qx_k + Ad't_k - K_k'g_k` (`p_H = qx_H`) backwards, and the moves
+//! `v_k = -K_k x_k - G_k^-1 g_k` forwards. Cost per step: `O(H n^2)`, a few
+//! microseconds, no allocation.
+//!
+//! **Exactness.** If that point (with `e = 0`) satisfies every inequality
+//! row of the QP (`b - A z >= 0`: every `|v| <= F`, every predicted travel
+//! within its limit), it is the QP's minimiser: the KKT conditions hold
+//! with zero multipliers on the command and travel rows and the multiplier
+//! `rho` (the slack cost's gradient at zero) on `e >= 0`, and the QP is
+//! strictly convex (`R > 0`, the states fixed by the commands, the slack
+//! cost strictly convex), so the minimiser is unique. Otherwise clarabel
+//! solves the full QP. A non-finite point fails the check.
+
+use super::model::DiscreteModel;
+use super::qp::MpcQp;
+use crate::control::weights::FORCE_SCALE_N;
+use crate::lti::check::symmetrize;
+use crate::sim::Dense;
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Scale};
+
+/// Riccati gains of the unconstrained QP and the per-step buffers.
+pub(crate) struct Unconstrained {
+    ad: Dense,
+    adt: Dense,
+    bv: Dense,
+    bvt: Dense,
+    /// Per stage `k = 0..H-1`: `S_{k+1}`, `G_k^-1`, `K_k`, `K_k'`.
+    s_next: Vec<Dense>,
+    ginv: Vec<Dense>,
+    kv: Vec<Dense>,
+    kvt: Vec<Dense>,
+    /// `G_k^-1 g_k` per stage (flat), the candidate `z`, `A z`, scratch.
+    ff: Vec<f64>,
+    z: Vec<f64>,
+    az: Vec<f64>,
+    p: Vec<f64>,
+    t: Vec<f64>,
+    g: Vec<f64>,
+    tmp: Vec<f64>,
+    x: Vec<f64>,
+}
+
+impl Unconstrained {
+    /// The recursion for `qp`, built on `model` (the same scalings as `qp.rs`).
+    pub fn new(model: &DiscreteModel, qp: &MpcQp) -> Self {
+        let (h, n, m) = (qp.lay.h, qp.lay.n, qp.lay.m);
+        let fs = FORCE_SCALE_N;
+        let rv = &model.r * Scale(2.0 * fs * fs);
+        let nvt = model.n_cross.transpose() * Scale(2.0 * fs);
+        let qx = &model.q * Scale(2.0);
+        let bv = &model.bu * Scale(fs);
+        let ad = &model.ad;
+        let mut s = &model.x_term * Scale(2.0);
+        let (mut s_next, mut ginv, mut kv, mut kvt) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..h {
+            let bts = bv.transpose() * &s;
+            let g = &rv + &bts * &bv;
+            let mk = &nvt + &bts * ad;
+            let gi = g.partial_piv_lu().solve(Mat::<f64>::identity(m, m));
+            let k = &gi * &mk;
+            s_next.push(Dense::from_faer(s.as_ref()));
+            ginv.push(Dense::from_faer(gi.as_ref()));
+            kv.push(Dense::from_faer(k.as_ref()));
+            kvt.push(Dense::from_faer(k.transpose()));
+            let s_k = &qx + ad.transpose() * &s * ad - mk.transpose() * &k;
+            s = symmetrize(s_k.as_ref());
+        }
+        for v in [&mut s_next, &mut ginv, &mut kv, &mut kvt] {
+            v.reverse();
+        }
+        Self {
+            ad: Dense::from_faer(ad.as_ref()),
+            adt: Dense::from_faer(ad.transpose()),
+            bv: Dense::from_faer(bv.as_ref()),
+            bvt: Dense::from_faer(bv.transpose()),
+            s_next,
+            ginv,
+            kv,
+            kvt,
+            ff: vec![0.0; h * m],
+            z: vec![0.0; qp.lay.n_var()],
+            az: vec![0.0; qp.lay.n_rows()],
+            p: vec![0.0; n],
+            t: vec![0.0; n],
+            g: vec![0.0; m],
+            tmp: vec![0.0; n],
+            x: vec![0.0; n],
+        }
+    }
+
+    /// Computes the unconstrained minimiser for the current `qp.q`, `qp.b`;
+    /// true if it satisfies every inequality, i.e. it is the QP's solution
+    /// ([`Self::z`]). Does not allocate.
+    pub fn solve(&mut self, qp: &MpcQp) -> bool {
+        let lay = qp.lay;
+        let (h, n, m) = (lay.h, lay.n, lay.m);
+        let (q, b) = (&qp.q, &qp.b);
+        self.p.copy_from_slice(&q[lay.x(h)..lay.x(h) + n]);
+        for k in (0..h).rev() {
+            let d = &b[k * n..(k + 1) * n];
+            self.s_next[k].mul_to(d, &mut self.t);
+            add(&mut self.t, &self.p, 1.0);
+            self.bvt.mul_to(&self.t, &mut self.g);
+            add(&mut self.g, &q[lay.u(k)..lay.u(k) + m], 1.0);
+            self.ginv[k].mul_to(&self.g, &mut self.ff[k * m..(k + 1) * m]);
+            if k >= 1 {
+                self.adt.mul_to(&self.t, &mut self.p);
+                add(&mut self.p, &q[lay.x(k)..lay.x(k) + n], 1.0);
+                self.kvt[k].mul_to(&self.g, &mut self.tmp);
+                add(&mut self.p, &self.tmp, -1.0);
+            }
+        }
+        // Forward: x_0's contribution is already in d_0 and qv_0.
+        self.x.fill(0.0);
+        for k in 0..h {
+            let v = &mut self.z[lay.u(k)..lay.u(k) + m];
+            self.kv[k].mul_to(&self.x, v);
+            for (vi, fi) in v.iter_mut().zip(&self.ff[k * m..(k + 1) * m]) {
+                *vi = -*vi - fi;
+            }
+            self.tmp.copy_from_slice(&b[k * n..(k + 1) * n]);
+            self.ad.mul_add(&self.x, &mut self.tmp);
+            self.bv.mul_add(&self.z[lay.u(k)..lay.u(k) + m], &mut self.tmp);
+            self.x.copy_from_slice(&self.tmp);
+            self.z[lay.x(k + 1)..lay.x(k + 1) + n].copy_from_slice(&self.x);
+        }
+        // Every inequality row (the slacks' columns are zero in z).
+        self.az.fill(0.0);
+        let a = &qp.a;
+        for j in 0..lay.x(h) + n {
+            let zj = self.z[j];
+            for idx in a.colptr[j]..a.colptr[j + 1] {
+                self.az[a.rowval[idx]] += a.nzval[idx] * zj;
+            }
+        }
+        let eq_rows = h * n;
+        b[eq_rows..].iter().zip(&self.az[eq_rows..]).all(|(bi, ai)| bi - ai >= 0.0)
+    }
+
+    /// The last candidate: commands and states (slacks zero).
+    pub fn z(&self) -> &[f64] {
+        &self.z
+    }
+}
+
+fn add(y: &mut [f64], x: &[f64], s: f64) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += s * xi;
+    }
+}
