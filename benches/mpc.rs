@@ -3,10 +3,12 @@
 //! the `double-bump-up` scenario, with clarabel on every step and with the
 //! unconstrained shortcut (clarabel only when a bound is active), and the
 //! solve-time distribution (mean, p50, p99, from the MPC's own statistics)
-//! of one closed-loop run of each, with its heave Wk RMS.
+//! of one closed-loop run of each, with its heave Wk RMS, at the default
+//! force bound and at a tight 1000 N one.
 //! `cargo bench --bench mpc`; speed claims are ratios measured in one run.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use fullcar::control::mpc::DEFAULT_MPC_FORCE_LIMIT_N;
 use fullcar::control::{design_lqr, Controller, LqrSpec, Mpc, MpcOptions};
 use fullcar::metrics::{weighted_rms, Weighting};
 use fullcar::model::build_model;
@@ -38,23 +40,32 @@ fn benches(c: &mut Criterion) {
     let s = Scenario::load("double-bump-up").expect("scenario");
     let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).expect("model")).expect("plant");
     let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).expect("design");
-    let new_mpc = |shortcut: bool| {
+    let new_mpc = |shortcut: bool, force_limit_n: f64| {
         // One solve per simulation step (Ts = dt), so that every step is a solve.
         let opts = MpcOptions {
             horizon: 20,
             sample_time_s: Some(s.sim.dt_s),
             unconstrained_shortcut: shortcut,
+            force_limit_n,
             ..Default::default()
         };
         Mpc::new("mpc", &plant, &design, &opts, s.vehicle.rattle_space_m, s.sim.dt_s, Some(&s.road)).expect("mpc")
     };
-    // One closed-loop run each; the clarabel-only run's states (6001 solves) are the replay.
+    // One closed-loop run each, with the default force bound and with a
+    // tight one (1000 N: bounds active on many more steps); the default
+    // clarabel-only run's states (6001 solves) are the replay.
     let mut replay = Vec::new();
-    for (label, shortcut) in [("clarabel every step", false), ("unconstrained shortcut", true)] {
-        let mut mpc = new_mpc(shortcut);
+    let runs = [
+        ("clarabel every step", false, DEFAULT_MPC_FORCE_LIMIT_N),
+        ("unconstrained shortcut", true, DEFAULT_MPC_FORCE_LIMIT_N),
+        ("clarabel every step, 1000 N bound", false, 1000.0),
+        ("unconstrained shortcut, 1000 N bound", true, 1000.0),
+    ];
+    for (i, (label, shortcut, limit)) in runs.into_iter().enumerate() {
+        let mut mpc = new_mpc(shortcut, limit);
         let mut rec = Recorder { inner: &mut mpc, samples: Vec::new() };
         let run = simulate(&plant, &mut rec, &s.road, &s.limits, &s.sim, None).expect("simulate");
-        if !shortcut {
+        if i == 0 {
             replay = rec.samples;
         }
         let heave_wk = weighted_rms(run.output("heave_accel").expect("heave_accel"), run.fs_hz(), Weighting::Wk).expect("Wk");
@@ -77,7 +88,7 @@ fn benches(c: &mut Criterion) {
         );
     }
     for (label, shortcut) in [("clarabel every step", false), ("unconstrained shortcut", true)] {
-        let mut mpc = new_mpc(shortcut);
+        let mut mpc = new_mpc(shortcut, DEFAULT_MPC_FORCE_LIMIT_N);
         let mut u = vec![0.0; plant.n_commands()];
         let mut i = 0;
         c.bench_function(&format!("mpc step, horizon 20, 4 inputs (double-bump-up states), {label}"), |b| {

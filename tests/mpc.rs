@@ -91,6 +91,7 @@ fn unconstrained_mpc_first_move_is_the_discrete_lqr_law() {
             let norm = want.iter().map(|v| v * v).sum::<f64>().sqrt();
             let err = u.iter().zip(&want).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
             assert_eq!(mpc.stats().solved, 1, "{dm:?} trial {trial}: {:?}", mpc.stats());
+            assert_eq!(mpc.stats().unconstrained, 1, "{dm:?} trial {trial}: no bound is active, so no clarabel call");
             assert!(err <= 1e-6 * norm, "{dm:?} trial {trial}: MPC {u:?} vs LQR {want:?} (rel {:e})", err / norm);
         }
     }
@@ -215,6 +216,8 @@ fn failed_solves_fall_back_to_the_lqr_law_and_are_counted() {
     let s = Scenario::load("single-bump-up").unwrap();
     let plant = plant_of(&s);
     let design = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).unwrap();
+    // The 500 N bound is active on these states, so every step reaches
+    // clarabel (the unconstrained shortcut would solve the others exactly).
     let opts = MpcOptions { max_iterations: 1, force_limit_n: 500.0, sample_time_s: Some(s.sim.dt_s), ..Default::default() };
     let mut mpc = Mpc::new("mpc", &plant, &design, &opts, s.vehicle.rattle_space_m, s.sim.dt_s, None).unwrap();
     let k = mpc.lqr_gain().clone();
@@ -298,13 +301,14 @@ fn solve_time_horizon_20() {
         let ms = |k: &str| 1e3 * st[k];
         eprintln!(
             "{design} design model, horizon 20, 4 inputs: solve time mean {:.3} ms, p50 {:.3} ms, p99 {:.3} ms, \
-             max {:.3} ms; {:.1} iterations/solve; solved {} inaccurate {} failed {}",
+             max {:.3} ms; {:.1} iterations per clarabel solve; solved {} (unconstrained shortcut {}) inaccurate {} failed {}",
             ms("mpc_solve_time_mean_s"),
             ms("mpc_solve_time_p50_s"),
             ms("mpc_solve_time_p99_s"),
             ms("mpc_solve_time_max_s"),
             st["mpc_iterations_mean"],
             st["mpc_solved"],
+            st["mpc_unconstrained"],
             st["mpc_inaccurate"],
             st["mpc_failed"]
         );

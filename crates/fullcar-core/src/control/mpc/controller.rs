@@ -120,8 +120,9 @@ impl MpcOptions {
     }
 }
 
-/// Linear MPC on the LQR's design model, solved by clarabel every sample
-/// (see the [module docs](crate::control::mpc) for the problem).
+/// Linear MPC on the LQR's design model: every sample's QP solved exactly,
+/// in closed form when no bound is active, else by clarabel (see the
+/// [module docs](crate::control::mpc) for the problem).
 ///
 /// ```
 /// use fullcar_core::control::{design_lqr, Controller, LqrSpec, Mpc, MpcOptions};

@@ -1,4 +1,5 @@
-//! Constrained linear MPC, solved by clarabel at every sample.
+//! Constrained linear MPC: at every sample the exact solution of its QP,
+//! in closed form when no bound is active, else by clarabel.
 //!
 //! **Model.** The LQR's design model (`design_model` full or reduced,
 //! `include_actuator_dynamics` on or off: the same [`LqrSpec`](crate::control::LqrSpec)),
@@ -38,9 +39,15 @@
 //! `preview_s > 0` (a look-ahead sensor measures the front road that far
 //! ahead; the only case where the scenario road is read).
 //!
-//! **Solver.** One clarabel solver for the run, updated with `update_q` /
-//! `update_b` (presolve and zero-dropping off so updates are accepted).
-//! Clarabel takes no warm start, so the previous solution is not shifted.
+//! **Solver.** Each sample first computes the QP's minimiser without its
+//! inequalities (a Riccati recursion on the QP's own data, `unconstrained.rs`)
+//! and checks every bound on it; if none is violated, that point is the
+//! QP's exact solution and is applied (counted in
+//! [`MpcStats::unconstrained`]; `MpcOptions::unconstrained_shortcut = false`
+//! turns this off). Otherwise one clarabel solver for the run, updated with
+//! `update_q` / `update_b` (presolve and zero-dropping off so updates are
+//! accepted), solves the QP. Clarabel takes no warm start, so the previous
+//! solution is not shifted.
 //! A solve that is not `Solved` (including `AlmostSolved`) applies the
 //! discrete LQR law clipped to the force limit for that step and is counted
 //! in [`MpcStats`]. The per-step path allocates nothing in this crate (the
@@ -50,19 +57,53 @@
 //!
 //! # Formulation and speed
 //!
-//! The QP keeps the predicted states as variables (the sparse, banded
-//! formulation in `qp.rs`). A condensed formulation (states eliminated with
-//! the prediction matrices, so only `q` and the travel bounds move; 80
-//! command variables, one max-over-the-horizon travel slack per corner) was
-//! built and measured, and is slower with clarabel: its Hessian and every
-//! travel row are dense in the commands, so QDLDL (clarabel's only direct
-//! solver without the `faer-sparse` feature, which would compile a second
-//! faer) factors a denser KKT matrix, and it took 13 interior-point
-//! iterations per solve against 8.7. Mean solve time for horizon 20, full
-//! model, ideal actuator, over one replay of 675 `double-bump-up` states
-//! (release build, one process, 2-core machine shared with other builds,
-//! load average about 8, so absolute times are inflated; the ratios are
-//! the result):
+//! **Unconstrained shortcut.** Without its inequalities (slacks at zero)
+//! the QP is an equality-constrained LQ problem, whose minimiser follows
+//! from a backward Riccati recursion: the gains are fixed (computed once at
+//! construction, stage by stage from the terminal weight), and each sample
+//! runs only the linear part on the filled `q`, `b` and a forward pass,
+//! `O(H n^2)`, about 11 us for horizon 20 (no allocation). If every command
+//! bound and every predicted travel holds there (`b - A z >= 0` on every
+//! inequality row), that point satisfies the QP's KKT conditions with zero
+//! multipliers on those rows (the slack rows take the slack cost's gradient
+//! `rho`), and the QP is strictly convex: it is the solution, and clarabel
+//! is not called. Any violated (or non-finite) row sends the sample to
+//! clarabel. On the shortcut's steps the command equals clarabel's to its
+//! tolerances (largest gap 3e-4 N on a `double-bump-up` run with an 800 N
+//! bound, `tests/mpc.rs`).
+//!
+//! Measured with `cargo bench --bench mpc` (horizon 20, 4 inputs, full
+//! model, ideal actuator, one solve per 1 ms step over a closed-loop
+//! `double-bump-up` run of 6001 steps; release build, one process, 2-core
+//! machine shared with other builds, so absolute times are inflated; the
+//! ratios are the result). Solve time per step (the shortcut's recursion
+//! and bound check, then clarabel if needed):
+//!
+//! | force bound, solver | on the shortcut | mean, ms | p50, ms | p99, ms | heave Wk RMS, m/s^2 |
+//! |---|---|---|---|---|---|
+//! | 3000 N (default), clarabel every step | 0 % | 2.44 | 2.45 | 2.94 | 0.236719154 |
+//! | 3000 N (default), shortcut | 99.5 % | 0.028 | 0.011 | 0.019 | 0.236719146 |
+//! | 1000 N, clarabel every step | 0 % | 2.97 | 2.30 | 7.71 | 0.451479611 |
+//! | 1000 N, shortcut | 85.8 % | 0.466 | 0.011 | 6.48 | 0.451479624 |
+//!
+//! Criterion, one MPC step replaying the default run's states: 2.43 ms
+//! with clarabel every step, 32 us with the shortcut (75x). The heave Wk
+//! RMS moves by 3e-8 relative (solver tolerance). The mean is under 1 ms
+//! while the shortcut takes most steps; the steps where a bound is active
+//! still cost a full clarabel solve (about 2.5 ms here), which sets the p99
+//! once more than 1 % of steps are constrained (the 1000 N row).
+//!
+//! **Clarabel.** The QP keeps the predicted states as variables (the
+//! sparse, banded formulation in `qp.rs`). A condensed formulation (states
+//! eliminated with the prediction matrices, so only `q` and the travel
+//! bounds move; 80 command variables, one max-over-the-horizon travel slack
+//! per corner) was built and measured, and is slower with clarabel: its
+//! Hessian and every travel row are dense in the commands, so QDLDL
+//! (clarabel's only direct solver without the `faer-sparse` feature, which
+//! would compile a second faer) factors a denser KKT matrix, and it took 13
+//! interior-point iterations per solve against 8.7. Mean clarabel solve
+//! time for horizon 20, full model, ideal actuator, over one replay of 675
+//! `double-bump-up` states (load average about 8, inflated times):
 //!
 //! | formulation, settings | mean, ms | iterations |
 //! |---|---|---|
@@ -72,11 +113,15 @@
 //! | condensed, defaults | 17.5 | 13.0 |
 //! | condensed, travel rows as 2-d second-order cones, refinement off | 9.5 | 13.2 |
 //!
-//! Most of a solve is the sparse LDL factorisation (54 % in a profile of
-//! the condensed form), repeated once per iteration plus once for the
-//! initial point. The 1 ms target for horizon 20 is not reached with
-//! clarabel here; `benches/mpc.rs` measures one step and prints the
-//! solve-time distribution (mean, p50, p99) from [`MpcStats`].
+//! A profile of the sparse solve (`perf`, clarabel every step) puts 56 % in
+//! QDLDL's numeric factorisation and 21 % in its triangular solves, once
+//! per iteration plus once for the initial point. Further settings, each
+//! against the current ones in the same run (3 s of `double-bump-up` at
+//! 1 ms, 1000 N bound, clarabel every step; mean time ratio, largest change
+//! of the applied command): equilibration off 1.99x with 66 fallbacks
+//! (rejected); all tolerances 1e-7 0.94x, 1.3 N; static regularisation
+//! 1e-7 0.98x, 0.03 N; `max_step_fraction` 0.995 0.95x, 0.1 N. None was
+//! worth its change of the command, so clarabel's settings are unchanged.
 //!
 //! ```
 //! use fullcar_core::control::ControllerSpec;
