@@ -169,3 +169,81 @@ fn add(y: &mut [f64], x: &[f64], s: f64) {
         *yi += s * xi;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The recursion against a dense solve of the equality-constrained QP's
+    //! KKT system built from the QP's own `P`, `A` (an independent route).
+
+    use super::*;
+    use crate::control::{design_lqr, DesignModel, LqrSpec};
+    use crate::model::{build_model, ModelKind};
+    use crate::params::{Actuator, VehicleParams};
+    use crate::sim::Plant;
+    use rand::{Rng, SeedableRng};
+
+    fn dense(m: &clarabel::algebra::CscMatrix<f64>, rows: usize, cols: usize) -> Mat<f64> {
+        let mut d = Mat::zeros(rows, cols);
+        for j in 0..cols {
+            for idx in m.colptr[j]..m.colptr[j + 1] {
+                if m.rowval[idx] < rows {
+                    d[(m.rowval[idx], j)] += m.nzval[idx];
+                }
+            }
+        }
+        d
+    }
+
+    #[test]
+    fn riccati_minimiser_solves_the_kkt_system_and_checks_the_bounds() {
+        let v = VehicleParams::thesis();
+        let plant = Plant::new(build_model(&v, ModelKind::Full, &Actuator::Ideal).unwrap()).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for (dm, act) in [(DesignModel::Full, false), (DesignModel::Reduced(10), false), (DesignModel::Full, true)] {
+            let spec = LqrSpec { design_model: dm, include_actuator_dynamics: act, ..Default::default() };
+            let actuator = if act { Actuator::FirstOrder { bandwidth_hz: 10.0 } } else { Actuator::Ideal };
+            let plant = if act {
+                Plant::new(build_model(&v, ModelKind::Full, &actuator).unwrap()).unwrap()
+            } else {
+                plant.clone()
+            };
+            let design = design_lqr(&v, ModelKind::Full, &actuator, &spec).unwrap();
+            let model = DiscreteModel::new(&design, &plant, 0.01).unwrap();
+            let h = 4;
+            let mut qp = MpcQp::new(&model, h, 1e9, 1e3, 1e5);
+            let mut sc = Unconstrained::new(&model, &qp);
+            let lay = qp.lay;
+            let (nvx, neq) = (lay.x(h) + lay.n, h * lay.n);
+            let x0: Vec<f64> = (0..lay.n).map(|_| rng.random_range(-0.01..0.01)).collect();
+            let w: Vec<f64> = (0..(h + 1) * model.nw).map(|_| rng.random_range(-0.01..0.01)).collect();
+            qp.fill(&x0, &w);
+            assert!(sc.solve(&qp), "{dm:?}: bounds 1e9 N and 1 km must hold");
+            // KKT: [P A'; A 0] [z; y] = [-q; b] on the commands and states.
+            let pu = dense(&qp.p, nvx, nvx);
+            let p = Mat::from_fn(nvx, nvx, |i, j| if i <= j { pu[(i, j)] } else { pu[(j, i)] });
+            let a = dense(&qp.a, neq, nvx);
+            let dim = nvx + neq;
+            let kkt = Mat::from_fn(dim, dim, |i, j| match (i < nvx, j < nvx) {
+                (true, true) => p[(i, j)],
+                (true, false) => a[(j - nvx, i)],
+                (false, true) => a[(i - nvx, j)],
+                (false, false) => 0.0,
+            });
+            let rhs = Mat::from_fn(dim, 1, |i, _| if i < nvx { -qp.q[i] } else { qp.b[i - nvx] });
+            let sol = kkt.partial_piv_lu().solve(&rhs);
+            let scale = (0..nvx).map(|i| sol[(i, 0)].abs()).fold(0.0, f64::max);
+            let err = (0..nvx).map(|i| (sol[(i, 0)] - sc.z()[i]).abs()).fold(0.0, f64::max);
+            assert!(err <= 1e-9 * scale, "{dm:?}, actuator {act}: recursion vs dense KKT {err:e} (scale {scale:e})");
+            assert!(sc.z()[nvx..].iter().all(|e| *e == 0.0), "slacks must be zero");
+            // The same point against a bound it violates.
+            let vmax = sc.z()[..lay.x(1)].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let mut tight = MpcQp::new(&model, h, 0.5 * vmax * FORCE_SCALE_N, 1e3, 1e5);
+            tight.q[..nvx].copy_from_slice(&qp.q[..nvx]);
+            tight.b[..neq].copy_from_slice(&qp.b[..neq]);
+            assert!(!sc.solve(&tight), "{dm:?}: a command bound at half the peak must fail the check");
+            let mut no_travel = MpcQp::new(&model, h, 1e9, 1e-9, 1e5);
+            no_travel.fill(&x0, &w);
+            assert!(!sc.solve(&no_travel), "{dm:?}: a 1e-9 m travel limit must fail the check");
+        }
+    }
+}
