@@ -193,8 +193,9 @@ fn divergent_infeasible_and_failed_design_runs_are_recorded_per_run() {
     let d = tmpdir("failing-runs");
     // One swept path, whole [controller] tables, in this order: passive (ok);
     // Bryson weights on a reduced design model (the LQR design fails); an
-    // MPC allowed one interior-point iteration per QP (its steps fail and
-    // fall back to the LQR law, counted); a PID with absurd gains (the
+    // MPC allowed one interior-point iteration per QP (its steps with an
+    // active bound fail and fall back to the LQR law, counted; the others are
+    // solved exactly without clarabel); a PID with absurd gains (the
     // simulation diverges).
     let sweep = "[base]\n[base.road]\nkind = \"bump\"\nheight_m = 0.05\nstart_s = 0.1\nwidth_s = 0.1\nspeed_mps = 10.0\n\
 [base.sim]\nduration_s = 1.0\ndt_s = 0.002\nlog_rate_hz = 10.0\n\
