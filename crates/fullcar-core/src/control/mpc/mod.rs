@@ -62,36 +62,42 @@
 //! from a backward Riccati recursion: the gains are fixed (computed once at
 //! construction, stage by stage from the terminal weight), and each sample
 //! runs only the linear part on the filled `q`, `b` and a forward pass,
-//! `O(H n^2)`, about 11 us for horizon 20 (no allocation). If every command
-//! bound and every predicted travel holds there (`b - A z >= 0` on every
-//! inequality row), that point satisfies the QP's KKT conditions with zero
-//! multipliers on those rows (the slack rows take the slack cost's gradient
-//! `rho`), and the QP is strictly convex: it is the solution, and clarabel
-//! is not called. Any violated (or non-finite) row sends the sample to
-//! clarabel. On the shortcut's steps the command equals clarabel's to its
-//! tolerances (largest gap 3e-4 N on a `double-bump-up` run with an 800 N
-//! bound, `tests/mpc.rs`).
+//! `O(H n^2)`, then checks every inequality row (a row-major copy of `A`'s
+//! inequality rows): about 8 us for horizon 20, no allocation. If every
+//! command bound and every predicted travel holds there (`b - A z >= 0`),
+//! that point satisfies the QP's KKT conditions with zero multipliers on
+//! those rows (the slack rows take the slack cost's gradient `rho`), and the
+//! QP is strictly convex: it is the solution, and clarabel is not called.
+//! Any violated (or non-finite) row sends the sample to clarabel. On the
+//! shortcut's steps the command equals clarabel's to its tolerances
+//! (largest gap 3e-4 N on a `double-bump-up` run with an 800 N bound,
+//! `tests/mpc.rs`); the recursion matches a dense KKT solve to 1e-9
+//! (`unconstrained.rs`).
 //!
 //! Measured with `cargo bench --bench mpc` (horizon 20, 4 inputs, full
 //! model, ideal actuator, one solve per 1 ms step over a closed-loop
 //! `double-bump-up` run of 6001 steps; release build, one process, 2-core
-//! machine shared with other builds, so absolute times are inflated; the
-//! ratios are the result). Solve time per step (the shortcut's recursion
-//! and bound check, then clarabel if needed):
+//! machine shared with other builds, load average about 4.7, so absolute
+//! times are inflated; the ratios are the result). Solve time per step (the
+//! shortcut's recursion and bound check, then clarabel if needed):
 //!
-//! | force bound, solver | on the shortcut | mean, ms | p50, ms | p99, ms | heave Wk RMS, m/s^2 |
+//! | force bound, solver | steps on the shortcut | mean, ms | p50, ms | p99, ms | heave Wk RMS, m/s^2 |
 //! |---|---|---|---|---|---|
-//! | 3000 N (default), clarabel every step | 0 % | 2.44 | 2.45 | 2.94 | 0.236719154 |
-//! | 3000 N (default), shortcut | 99.5 % | 0.028 | 0.011 | 0.019 | 0.236719146 |
-//! | 1000 N, clarabel every step | 0 % | 2.97 | 2.30 | 7.71 | 0.451479611 |
-//! | 1000 N, shortcut | 85.8 % | 0.466 | 0.011 | 6.48 | 0.451479624 |
+//! | 3000 N (default), clarabel every step | 0 % | 2.731 | 2.494 | 6.646 | 0.236719154 |
+//! | 3000 N (default), shortcut | 99.5 % | 0.028 | 0.008 | 0.013 | 0.236719146 |
+//! | 1000 N, clarabel every step | 0 % | 2.502 | 2.248 | 6.539 | 0.451479611 |
+//! | 1000 N, shortcut | 85.8 % | 0.404 | 0.008 | 3.210 | 0.451479624 |
 //!
-//! Criterion, one MPC step replaying the default run's states: 2.43 ms
-//! with clarabel every step, 32 us with the shortcut (75x). The heave Wk
-//! RMS moves by 3e-8 relative (solver tolerance). The mean is under 1 ms
-//! while the shortcut takes most steps; the steps where a bound is active
-//! still cost a full clarabel solve (about 2.5 ms here), which sets the p99
-//! once more than 1 % of steps are constrained (the 1000 N row).
+//! Criterion, one MPC step replaying the default clarabel run's states
+//! (forecast, QP refill and solve): 3.70 ms with clarabel every step, 45.5
+//! us with the shortcut (81x). The heave Wk RMS moves by 3e-8 relative
+//! (solver tolerance). The mean is under 1 ms while the shortcut takes most
+//! steps; a step where a bound is active still costs a full clarabel solve
+//! (about 2.5 ms here, 9-11 iterations: those are the harder QPs), which
+//! sets the p99 once more than 1 % of the steps are constrained (the 1000 N
+//! rows). On the default 10 ms sample the ignored test `solve_time_horizon_20`
+//! saw 397 of 401 samples on the shortcut (full design model) and all 401
+//! (reduced).
 //!
 //! **Clarabel.** The QP keeps the predicted states as variables (the
 //! sparse, banded formulation in `qp.rs`). A condensed formulation (states
@@ -134,6 +140,8 @@
 //! let stats = out.controller_stats.unwrap();
 //! assert_eq!(stats["mpc_failed"], 0.0);
 //! assert!(stats["mpc_solved"] > 0.0);
+//! // Of the solved steps, those with no active bound skipped clarabel.
+//! assert!(stats["mpc_unconstrained"] <= stats["mpc_solved"]);
 //! ```
 
 mod controller;

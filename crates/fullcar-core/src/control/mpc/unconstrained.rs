@@ -50,10 +50,16 @@ pub(crate) struct Unconstrained {
     ginv: Vec<Dense>,
     kv: Vec<Dense>,
     kvt: Vec<Dense>,
-    /// `G_k^-1 g_k` per stage (flat), the candidate `z`, `A z`, scratch.
+    /// The inequality rows of `A` on the command and state columns, by row
+    /// (CSR; the slack columns are zero in the candidate): row `i` is
+    /// `row_ptr[i]..row_ptr[i + 1]`, QP row `eq_rows + i`.
+    eq_rows: usize,
+    row_ptr: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    /// `G_k^-1 g_k` per stage (flat), the candidate `z`, scratch.
     ff: Vec<f64>,
     z: Vec<f64>,
-    az: Vec<f64>,
     p: Vec<f64>,
     t: Vec<f64>,
     g: Vec<f64>,
@@ -89,6 +95,22 @@ impl Unconstrained {
         for v in [&mut s_next, &mut ginv, &mut kv, &mut kvt] {
             v.reverse();
         }
+        let (eq_rows, n_vx) = (h * n, qp.lay.x(h) + n);
+        let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); qp.lay.n_rows() - eq_rows];
+        for j in 0..n_vx {
+            for idx in qp.a.colptr[j]..qp.a.colptr[j + 1] {
+                if let Some(r) = qp.a.rowval[idx].checked_sub(eq_rows) {
+                    rows[r].push((j, qp.a.nzval[idx]));
+                }
+            }
+        }
+        let mut row_ptr = vec![0];
+        let (mut cols, mut vals) = (Vec::new(), Vec::new());
+        for r in &rows {
+            cols.extend(r.iter().map(|e| e.0));
+            vals.extend(r.iter().map(|e| e.1));
+            row_ptr.push(cols.len());
+        }
         Self {
             ad: Dense::from_faer(ad.as_ref()),
             adt: Dense::from_faer(ad.transpose()),
@@ -98,9 +120,12 @@ impl Unconstrained {
             ginv,
             kv,
             kvt,
+            eq_rows,
+            row_ptr,
+            cols,
+            vals,
             ff: vec![0.0; h * m],
             z: vec![0.0; qp.lay.n_var()],
-            az: vec![0.0; qp.lay.n_rows()],
             p: vec![0.0; n],
             t: vec![0.0; n],
             g: vec![0.0; m],
@@ -146,16 +171,10 @@ impl Unconstrained {
             self.z[lay.x(k + 1)..lay.x(k + 1) + n].copy_from_slice(&self.x);
         }
         // Every inequality row (the slacks' columns are zero in z).
-        self.az.fill(0.0);
-        let a = &qp.a;
-        for j in 0..lay.x(h) + n {
-            let zj = self.z[j];
-            for idx in a.colptr[j]..a.colptr[j + 1] {
-                self.az[a.rowval[idx]] += a.nzval[idx] * zj;
-            }
-        }
-        let eq_rows = h * n;
-        b[eq_rows..].iter().zip(&self.az[eq_rows..]).all(|(bi, ai)| bi - ai >= 0.0)
+        b[self.eq_rows..].iter().zip(self.row_ptr.windows(2)).all(|(bi, r)| {
+            let az: f64 = self.cols[r[0]..r[1]].iter().zip(&self.vals[r[0]..r[1]]).map(|(j, a)| a * self.z[*j]).sum();
+            bi - az >= 0.0
+        })
     }
 
     /// The last candidate: commands and states (slacks zero).
