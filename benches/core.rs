@@ -41,6 +41,36 @@ fn numerics(c: &mut Criterion) {
     let sys = build_model(&v, ModelKind::Full, &Actuator::Ideal).expect("model").select_outputs(&["heave", "pitch", "roll"]).expect("outputs");
     c.bench_function("balred 14 -> 10", |b| b.iter(|| balred(black_box(&sys), ReductionOrder::Order(10), BalredMethod::Truncate)));
     c.bench_function("c2d n=14 dt=1ms", |b| b.iter(|| c2d(black_box(&sys), 1e-3)));
+    // The closed loop of compare.py: LQR on the full car, 49 outputs, four
+    // road inputs, 10 s at 1 kHz, first-order hold.
+    let full = build_model(&v, ModelKind::Full, &Actuator::Ideal).expect("model");
+    let d = design_lqr(&v, ModelKind::Full, &Actuator::Ideal, &LqrSpec::default()).expect("design");
+    let plant = Plant::new(full.clone()).expect("plant");
+    let lqr = ControllerSpec::of_kind("lqr").build(&plant, &v, ModelKind::Full, &Actuator::Ideal, 1e-3).expect("lqr");
+    let k = lqr.controller.static_gain(&plant).expect("gain");
+    drop(d);
+    let cmd = plant.command_inputs.clone();
+    let road: Vec<usize> = plant.road_inputs.iter().map(|&(i, _)| i).collect();
+    let bc = fullcar::faer::Mat::from_fn(14, cmd.len(), |i, j| full.b[(i, cmd[j])]);
+    let dc = fullcar::faer::Mat::from_fn(full.ny(), cmd.len(), |i, j| full.d[(i, cmd[j])]);
+    let cl = fullcar::lti::StateSpace::new(
+        &full.a - &bc * &k,
+        fullcar::faer::Mat::from_fn(14, road.len(), |i, j| full.b[(i, road[j])]),
+        &full.c - &dc * &k,
+        fullcar::faer::Mat::from_fn(full.ny(), road.len(), |i, j| full.d[(i, road[j])]),
+    )
+    .expect("closed loop");
+    let t: Vec<f64> = (0..10_001).map(|i| i as f64 * 1e-3).collect();
+    let u = fullcar::faer::Mat::from_fn(road.len(), t.len(), |j, i| {
+        let (t0, ti) = (if j < 2 { 1.0 } else { 1.3 }, t[i]);
+        if (t0..=t0 + 0.5).contains(&ti) { 0.05 * (1.0 - (2.0 * std::f64::consts::PI * (ti - t0) / 0.5).cos()) } else { 0.0 }
+    });
+    c.bench_function("forced_response closed loop 10 s at 1 kHz, 49 outputs (foh)", |b| {
+        b.iter(|| fullcar::lti::forced_response(black_box(&cl), &t, u.as_ref(), None, fullcar::lti::Hold::Foh).expect("response"))
+    });
+    c.bench_function("forced_response_rows (the same, row-major: what Python gets)", |b| {
+        b.iter(|| fullcar::lti::forced_response_rows(black_box(&cl), &t, u.as_ref(), None, fullcar::lti::Hold::Foh).expect("response"))
+    });
 }
 
 const STEPS: usize = 1000;

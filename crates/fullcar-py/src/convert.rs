@@ -61,3 +61,10 @@ pub fn complex_to_py<'py>(py: Python<'py>, v: &[Complex64]) -> Bound<'py, PyArra
 pub fn vec_to_py<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
     v.into_pyarray(py)
 }
+
+/// A row-major `rows x cols` buffer as a 2-D numpy array (moved, not copied).
+pub fn rows_to_py<'py>(py: Python<'py>, data: Vec<f64>, rows: usize, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Array2::from_shape_vec((rows, cols), data)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| crate::FullcarError::new_err(format!("internal error: a {rows}x{cols} result has the wrong size ({e})")))
+}

@@ -1,6 +1,6 @@
 //! Linear-systems functions (python-control names and return orders).
 
-use crate::convert::{complex_to_py, mat, opt_mat, to_py, vec1, vec_to_py};
+use crate::convert::{complex_to_py, mat, opt_mat, rows_to_py, to_py, vec1, vec_to_py};
 use crate::{detached, guarded};
 use fullcar_core::faer::Mat;
 use fullcar_core::lti::{self, BalredMethod, GramKind, Hold, ReductionOrder, StateSpace};
@@ -190,8 +190,10 @@ fn forced_response<'py>(
     };
     let sys = guarded(|| ss(&a, &b, &c, &d))?;
     let (t, u, x0) = (vec1(&t), mat(&u), x0.as_ref().map(vec1));
-    let r = detached(py, || lti::forced_response(&sys, &t, u.as_ref(), x0.as_deref(), h))?;
-    Ok((to_py(py, &r.states), to_py(py, &r.outputs)))
+    let r = detached(py, || lti::forced_response_rows(&sys, &t, u.as_ref(), x0.as_deref(), h))?;
+    // Row-major buffers become the numpy arrays without a copy.
+    let nt = t.len();
+    Ok((rows_to_py(py, r.states, sys.nx(), nt)?, rows_to_py(py, r.outputs, sys.ny(), nt)?))
 }
 
 /// Eigenvalues of A (balanced first).

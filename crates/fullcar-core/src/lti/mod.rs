@@ -31,6 +31,8 @@ mod freqresp;
 mod gram;
 mod hinf;
 mod minreal;
+mod output_blocks;
+pub(crate) use output_blocks::OutputBlocks;
 
 pub use balred::{balred, hsvd, BalredMethod, BalredResult, ReductionOrder, HSV_RANK_TOL, STABILITY_MARGIN};
 pub use c2d::{c2d, expm};
@@ -43,4 +45,4 @@ pub use gram::{gram, gram_factor, GramKind};
 pub use hinf::{hinf_norm, HinfNorm};
 pub use minreal::{minreal, MinrealResult};
 mod timeresp;
-pub use timeresp::{forced_response, ForcedResponse, Hold};
+pub use timeresp::{forced_response, forced_response_rows, ForcedResponse, ForcedResponseRows, Hold};

@@ -2,6 +2,7 @@
 //! computed exactly by the matrix exponential (python-control's
 //! `forced_response`).
 
+use super::output_blocks::{OutputBlocks, Rows};
 use super::{c2d::expm, check, ColMajor, StateSpace};
 use crate::error::{Error, Result};
 use faer::Mat;
@@ -28,6 +29,19 @@ pub struct ForcedResponse {
     pub outputs: Mat<f64>,
 }
 
+/// The response as row-major buffers (C order, numpy's default layout):
+/// state `i` at time `k` is `states[i * nt + k]`, output `i` at time `k`
+/// is `outputs[i * nt + k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForcedResponseRows {
+    /// Time points, s.
+    pub time_s: Vec<f64>,
+    /// States, `nx x nt` row-major.
+    pub states: Vec<f64>,
+    /// Outputs, `ny x nt` row-major.
+    pub outputs: Vec<f64>,
+}
+
 /// Simulates `sys` (continuous time) from `x0` under inputs `u` (`nu x nt`)
 /// at the uniformly spaced times `t` (first point any value, spacing
 /// checked to 1e-9 relative). Exact for inputs that are piecewise constant
@@ -50,6 +64,36 @@ pub fn forced_response(
     x0: Option<&[f64]>,
     hold: Hold,
 ) -> Result<ForcedResponse> {
+    let r = forced_response_rows(sys, t, u, x0, hold)?;
+    let nt = t.len();
+    Ok(ForcedResponse {
+        states: Mat::from_fn(sys.nx(), nt, |i, k| r.states[i * nt + k]),
+        outputs: Mat::from_fn(sys.ny(), nt, |i, k| r.outputs[i * nt + k]),
+        time_s: r.time_s,
+    })
+}
+
+/// [`forced_response`] into row-major buffers ([`ForcedResponseRows`]): the
+/// states are written as they are computed and the outputs formed in
+/// blocks of samples, with no intermediate matrices (the layout the Python
+/// binding hands to numpy without a transpose).
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::{forced_response_rows, Hold, StateSpace};
+/// let sys = StateSpace::new(mat![[-1.0]], mat![[1.0]], mat![[2.0]], mat![[0.0]]).unwrap();
+/// let t: Vec<f64> = (0..11).map(|k| k as f64 * 0.1).collect();
+/// let u = faer::Mat::from_fn(1, 11, |_, _| 1.0);
+/// let r = forced_response_rows(&sys, &t, u.as_ref(), None, Hold::Zoh).unwrap();
+/// assert!((r.outputs[10] - 2.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-14);
+/// ```
+pub fn forced_response_rows(
+    sys: &StateSpace,
+    t: &[f64],
+    u: faer::MatRef<'_, f64>,
+    x0: Option<&[f64]>,
+    hold: Hold,
+) -> Result<ForcedResponseRows> {
     if sys.dt_s.is_some() {
         return Err(Error::Dimension("forced_response takes a continuous-time system".into()));
     }
@@ -104,23 +148,29 @@ pub fn forced_response(
     let b1 = |i: usize, j: usize| if hold == Hold::Foh { e[(i, n + m + j)] } else { 0.0 };
     let b0 = ColMajor::from_faer(Mat::from_fn(n, m, |i, j| e[(i, n + j)] - b1(i, j)).as_ref());
     let b1 = ColMajor::from_faer(Mat::from_fn(n, m, b1).as_ref());
-    // Inputs and states stored one time point after the other.
+    // Inputs one time point after the other; states and outputs row-major.
     let uc: Vec<f64> = (0..nt).flat_map(|k| (0..m).map(move |j| (j, k))).map(|(j, k)| u[(j, k)]).collect();
-    let mut xs = vec![0.0; n * nt];
-    xs[..n].copy_from_slice(&x);
-    for k in 0..nt - 1 {
-        let (done, next) = xs.split_at_mut((k + 1) * n);
-        let (xk, next) = (&done[k * n..], &mut next[..n]);
-        let (u0, u1) = (&uc[k * m..(k + 1) * m], &uc[(k + 1) * m..(k + 2) * m]);
-        ad.mul_to(xk, next);
-        b0.mul_add(u0, next);
-        if hold == Hold::Foh {
-            b1.mul_add(u1, next);
+    let mut states = vec![0.0; n * nt];
+    let mut outputs = vec![0.0; p * nt];
+    let mut blocks = OutputBlocks::new(sys.c.as_ref(), sys.d.as_ref());
+    let mut sink = Rows { data: &mut outputs, cols: nt };
+    let (mut xk, mut next) = (x, vec![0.0; n]);
+    for k in 0..nt {
+        for (i, v) in xk.iter().enumerate() {
+            states[i * nt + k] = *v;
         }
+        let u0 = &uc[k * m..(k + 1) * m];
+        blocks.push(xk.iter().copied(), u0, &mut sink);
+        if k + 1 == nt {
+            break;
+        }
+        ad.mul_to(&xk, &mut next);
+        b0.mul_add(u0, &mut next);
+        if hold == Hold::Foh {
+            b1.mul_add(&uc[(k + 1) * m..(k + 2) * m], &mut next);
+        }
+        std::mem::swap(&mut xk, &mut next);
     }
-    let states = faer::MatRef::from_column_major_slice(&xs, n, nt).to_owned();
-    let mut outputs = Mat::zeros(p, nt);
-    faer::linalg::matmul::matmul(outputs.as_mut(), faer::Accum::Replace, sys.c.as_ref(), states.as_ref(), 1.0, faer::Par::Seq);
-    faer::linalg::matmul::matmul(outputs.as_mut(), faer::Accum::Add, sys.d.as_ref(), u, 1.0, faer::Par::Seq);
-    Ok(ForcedResponse { time_s: t.to_vec(), states, outputs })
+    blocks.flush(&mut sink);
+    Ok(ForcedResponseRows { time_s: t.to_vec(), states, outputs })
 }

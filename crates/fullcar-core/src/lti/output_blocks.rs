@@ -1,0 +1,163 @@
+//! Outputs `y = C x + D w` of a long time series, formed a block of
+//! samples at a time.
+//!
+//! Forming `y` per sample is a `ny x (nx + nw)` matrix-vector product per
+//! step. Instead the states and inputs of the last [`BLOCK`] samples are
+//! kept in a small source-major buffer that stays in L1, and each output's
+//! series is extended a block at a time by the nonzero terms of its rows of
+//! `C` and `D` (for the car's outputs one to four terms each). The inner
+//! loops run along time, so they vectorise; nothing of the run's length is
+//! stored besides the result.
+//!
+//! Each sample is `sum_j c_ij x_j + sum_j d_ij w_j` accumulated from zero in
+//! that order (ascending `j`, states first), skipping zero coefficients:
+//! the same value on every target.
+
+use faer::MatRef;
+
+/// Samples per block.
+pub(crate) const BLOCK: usize = 256;
+
+/// Where a block of an output's series goes.
+pub(crate) trait OutputSink {
+    /// The zero-filled destination of samples `start..start + len` of output `i`.
+    fn block(&mut self, i: usize, start: usize, len: usize) -> &mut [f64];
+}
+
+/// One series per output, extended block by block.
+impl OutputSink for Vec<Vec<f64>> {
+    fn block(&mut self, i: usize, _start: usize, len: usize) -> &mut [f64] {
+        let series = &mut self[i];
+        let at = series.len();
+        series.resize(at + len, 0.0);
+        &mut series[at..]
+    }
+}
+
+/// Row-major `ny x cols` storage (output `i` at `data[i * cols..]`), zero-filled.
+pub(crate) struct Rows<'a> {
+    pub data: &'a mut [f64],
+    pub cols: usize,
+}
+
+impl OutputSink for Rows<'_> {
+    fn block(&mut self, i: usize, start: usize, len: usize) -> &mut [f64] {
+        let at = i * self.cols + start;
+        &mut self.data[at..at + len]
+    }
+}
+
+/// The block buffer of sources (states then inputs) and the output terms.
+pub(crate) struct OutputBlocks {
+    /// Per output, its terms `(source, coefficient)`; source `j < nx` is
+    /// state `j`, `nx + j` input `j`.
+    terms: Vec<Vec<(usize, f64)>>,
+    /// Sources of the current block, `sources[s * BLOCK + k]`.
+    sources: Vec<f64>,
+    fill: usize,
+    flushed: usize,
+}
+
+impl OutputBlocks {
+    /// Blocks for `y = C x + D w`.
+    pub fn new(c: MatRef<'_, f64>, d: MatRef<'_, f64>) -> Self {
+        let (nx, nw) = (c.ncols(), d.ncols());
+        let terms = (0..c.nrows())
+            .map(|i| {
+                let states = (0..nx).map(|j| (j, c[(i, j)]));
+                let inputs = (0..nw).map(|j| (nx + j, d[(i, j)]));
+                states.chain(inputs).filter(|&(_, a)| a != 0.0).collect()
+            })
+            .collect();
+        Self { terms, sources: vec![0.0; (nx + nw) * BLOCK], fill: 0, flushed: 0 }
+    }
+
+    /// Adds the sample with state `x` and input `w`; a full block is
+    /// written to `sink`.
+    #[inline(always)]
+    pub fn push(&mut self, x: impl Iterator<Item = f64>, w: &[f64], sink: &mut impl OutputSink) {
+        let k = self.fill;
+        for (j, v) in x.chain(w.iter().copied()).enumerate() {
+            self.sources[j * BLOCK + k] = v;
+        }
+        self.fill += 1;
+        if self.fill == BLOCK {
+            self.flush(sink);
+        }
+    }
+
+    /// Writes the buffered samples' outputs to `sink`.
+    pub fn flush(&mut self, sink: &mut impl OutputSink) {
+        let n = self.fill;
+        if n == 0 {
+            return;
+        }
+        for (i, terms) in self.terms.iter().enumerate() {
+            let acc = sink.block(i, self.flushed, n);
+            accumulate(terms, &self.sources, acc);
+        }
+        self.flushed += n;
+        self.fill = 0;
+    }
+}
+
+/// `acc += sum a * source` over `terms`, 4 lanes wide where the CPU has AVX
+/// (chosen at run time; separate multiplies and adds, so the same bits).
+fn accumulate(terms: &[(usize, f64)], sources: &[f64], acc: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU reports AVX.
+        unsafe { accumulate_avx(terms, sources, acc) };
+        return;
+    }
+    accumulate_kernel(terms, sources, acc);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn accumulate_avx(terms: &[(usize, f64)], sources: &[f64], acc: &mut [f64]) {
+    accumulate_kernel(terms, sources, acc);
+}
+
+#[inline(always)]
+fn accumulate_kernel(terms: &[(usize, f64)], sources: &[f64], acc: &mut [f64]) {
+    let n = acc.len();
+    for &(s, a) in terms {
+        for (y, v) in acc.iter_mut().zip(&sources[s * BLOCK..s * BLOCK + n]) {
+            *y += a * v;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    #[test]
+    fn series_and_rows_sinks_give_c_x_plus_d_w_across_blocks() {
+        let (nx, nw, ny) = (3, 2, 4);
+        let c = Mat::from_fn(ny, nx, |i, j| if (i + j) % 2 == 0 { (i as f64) - 0.5 * j as f64 } else { 0.0 });
+        let d = Mat::from_fn(ny, nw, |i, j| if i == j { 2.0 } else { 0.0 });
+        let samples = 2 * BLOCK + 7;
+        let xs: Vec<[f64; 3]> = (0..samples).map(|k| [k as f64, (k as f64).sin(), 1.0 / (1.0 + k as f64)]).collect();
+        let ws: Vec<[f64; 2]> = (0..samples).map(|k| [(k % 5) as f64, -(k as f64).sqrt()]).collect();
+        let (mut series, mut data) = (vec![Vec::new(); ny], vec![0.0; ny * samples]);
+        let (mut a, mut b) = (OutputBlocks::new(c.as_ref(), d.as_ref()), OutputBlocks::new(c.as_ref(), d.as_ref()));
+        let mut rows = Rows { data: &mut data, cols: samples };
+        for k in 0..samples {
+            a.push(xs[k].iter().copied(), &ws[k], &mut series);
+            b.push(xs[k].iter().copied(), &ws[k], &mut rows);
+        }
+        a.flush(&mut series);
+        b.flush(&mut rows);
+        for i in 0..ny {
+            assert_eq!(series[i].len(), samples);
+            assert_eq!(series[i][..], data[i * samples..(i + 1) * samples]);
+            for k in 0..samples {
+                let want: f64 = (0..nx).map(|j| c[(i, j)] * xs[k][j]).sum::<f64>() + (0..nw).map(|j| d[(i, j)] * ws[k][j]).sum::<f64>();
+                assert!((series[i][k] - want).abs() <= 1e-12 * (1.0 + want.abs()), "y{i}[{k}] = {} want {want}", series[i][k]);
+            }
+        }
+    }
+}
