@@ -13,13 +13,26 @@ never read without its accuracy.
 Needs the fullcar module (``pip install ./crates/fullcar-py``), numpy,
 scipy, control>=0.10 and slycot. The numbers in BENCHMARKS.md come from
 this script; the README quotes only their ratios.
+
+BLAS threads: the references run on OpenBLAS, whose worker threads make
+these small problems many times slower on a 2-core machine (measured here:
+``control.care`` n = 14 8 ms with the default threads, 0.5 ms with one;
+``control.forced_response`` 150 ms vs 37 ms). Each reference is given its
+best setting, one BLAS thread, unless ``FULLCAR_BENCH_BLAS_THREADS`` (or
+``OPENBLAS_NUM_THREADS`` itself) says otherwise; fullcar does not use BLAS.
 """
 
 from __future__ import annotations
 
+import os
+
+# Before numpy/scipy/slycot load OpenBLAS (see the module docs).
+_threads = os.environ.get("FULLCAR_BENCH_BLAS_THREADS", os.environ.get("OPENBLAS_NUM_THREADS", "1"))
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = _threads
+
 import argparse
 import json
-import os
 import platform
 import statistics
 import time
@@ -198,6 +211,7 @@ def main() -> None:
                  "ratio": float("nan"), "accuracy": f"{n_runs / t_sweep:.0f} runs/s"})
 
     print()
+    print(f"BLAS threads of the references: {os.environ['OPENBLAS_NUM_THREADS']}")
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} logical cores, "
           f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
           f"control {control.__version__}, fullcar {fullcar.__version__}")

@@ -17,7 +17,7 @@
 
 use super::Controller;
 use crate::error::{Error, Result};
-use crate::lti::{c2d, care, StateSpace};
+use crate::lti::{c2d, care, ColMajor, StateSpace};
 use crate::sim::Plant;
 use faer::Mat;
 
@@ -48,20 +48,19 @@ pub const ROAD_TIME_CONSTANT_S: f64 = 1.0;
 pub struct Lqg {
     name: String,
     /// Discrete filter: `xh+ = phi xh + gamma_u u + gamma_y (y - D u_prev)`.
-    phi: Vec<f64>,
-    gamma_u: Vec<f64>,
-    gamma_y: Vec<f64>,
+    phi: ColMajor,
+    gamma_u: ColMajor,
+    gamma_y: ColMajor,
     /// `D` of the sensors w.r.t. the commands.
-    d_yu: Vec<f64>,
-    /// Gain on the estimate (zero on the road states).
-    k: Vec<f64>,
+    d_yu: ColMajor,
+    /// Minus the gain on the estimate (zero on the road states).
+    minus_k: ColMajor,
     sensor_rows: Vec<usize>,
-    ne: usize,
-    nu: usize,
-    ns: usize,
     xh: Vec<f64>,
     xn: Vec<f64>,
     u_prev: Vec<f64>,
+    /// `D u_prev` of the sensors.
+    dy: Vec<f64>,
     innov: Vec<f64>,
     /// The estimator gain `L` (continuous time).
     pub l: Mat<f64>,
@@ -115,27 +114,23 @@ impl Lqg {
         let bu_in = Mat::from_fn(ne, nu + ns, |i, j| if j < nu { b[(i, j)] } else { l[(i, j - nu)] });
         let obs = StateSpace::new(a_obs, bu_in, Mat::zeros(0, ne), Mat::zeros(0, nu + ns))?;
         let disc = c2d(&obs, dt_s)?;
-        let flat = |m: &Mat<f64>, c0: usize, nc: usize| -> Vec<f64> {
-            (0..m.nrows()).flat_map(|i| (c0..c0 + nc).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect()
-        };
+        let cols = |m: &Mat<f64>, c0: usize, nc: usize| ColMajor::from_faer(m.as_ref().subcols(c0, nc));
         if k_named.nrows() != nu || k_named.ncols() != nx {
             return Err(Error::Dimension(format!("LQG gain is {}x{}, expected {nu}x{nx}", k_named.nrows(), k_named.ncols())));
         }
-        let k_aug = Mat::from_fn(nu, ne, |i, j| if j < nx { k_named[(i, j)] } else { 0.0 });
+        let minus_k = Mat::from_fn(nu, ne, |i, j| if j < nx { -k_named[(i, j)] } else { 0.0 });
         Ok(Self {
             name: name.to_string(),
-            phi: flat(&disc.a, 0, ne),
-            gamma_u: flat(&disc.b, 0, nu),
-            gamma_y: flat(&disc.b, nu, ns),
-            d_yu: flat(&d_yu, 0, nu),
-            k: flat(&k_aug, 0, ne),
+            phi: cols(&disc.a, 0, ne),
+            gamma_u: cols(&disc.b, 0, nu),
+            gamma_y: cols(&disc.b, nu, ns),
+            d_yu: cols(&d_yu, 0, nu),
+            minus_k: cols(&minus_k, 0, ne),
             sensor_rows,
-            ne,
-            nu,
-            ns,
             xh: vec![0.0; ne],
             xn: vec![0.0; ne],
             u_prev: vec![0.0; nu],
+            dy: vec![0.0; ns],
             innov: vec![0.0; ns],
             l,
         })
@@ -156,24 +151,18 @@ impl Controller for Lqg {
         self.u_prev.fill(0.0);
     }
     fn update(&mut self, _t_s: f64, _x: &[f64], y: &[f64], u: &mut [f64]) {
-        let (ne, nu, ns) = (self.ne, self.nu, self.ns);
-        for (i, ui) in u.iter_mut().enumerate().take(nu) {
-            *ui = -self.k[i * ne..(i + 1) * ne].iter().zip(&self.xh).map(|(a, b)| a * b).sum::<f64>();
-        }
-        for i in 0..ns {
-            let dy: f64 = self.d_yu[i * nu..(i + 1) * nu].iter().zip(&self.u_prev).map(|(a, b)| a * b).sum();
-            self.innov[i] = y[self.sensor_rows[i]] - dy;
+        self.minus_k.mul_to(&self.xh, u);
+        self.d_yu.mul_to(&self.u_prev, &mut self.dy);
+        for ((e, &row), dy) in self.innov.iter_mut().zip(&self.sensor_rows).zip(&self.dy) {
+            *e = y[row] - dy;
         }
     }
     fn applied(&mut self, u: &[f64]) {
-        let (ne, nu, ns) = (self.ne, self.nu, self.ns);
-        for i in 0..ne {
-            let mut v: f64 = self.phi[i * ne..(i + 1) * ne].iter().zip(&self.xh).map(|(a, b)| a * b).sum();
-            v += self.gamma_u[i * nu..(i + 1) * nu].iter().zip(u).map(|(a, b)| a * b).sum::<f64>();
-            v += self.gamma_y[i * ns..(i + 1) * ns].iter().zip(&self.innov).map(|(a, b)| a * b).sum::<f64>();
-            self.xn[i] = v;
-        }
+        self.phi.mul_to(&self.xh, &mut self.xn);
+        self.gamma_u.mul_add(u, &mut self.xn);
+        self.gamma_y.mul_add(&self.innov, &mut self.xn);
         std::mem::swap(&mut self.xh, &mut self.xn);
+        let nu = self.u_prev.len();
         self.u_prev.copy_from_slice(&u[..nu]);
     }
 }
