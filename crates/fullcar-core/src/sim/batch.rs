@@ -15,6 +15,16 @@
 //! equals the one-by-one result up to the rounding of the products' order
 //! (tested to 1e-12 relative). A lane that diverges fails alone.
 //!
+//! **Speed.** Measured against [`simulate`](super::simulate) one run after
+//! the other (BENCHMARKS.md, "engine only"), the batch is not faster: a run
+//! that logs all 49 outputs at every sample spends most of its time in
+//! work that is per run in either form (road sampling, limits, the output
+//! log and its fresh memory), and the one-by-one products already run 4
+//! lanes wide over the rows with register accumulators. Sweeps therefore
+//! use the one-by-one loop ([`run_batch`](crate::scenario::run_batch));
+//! this engine stays for callers that step many equal-structure runs in
+//! lockstep, and as the measured baseline of that design.
+//!
 //! ```
 //! use fullcar_core::control::ControllerSpec;
 //! use fullcar_core::model::build_model;

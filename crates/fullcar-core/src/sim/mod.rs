@@ -14,6 +14,8 @@
 //!    the road evaluated at `t_k`, `t_k + dt/2`, `t_k + dt`.
 //!
 //! No allocation happens inside the loop: every buffer is sized first.
+//! [`ClosedLoop`] is one step of this loop (steps 1-2 and 4) for callers
+//! that drive the loop themselves; [`simulate`] adds the road and the log.
 
 pub mod batch;
 mod closed_loop;
