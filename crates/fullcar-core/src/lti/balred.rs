@@ -2,7 +2,8 @@
 //! method), with the unstable part split off and kept exactly.
 
 use super::dense::{blockdiag, continuous, eigenvalues, hcat, validate, vcat};
-use super::gram::{gram_of, psd_factor, GramKind};
+use super::gram::{gram_with, sqrt_factor, stable_schur, GramKind};
+use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
 use super::StateSpace;
 use crate::error::{Error, Result};
@@ -103,8 +104,17 @@ fn real_invariant_basis(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) 
     Ok(svd.U().submatrix(0, 0, n, k).to_owned())
 }
 
-fn split(sys: &StateSpace) -> Result<Split> {
+/// The split of `sys` and, when the system is stable (no split needed), the
+/// balanced Schur form of `A`, whose diagonal decided that and which the
+/// gramians reuse.
+fn split(sys: &StateSpace) -> Result<(Split, Option<BalancedSchur>)> {
     let n = sys.nx();
+    let schur = BalancedSchur::new(sys.a.as_ref())?;
+    if schur.eigenvalues().into_iter().all(is_stable) {
+        let (s, u) = (sys.clone(), StateSpace::new(Mat::zeros(0, 0), Mat::zeros(0, sys.nu()), Mat::zeros(sys.ny(), 0), sys.d.clone())?);
+        let id = Mat::<f64>::identity(n, n);
+        return Ok((Split { s, u, t: id.clone(), t_inv: id }, Some(schur)));
+    }
     let n_stable = eigenvalues("A", sys.a.as_ref())?.into_iter().filter(|&p| is_stable(p)).count();
     let (ns, t, t_inv) = if n_stable == n || n_stable == 0 {
         (n_stable, Mat::<f64>::identity(n, n), Mat::<f64>::identity(n, n))
@@ -131,7 +141,7 @@ fn split(sys: &StateSpace) -> Result<Split> {
         let tc = t.as_ref().submatrix(0, r0, n, k);
         StateSpace::new(ti * &sys.a * tc, ti * &sys.b, &sys.c * tc, sys.d.clone())
     };
-    Ok(Split { s: part(0, ns)?, u: part(ns, n - ns)?, t, t_inv })
+    Ok((Split { s: part(0, ns)?, u: part(ns, n - ns)?, t, t_inv }, None))
 }
 
 /// Square-root balancing data of a stable system: `Lo' Lc = U diag(hsv) V'`.
@@ -143,14 +153,20 @@ struct Balancing {
     hsv: Vec<f64>,
 }
 
-fn balancing(s: &StateSpace) -> Result<Balancing> {
+/// `schur`: the balanced Schur form of `s.a` if already computed.
+fn balancing(s: &StateSpace, schur: Option<BalancedSchur>) -> Result<Balancing> {
     let n = s.nx();
     if n == 0 {
         let z = Mat::zeros(0, 0);
         return Ok(Balancing { lc: z.clone(), lo: z.clone(), u: z.clone(), v: z, hsv: Vec::new() });
     }
-    let lc = psd_factor(gram_of(s.a.as_ref(), s.b.as_ref(), GramKind::Controllability)?.as_ref())?;
-    let lo = psd_factor(gram_of(s.a.as_ref(), s.c.as_ref(), GramKind::Observability)?.as_ref())?;
+    let schur = match schur {
+        Some(f) => f,
+        None => stable_schur(s.a.as_ref())?,
+    };
+    let a = s.a.as_ref();
+    let lc = sqrt_factor(gram_with(&schur, a, s.b.as_ref(), GramKind::Controllability)?.as_ref())?;
+    let lo = sqrt_factor(gram_with(&schur, a, s.c.as_ref(), GramKind::Observability)?.as_ref())?;
     let m = lo.transpose() * &lc;
     let svd = m.svd().map_err(|e| Error::Numerical(format!("SVD of Lo' Lc: {e:?}")))?;
     let hsv = (0..n).map(|i| svd.S()[i]).collect();
@@ -178,7 +194,8 @@ fn balancing(s: &StateSpace) -> Result<Balancing> {
 pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
     validate(sys)?;
     continuous(sys)?;
-    Ok(balancing(&split(sys)?.s)?.hsv)
+    let (sp, schur) = split(sys)?;
+    Ok(balancing(&sp.s, schur)?.hsv)
 }
 
 /// Model reduction by balancing (square-root method, Tombs & Postlethwaite
@@ -188,8 +205,10 @@ pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
 ///    split off exactly by a block-diagonalising transform `T = [V_s, V_u]`
 ///    built from real orthonormal bases of the stable and unstable invariant
 ///    subspaces (two reordered complex Schur forms) and kept unchanged.
-/// 2. For the stable part, `P = Lc Lc'`, `Q = Lo Lo'` ([`crate::lti::gram_factor`]
-///    factors), `Lo' Lc = U diag(hsv) V'`; the balancing projections are
+/// 2. For the stable part, `P = Lc Lc'`, `Q = Lo Lo'` (Cholesky factors of
+///    the gramians, which share one Schur form of `A`; the
+///    [`crate::lti::gram_factor`] factors where a gramian is only
+///    semidefinite), `Lo' Lc = U diag(hsv) V'`; the balancing projections are
 ///    `T_l = S^-1/2 U' Lo'`, `T_r = Lc V S^-1/2`.
 /// 3. [`BalredMethod::Truncate`] keeps the first `r_s` balanced states;
 ///    [`BalredMethod::MatchDc`] balances the whole minimal part (HSVs above
@@ -228,9 +247,9 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
             return Err(Error::invalid("order", format!("must be <= nx = {n}"), r as f64));
         }
     }
-    let sp = split(sys)?;
+    let (sp, schur) = split(sys)?;
     let (ns, n_unstable) = (sp.s.nx(), sp.u.nx());
-    let bal = balancing(&sp.s)?;
+    let bal = balancing(&sp.s, schur)?;
     let hsv = bal.hsv.clone();
     let rank = hsv.iter().filter(|&&h| h > HSV_RANK_TOL * hsv[0]).count();
     let wanted = match spec {

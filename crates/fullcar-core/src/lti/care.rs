@@ -42,7 +42,8 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::hamiltonian;
 use crate::lti::check;
-use crate::lti::lyap::lyap;
+use crate::lti::dense::fro;
+use crate::lti::lyap::BalancedSchur;
 use crate::lti::riccati::{
     ratio, solve, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
 };
@@ -93,16 +94,24 @@ impl Equation for Care {
         let quad = &xbn * &k;
         let at_x = p.a.transpose() * x;
         let res = check::symmetrize((&at_x + at_x.transpose() - &quad + &p.q).as_ref());
-        let den = p.q.norm_l2() + 2.0 * p.a.norm_l2() * x.norm_l2() + quad.norm_l2();
-        Ok(Eval { rel: ratio(res.norm_l2(), den), k, res })
+        let den = fro(p.q.as_ref()) + 2.0 * fro(p.a.as_ref()) * fro(x) + fro(quad.as_ref());
+        Ok(Eval { rel: ratio(fro(res.as_ref()), den), k, res })
     }
 
-    fn closed_loop_lyap(&self, acl: MatRef<'_, f64>, rhs: MatRef<'_, f64>) -> Result<Mat<f64>> {
-        Ok(lyap(acl.transpose(), rhs)?.x)
+    /// `Acl` and its balanced Schur form (shared by the refinement step and
+    /// the condition estimate at the same `X`).
+    type Lin = (Mat<f64>, BalancedSchur);
+
+    fn prepare(&self, acl: MatRef<'_, f64>) -> Result<Self::Lin> {
+        Ok((acl.to_owned(), BalancedSchur::new(acl)?))
+    }
+
+    fn closed_loop_lyap(&self, (acl, schur): &Self::Lin, rhs: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        Ok(schur.continuous(acl.as_ref(), rhs, true)?.x)
     }
 
     fn condition_slope(&self, x_norm: f64) -> f64 {
-        2.0 * self.0.a_n.norm_l2() + self.0.g.norm_l2() * x_norm
+        2.0 * fro(self.0.a_n.as_ref()) + fro(self.0.g.as_ref()) * x_norm
     }
 
     fn stable(&self, l: Complex64) -> bool {
@@ -115,7 +124,7 @@ fn schur_method(p: &Problem) -> Result<Mat<f64>> {
     let n = p.a.nrows();
     let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref());
     let mut s = complex_schur(h.as_ref())?;
-    let tol = BOUNDARY_TOL * h.norm_l2();
+    let tol = BOUNDARY_TOL * fro(h.as_ref());
     if let Some(l) = s.eigenvalues().into_iter().find(|l| l.re.abs() <= tol) {
         return Err(Error::NoSolution(format!(
             "the Hamiltonian has eigenvalue {} on the imaginary axis to working precision \

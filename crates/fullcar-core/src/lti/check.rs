@@ -84,11 +84,25 @@ pub fn min_eigenvalue(name: &str, m: MatRef<'_, f64>) -> Result<f64> {
     Ok(ev.first().copied().unwrap_or(0.0))
 }
 
+/// Whether the Cholesky factorisation of `sym(m) + shift I` exists: a cheap
+/// sufficient test (up to rounding, `lmin(m) > -shift`) tried before the
+/// eigenvalues, which are only computed when it fails (and name `lmin`).
+fn cholesky_ok(m: MatRef<'_, f64>, shift: f64) -> bool {
+    let mut s = symmetrize(m);
+    for i in 0..s.nrows() {
+        s[(i, i)] += shift;
+    }
+    s.llt(Side::Lower).is_ok()
+}
+
 /// Fails unless `m` is symmetric positive semidefinite (eigenvalues >= -tol * ||m||).
 pub fn positive_semidefinite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()> {
     symmetric(name, m, tol)?;
-    let lmin = min_eigenvalue(name, m)?;
     let scale = max_abs(m).max(f64::MIN_POSITIVE);
+    if cholesky_ok(m, 0.5 * tol * scale) {
+        return Ok(()); // lmin > -tol * scale / 2 - rounding
+    }
+    let lmin = min_eigenvalue(name, m)?;
     if lmin < -tol * scale {
         return Err(Error::NotDefinite(format!(
             "{name} must be positive semidefinite: smallest eigenvalue is {lmin:e}"
@@ -100,8 +114,11 @@ pub fn positive_semidefinite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result
 /// Fails unless `m` is symmetric positive definite (eigenvalues > tol * ||m||).
 pub fn positive_definite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()> {
     symmetric(name, m, tol)?;
-    let lmin = min_eigenvalue(name, m)?;
     let scale = max_abs(m).max(f64::MIN_POSITIVE);
+    if cholesky_ok(m, -2.0 * tol * scale) {
+        return Ok(()); // lmin > 2 tol * scale - rounding
+    }
+    let lmin = min_eigenvalue(name, m)?;
     if lmin <= tol * scale {
         return Err(Error::NotDefinite(format!(
             "{name} must be positive definite: smallest eigenvalue is {lmin:e}"

@@ -95,7 +95,13 @@ impl Equation for Dare {
         Ok(Eval { rel: ratio(res.norm_l2(), den), k, res })
     }
 
-    fn closed_loop_lyap(&self, acl: MatRef<'_, f64>, rhs: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    type Lin = Mat<f64>;
+
+    fn prepare(&self, acl: MatRef<'_, f64>) -> Result<Self::Lin> {
+        Ok(acl.to_owned())
+    }
+
+    fn closed_loop_lyap(&self, acl: &Self::Lin, rhs: MatRef<'_, f64>) -> Result<Mat<f64>> {
         Ok(dlyap(acl.transpose(), rhs)?.x)
     }
 

@@ -12,6 +12,39 @@ pub(crate) fn norm1(m: MatRef<'_, f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Frobenius norm by a plain sum of squares (faer's scaled `norm_l2` is
+/// several times slower on small matrices); falls back to `norm_l2` when
+/// the sum overflows or underflows.
+pub(crate) fn fro<T>(m: MatRef<'_, T>) -> f64
+where
+    T: faer::traits::ComplexField<Real = f64> + Copy + Abs2,
+{
+    let mut s = 0.0;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            s += m[(i, j)].abs2();
+        }
+    }
+    if (1e-280..=1e280).contains(&s) || s == 0.0 { s.sqrt() } else { m.norm_l2() }
+}
+
+/// `|x|^2` for the real and complex scalars of [`fro`].
+pub(crate) trait Abs2 {
+    fn abs2(self) -> f64;
+}
+
+impl Abs2 for f64 {
+    fn abs2(self) -> f64 {
+        self * self
+    }
+}
+
+impl Abs2 for Complex64 {
+    fn abs2(self) -> f64 {
+        self.norm_sqr()
+    }
+}
+
 /// `[a, b]` (same number of rows).
 pub(crate) fn hcat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     let k = a.ncols();

@@ -1,7 +1,7 @@
 //! Controllability and observability gramians and their square-root factors.
 
-use super::dense::{continuous, eigenvalues, validate};
-use super::lyap::lyap;
+use super::dense::{continuous, validate};
+use super::lyap::BalancedSchur;
 use super::schur::fmt_mode;
 use super::StateSpace;
 use crate::error::{Error, Result};
@@ -19,22 +19,36 @@ pub enum GramKind {
 /// The gramian of `(A, M)` where `M = B` (controllability) or `M = C`
 /// (observability); `A` must have all poles in `Re < 0`.
 pub(crate) fn gram_of(a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
-    if let Some(p) = eigenvalues("A", a)?.into_iter().find(|p| p.re >= 0.0) {
+    let schur = stable_schur(a)?;
+    gram_with(&schur, a, m, kind)
+}
+
+/// The balanced Schur form of `A` for [`gram_with`], or the error naming a
+/// pole with `Re >= 0` (from the Schur diagonal).
+pub(crate) fn stable_schur(a: MatRef<'_, f64>) -> Result<BalancedSchur> {
+    let schur = BalancedSchur::new(a)?;
+    if let Some(p) = schur.eigenvalues().into_iter().find(|p| p.re >= 0.0) {
         return Err(Error::NoSolution(format!(
             "gramians need a stable system: pole {} has Re >= 0",
             fmt_mode(p)
         )));
     }
+    Ok(schur)
+}
+
+/// [`gram_of`] with the Schur form of `A` (from [`stable_schur`]) given:
+/// both gramians share one form.
+pub(crate) fn gram_with(schur: &BalancedSchur, a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
     let sol = match kind {
-        GramKind::Controllability => lyap(a, (m * m.transpose()).as_ref())?,
-        GramKind::Observability => lyap(a.transpose(), (m.transpose() * m).as_ref())?,
+        GramKind::Controllability => schur.continuous(a, (m * m.transpose()).as_ref(), false)?,
+        GramKind::Observability => schur.continuous(a, (m.transpose() * m).as_ref(), true)?,
     };
     Ok(sol.x)
 }
 
 /// The controllability gramian `P` (`A P + P A' + B B' = 0`) or the
 /// observability gramian `Q` (`A' Q + Q A + C' C = 0`) of a stable
-/// continuous-time system, by [`lyap()`](crate::lti::lyap()) (python-control's `gram`
+/// continuous-time system, by the Bartels-Stewart method of [`lyap()`](crate::lti::lyap()) (python-control's `gram`
 /// with `'c'` / `'o'`).
 ///
 /// Errors: a pole with `Re >= 0` ([`Error::NoSolution`] naming it), a
@@ -74,6 +88,16 @@ pub(crate) fn psd_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
         .map_err(|e| Error::Numerical(format!("eigendecomposition of a gramian: {e:?}")))?;
     let (u, s) = (evd.U(), evd.S());
     Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
+}
+
+/// A square factor `L` with `W ~= L L'` of a symmetric PSD `W`: the Cholesky
+/// factor when `W` is numerically positive definite (cheap), else
+/// [`psd_factor`] (semidefinite `W`, e.g. an uncontrollable mode).
+pub(crate) fn sqrt_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    match super::check::symmetrize(w).llt(Side::Lower) {
+        Ok(llt) => Ok(llt.L().to_owned()),
+        Err(_) => psd_factor(w),
+    }
 }
 
 /// The square-root factor `L` (`W ~= L L'`) of the gramian `W` of `kind`,

@@ -30,8 +30,9 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::balance;
 use crate::lti::check;
+use crate::lti::dense::fro;
 use crate::lti::riccati::ratio;
-use crate::lti::schur::{complex_schur, fmt_mode, to_complex};
+use crate::lti::schur::{complex_schur, fmt_mode, to_complex, ComplexSchur};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
@@ -136,30 +137,80 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
     check::finite("A", a)?;
     check::finite("Q", q)?;
     check::symmetric("Q", q, 1e-10)?;
-    // Balance: X = D Y D with A~ = D^-1 A D, Q~ = D^-1 Q D^-1 (same equation).
-    let d = balance(a);
-    let ab = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
-    let qb = Mat::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
-    let schur = complex_schur(ab.as_ref())?;
-    let (t, u) = (&schur.t, &schur.z);
-    let c = u.adjoint() * to_complex(qb.as_ref()) * u;
-    let na = ab.norm_l2();
-    let scale = match kind {
-        Kind::Continuous => 2.0 * na,
-        Kind::Discrete => 1.0 + na * na,
-    };
-    let y = triangular_solve(t.as_ref(), t.as_ref(), c.as_ref(), kind, scale)
-        .map_err(|(li, lj)| singular(li, lj, kind))?;
-    let xc = u * &y * u.adjoint();
-    let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re * d[i] * d[j]).as_ref());
-    let residual = residual(a, q, x.as_ref(), kind);
-    if residual.is_nan() || residual > 1e-8 {
-        return Err(Error::NoSolution(format!(
-            "the {} Lyapunov equation is numerically singular (relative residual {residual:e})",
-            if kind == Kind::Continuous { "continuous" } else { "discrete" }
-        )));
+    BalancedSchur::new(a)?.solve(a, q, kind, false)
+}
+
+/// The balanced complex Schur form `D^-1 A D = U T U^H` of a (finite,
+/// square) `A`, computed once and shared by several Lyapunov equations in
+/// `A` or `A'` (the two gramians, the closed-loop equations of a Riccati
+/// solver). `A'` needs no second form: `D A' D^-1 = U T^H U^H`.
+pub(crate) struct BalancedSchur {
+    d: Vec<f64>,
+    /// `||D^-1 A D||_F`.
+    norm: f64,
+    schur: ComplexSchur,
+}
+
+impl BalancedSchur {
+    /// Balances `a` ([`balance`]) and computes the complex Schur form.
+    pub(crate) fn new(a: MatRef<'_, f64>) -> Result<Self> {
+        let n = a.nrows();
+        let d = balance(a);
+        let ab = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+        let schur = complex_schur(ab.as_ref())?;
+        Ok(BalancedSchur { d, norm: fro(ab.as_ref()), schur })
     }
-    Ok(LyapSolution { x, residual })
+
+    /// The eigenvalues of `A` (diagonal of `T`).
+    pub(crate) fn eigenvalues(&self) -> Vec<Complex64> {
+        self.schur.eigenvalues()
+    }
+
+    /// Solves `A X + X A' + Q = 0` (`transposed = false`) or
+    /// `A' X + X A + Q = 0` (`transposed = true`) for the `a` this form was
+    /// computed from, `Q` symmetric (not re-checked), continuous kind only.
+    pub(crate) fn continuous(&self, a: MatRef<'_, f64>, q: MatRef<'_, f64>, transposed: bool) -> Result<LyapSolution> {
+        self.solve(a, q, Kind::Continuous, transposed)
+    }
+
+    /// See [`continuous`](Self::continuous); `transposed` only for the continuous kind.
+    fn solve(&self, a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind, transposed: bool) -> Result<LyapSolution> {
+        let n = a.nrows();
+        let (d, t, u) = (&self.d, &self.schur.t, &self.schur.z);
+        let scale = match kind {
+            Kind::Continuous => 2.0 * self.norm,
+            Kind::Discrete => 1.0 + self.norm * self.norm,
+        };
+        // A X + X A' + Q = 0: X = D Y D, Q~ = D^-1 Q D^-1, equation in T, T^H.
+        // A' X + X A + Q = 0: X = D^-1 Y D^-1, Q~ = D Q D, equation in T^H, T;
+        // with the reversal J, J T^H J is upper triangular and the equation
+        // for J W J (W = U^H Y U) has the first form.
+        let w = |i: usize, j: usize| if transposed { 1.0 / (d[i] * d[j]) } else { d[i] * d[j] };
+        let qb = Mat::from_fn(n, n, |i, j| q[(i, j)] / w(i, j));
+        let c = u.adjoint() * to_complex(qb.as_ref()) * u;
+        let y = if transposed {
+            let r = |i: usize| n - 1 - i;
+            let tf = Mat::from_fn(n, n, |i, j| t[(r(j), r(i))].conj());
+            let cf = Mat::from_fn(n, n, |i, j| c[(r(i), r(j))]);
+            let yf = triangular_solve(tf.as_ref(), tf.as_ref(), cf.as_ref(), kind, scale)
+                .map_err(|(li, lj)| singular(li, lj, kind))?;
+            Mat::from_fn(n, n, |i, j| yf[(r(i), r(j))])
+        } else {
+            triangular_solve(t.as_ref(), t.as_ref(), c.as_ref(), kind, scale)
+                .map_err(|(li, lj)| singular(li, lj, kind))?
+        };
+        let xc = u * &y * u.adjoint();
+        let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re * w(i, j)).as_ref());
+        let at = if transposed { a.transpose() } else { a };
+        let residual = residual(at, q, x.as_ref(), kind);
+        if residual.is_nan() || residual > 1e-8 {
+            return Err(Error::NoSolution(format!(
+                "the {} Lyapunov equation is numerically singular (relative residual {residual:e})",
+                if kind == Kind::Continuous { "continuous" } else { "discrete" }
+            )));
+        }
+        Ok(LyapSolution { x, residual })
+    }
 }
 
 /// Solves `T1 Y + Y T2^H = -C` (continuous) or `T1 Y T2^H - Y = -C`
@@ -177,37 +228,50 @@ fn triangular_solve(
     scale: f64,
 ) -> std::result::Result<Mat<Complex64>, (Complex64, Complex64)> {
     let (m, n) = (t1.nrows(), t2.nrows());
+    let zero = Complex64::new(0.0, 0.0);
     let one = Complex64::new(1.0, 0.0);
-    let mut y = Mat::<Complex64>::zeros(m, n);
+    // column-major copies: the recurrences below run down contiguous columns
+    let t1v: Vec<Complex64> = (0..m * m).map(|k| t1[(k % m, k / m)]).collect();
+    let col = |k: usize| &t1v[k * m..(k + 1) * m];
+    let mut y = vec![zero; m * n];
+    let (mut s, mut r) = (vec![zero; m], vec![zero; m]);
+    let tol = SINGULAR_TOL * scale;
     for j in (0..n).rev() {
         let d = t2[(j, j)].conj();
-        let mut s = vec![Complex64::new(0.0, 0.0); m];
+        s.iter_mut().for_each(|si| *si = zero);
         for k in j + 1..n {
             let w = t2[(j, k)].conj();
-            for (i, si) in s.iter_mut().enumerate() {
-                *si += w * y[(i, k)];
-            }
+            s.iter_mut().zip(&y[k * m..(k + 1) * m]).for_each(|(si, yk)| *si += w * yk);
         }
         let (alpha, beta) = match kind {
             Kind::Continuous => (one, d),
             Kind::Discrete => {
-                s = (0..m).map(|i| (i..m).map(|k| t1[(i, k)] * s[k]).sum()).collect();
+                // s <- T1 s
+                r.iter_mut().for_each(|ri| *ri = zero);
+                for (k, sk) in s.iter().enumerate() {
+                    r[..=k].iter_mut().zip(col(k)).for_each(|(ri, tik)| *ri += tik * sk);
+                }
+                std::mem::swap(&mut s, &mut r);
                 (d, -one)
             }
         };
+        for (i, ri) in r.iter_mut().enumerate() {
+            *ri = -c[(i, j)] - s[i];
+        }
         for i in (0..m).rev() {
-            let mut r = -c[(i, j)] - s[i];
-            for k in i + 1..m {
-                r -= alpha * t1[(i, k)] * y[(k, j)];
+            let pivot = alpha * t1v[i + i * m] + beta;
+            let p2 = pivot.norm_sqr();
+            let small = if (1e-280..=1e280).contains(&p2) { p2 <= tol * tol } else { !(pivot.norm() > tol) };
+            if small {
+                return Err((t1v[i + i * m], d));
             }
-            let pivot = alpha * t1[(i, i)] + beta;
-            if pivot.norm().is_nan() || pivot.norm() <= SINGULAR_TOL * scale {
-                return Err((t1[(i, i)], d));
-            }
-            y[(i, j)] = r / pivot;
+            let yi = r[i] / pivot;
+            y[i + j * m] = yi;
+            let f = alpha * yi;
+            r[..i].iter_mut().zip(col(i)).for_each(|(rk, tki)| *rk -= tki * f);
         }
     }
-    Ok(y)
+    Ok(Mat::from_fn(m, n, |i, j| y[i + j * m]))
 }
 
 fn singular(li: Complex64, lj: Complex64, kind: Kind) -> Error {
@@ -224,10 +288,10 @@ fn singular(li: Complex64, lj: Complex64, kind: Kind) -> Error {
 
 /// The relative residual documented on [`LyapSolution::residual`].
 fn residual(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: MatRef<'_, f64>, kind: Kind) -> f64 {
-    let (na, nx, nq) = (a.norm_l2(), x.norm_l2(), q.norm_l2());
+    let (na, nx, nq) = (fro(a), fro(x), fro(q));
     let (r, den) = match kind {
         Kind::Continuous => (a * x + x * a.transpose() + q, 2.0 * na * nx + nq),
         Kind::Discrete => (a * x * a.transpose() - x + q, (na * na + 1.0) * nx + nq),
     };
-    ratio(r.norm_l2(), den)
+    ratio(fro(r.as_ref()), den)
 }

@@ -9,6 +9,7 @@ pub mod balance;
 pub mod care;
 pub mod check;
 pub mod dare;
+mod francis_qr;
 mod hessenberg_qr;
 mod statespace;
 pub mod lyap;

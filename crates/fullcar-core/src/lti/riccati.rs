@@ -9,6 +9,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::state_scaling;
 use crate::lti::check;
+use crate::lti::dense::fro;
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
 use faer::{Mat, MatRef, Side};
@@ -196,6 +197,15 @@ pub(crate) fn eigenvalues(m: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     m.eigenvalues().map_err(|e| Error::Numerical(format!("eigenvalues did not converge: {e:?}")))
 }
 
+/// [`eigenvalues`] for the PBH tests, by the crate's own real Francis QR
+/// (cheaper on small matrices), faer's as the fallback.
+fn pbh_eigenvalues(m: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
+    match crate::lti::francis_qr::eigenvalues(m) {
+        Some(l) => Ok(l),
+        None => eigenvalues(m),
+    }
+}
+
 /// The first eigenvalue `l` of `a` with `select(l)` for which
 /// `[a - l I, b']` loses rank (PBH test), `b` scaled to the norm of `a`.
 fn uncontrollable_mode(
@@ -204,12 +214,12 @@ fn uncontrollable_mode(
     select: &impl Fn(Complex64, f64) -> bool,
 ) -> Result<Option<Complex64>> {
     let n = a.nrows();
-    let na = a.norm_l2();
+    let na = fro(a);
     let s = if na > 0.0 { na } else { 1.0 };
-    let nb = b.norm_l2();
+    let nb = fro(b);
     let bs = if nb > 0.0 { s / nb } else { 1.0 };
     let ac = to_complex(a);
-    for l in eigenvalues(a)? {
+    for l in pbh_eigenvalues(a)? {
         if l.im < 0.0 || !select(l, s) {
             continue;
         }
@@ -247,10 +257,15 @@ pub(crate) trait Equation {
     fn problem(&self) -> &Problem;
     /// Gain and residual at `x`.
     fn evaluate(&self, x: MatRef<'_, f64>) -> Result<Eval>;
+    /// The closed-loop operator `L` at `Acl`, prepared (e.g. factored) once
+    /// for several [`closed_loop_lyap`](Self::closed_loop_lyap) solves.
+    type Lin;
+    /// Prepares `L` for `acl`.
+    fn prepare(&self, acl: MatRef<'_, f64>) -> Result<Self::Lin>;
     /// Solves the closed-loop equation `L(D) + rhs = 0` with
     /// `L(D) = Acl' D + D Acl` (CARE) resp. `Acl' D Acl - D` (DARE): the
     /// linearisation of the Riccati operator at the current `X`.
-    fn closed_loop_lyap(&self, acl: MatRef<'_, f64>, rhs: MatRef<'_, f64>) -> Result<Mat<f64>>;
+    fn closed_loop_lyap(&self, lin: &Self::Lin, rhs: MatRef<'_, f64>) -> Result<Mat<f64>>;
     /// `s(||X||)` in `condition = ||H||_2 (||Q_N||_F / ||X||_F + s(||X||_F))`.
     fn condition_slope(&self, x_norm: f64) -> f64;
     /// Whether a closed-loop pole is strictly stable.
@@ -259,16 +274,18 @@ pub(crate) trait Equation {
 
 /// The condition estimate: `||H||_2 (||Q_N||_F / ||X||_F + s(||X||_F))` with
 /// `L(H) + I = 0` (see [`Equation`]).
-fn condition(eq: &impl Equation, acl: MatRef<'_, f64>, x: MatRef<'_, f64>) -> Result<f64> {
-    let n = acl.nrows();
-    let h = norm2_sym(eq.closed_loop_lyap(acl, Mat::<f64>::identity(n, n).as_ref())?.as_ref())?;
-    let nx = x.norm_l2();
-    let qterm = if nx > 0.0 { eq.problem().q_n.norm_l2() / nx } else { 0.0 };
+fn condition<E: Equation>(eq: &E, lin: &E::Lin, x: MatRef<'_, f64>) -> Result<f64> {
+    let n = x.nrows();
+    let h = norm2_sym(eq.closed_loop_lyap(lin, Mat::<f64>::identity(n, n).as_ref())?.as_ref())?;
+    let nx = fro(x);
+    let qterm = if nx > 0.0 { fro(eq.problem().q_n.as_ref()) / nx } else { 0.0 };
     Ok(h * (qterm + eq.condition_slope(nx)))
 }
 
 /// Most Newton refinement steps.
 const MAX_REFINE: usize = 4;
+/// Relative residual at which refinement stops (rounding level).
+const REFINE_TOL: f64 = 2.0 * f64::EPSILON;
 
 /// Refines `x0` (a solution of the `scaled` problem) by Newton steps kept
 /// while the residual decreases, checks closed-loop stability, maps the
@@ -281,17 +298,22 @@ pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Resu
     let mut x = x0;
     let mut ev = scaled.evaluate(x.as_ref())?;
     let mut steps = 0;
-    while steps < MAX_REFINE && ev.rel > 2.0 * f64::EPSILON {
-        let acl = &p.a - &p.b * &ev.k;
-        let Ok(d) = scaled.closed_loop_lyap(acl.as_ref(), ev.res.as_ref()) else { break };
+    let mut acl = &p.a - &p.b * &ev.k;
+    // the operator at the current X: used by the next step or, at the end,
+    // by the condition estimate (so the last rejected step costs nothing more)
+    let mut lin = scaled.prepare(acl.as_ref());
+    while steps < MAX_REFINE && ev.rel > REFINE_TOL {
+        let Ok(l) = &lin else { break };
+        let Ok(d) = scaled.closed_loop_lyap(l, ev.res.as_ref()) else { break };
         let x1 = check::symmetrize((&x + &d).as_ref());
         let ev1 = scaled.evaluate(x1.as_ref())?;
         if ev1.rel.is_nan() || ev1.rel >= ev.rel {
             break;
         }
         (x, ev, steps) = (x1, ev1, steps + 1);
+        acl = &p.a - &p.b * &ev.k;
+        lin = scaled.prepare(acl.as_ref());
     }
-    let acl = &p.a - &p.b * &ev.k;
     let poles = eigenvalues(acl.as_ref())?;
     if let Some(l) = poles.iter().find(|l| !scaled.stable(**l)) {
         return Err(Error::NoSolution(format!(
@@ -300,7 +322,7 @@ pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Resu
             fmt_mode(*l)
         )));
     }
-    let condition = condition(scaled, acl.as_ref(), x.as_ref()).unwrap_or(f64::INFINITY);
+    let condition = lin.and_then(|l| condition(scaled, &l, x.as_ref())).unwrap_or(f64::INFINITY);
     let d = &original.problem().d;
     let x = Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]));
     let k = Mat::from_fn(ev.k.nrows(), ev.k.ncols(), |i, j| ev.k[(i, j)] / d[j]);

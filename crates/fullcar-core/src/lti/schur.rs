@@ -1,13 +1,18 @@
 //! Complex Schur decomposition `A = Z T Z^H` with eigenvalue reordering.
 //!
 //! `Z` is unitary and `T` upper triangular with the eigenvalues of `A` on its
-//! diagonal. faer has no public Schur routine; the form is computed by
-//! Householder reduction to Hessenberg form and the complex single-shift QR
-//! algorithm (crate-internal `hessenberg_qr`). Should that not converge,
+//! diagonal. faer has no public Schur routine; for a real `A` the Schur
+//! vectors come from the real Francis double-shift QR algorithm
+//! (crate-internal `francis_qr`, 2x2 blocks triangularised by complex
+//! rotations, `T` from the iteration's quasi-triangular factor and the
+//! rounding-level subdiagonal left by the rotations checked); for a complex
+//! `A`, or should that not converge, from Householder reduction to
+//! Hessenberg form and the complex single-shift QR algorithm (crate-internal
+//! `hessenberg_qr`). Should that not converge,
 //! faer's complex QZ on the pencil `(A, I)` is tried: it gives
 //! `Q^H A Z = S`, `Q^H I Z = P` (upper triangular), hence `A Z = Z (P^-1 S)`.
-//! Either way `T` is then formed as `Z^H A Z` and its strictly lower part
-//! (rounding level) is checked and discarded, so a non-converged result is
+//! On these two paths `T` is then formed as `Z^H A Z` and its strictly lower
+//! part (rounding level) is checked and discarded. A non-converged result is
 //! reported as [`Error::Numerical`], never returned.
 //!
 //! [`ComplexSchur::reorder`] moves selected eigenvalues to the leading block
@@ -27,7 +32,8 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::lti::{check, hessenberg_qr};
+use crate::lti::dense::fro;
+use crate::lti::{check, francis_qr, hessenberg_qr};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::evd::ComputeEigenvectors;
 use faer::linalg::gevd::gen_hessenberg::{
@@ -54,7 +60,16 @@ pub struct ComplexSchur {
 pub fn complex_schur(a: MatRef<'_, f64>) -> Result<ComplexSchur> {
     check::square("A", a)?;
     check::finite("A", a)?;
-    complex_schur_cplx(to_complex(a).as_ref())
+    match francis_qr::schur(a) {
+        Some((t, z, lower)) => {
+            let scale = fro(a).max(f64::MIN_POSITIVE);
+            if lower.is_nan() || lower > 1e-8 * scale {
+                return Err(not_converged(lower, scale));
+            }
+            Ok(ComplexSchur { t, z })
+        }
+        None => complex_schur_cplx(to_complex(a).as_ref()),
+    }
 }
 
 /// Complex Schur decomposition of a complex square matrix (see [`complex_schur`]).
@@ -79,21 +94,31 @@ pub fn complex_schur_cplx(a: MatRef<'_, Complex64>) -> Result<ComplexSchur> {
         Some(z) => z,
         None => qz(a),
     };
+    triangular_factor(a, z)
+}
+
+/// `T = Z^H A Z` with its strictly lower part (rounding level) checked and
+/// discarded.
+fn triangular_factor(a: MatRef<'_, Complex64>, z: Mat<Complex64>) -> Result<ComplexSchur> {
+    let n = a.nrows();
     let mut t = z.adjoint() * a * &z;
-    let scale = a.norm_l2().max(f64::MIN_POSITIVE);
-    let mut lower = 0.0f64;
+    let scale = fro(a).max(f64::MIN_POSITIVE);
+    let mut lower2 = 0.0f64;
     for j in 0..n {
         for i in j + 1..n {
-            lower = lower.max(t[(i, j)].norm());
+            lower2 = lower2.max(t[(i, j)].norm_sqr());
             t[(i, j)] = Complex64::new(0.0, 0.0);
         }
     }
+    let lower = lower2.sqrt();
     if lower.is_nan() || lower > 1e-8 * scale {
-        return Err(Error::Numerical(format!(
-            "complex Schur form did not converge (subdiagonal {lower:e}, ||A|| = {scale:e})"
-        )));
+        return Err(not_converged(lower, scale));
     }
     Ok(ComplexSchur { t, z })
+}
+
+fn not_converged(lower: f64, scale: f64) -> Error {
+    Error::Numerical(format!("complex Schur form did not converge (subdiagonal {lower:e}, ||A|| = {scale:e})"))
 }
 
 /// Schur vectors from faer's complex QZ on the pencil `(A, I)` (fallback).
@@ -169,23 +194,25 @@ impl ComplexSchur {
         let (t11, t22) = (self.t[(j, j)], self.t[(j + 1, j + 1)]);
         // (f, g) is an eigenvector of the 2x2 block for t22.
         let (f, g) = (self.t[(j, j + 1)], t22 - t11);
-        let r = f.norm().hypot(g.norm());
+        let r2 = f.norm_sqr() + g.norm_sqr();
+        let r = if (1e-280..=1e280).contains(&r2) { r2.sqrt() } else { f.norm().hypot(g.norm()) };
         if r == 0.0 {
             return; // equal eigenvalues, diagonal block: nothing to do.
         }
         let (c1, c2) = (f / r, g / r);
         // W = [[c1, -conj(c2)], [c2, conj(c1)]] is unitary; T <- W^H T W, Z <- Z W.
-        let n = self.t.nrows();
-        for col in 0..n {
-            let (x, y) = (self.t[(j, col)], self.t[(j + 1, col)]);
-            self.t[(j, col)] = c1.conj() * x + c2.conj() * y;
-            self.t[(j + 1, col)] = -c2 * x + c1 * y;
+        let (row1, row2) = self.t.as_mut().two_rows_mut(j, j + 1);
+        for (x, y) in row1.iter_mut().zip(row2.iter_mut()) {
+            let (xv, yv) = (*x, *y);
+            *x = c1.conj() * xv + c2.conj() * yv;
+            *y = c1 * yv - c2 * xv;
         }
         for m in [&mut self.t, &mut self.z] {
-            for row in 0..n {
-                let (x, y) = (m[(row, j)], m[(row, j + 1)]);
-                m[(row, j)] = x * c1 + y * c2;
-                m[(row, j + 1)] = -x * c2.conj() + y * c1.conj();
+            let (k1, k2) = m.as_mut().two_cols_mut(j, j + 1);
+            for (x, y) in k1.iter_mut().zip(k2.iter_mut()) {
+                let (xv, yv) = (*x, *y);
+                *x = xv * c1 + yv * c2;
+                *y = yv * c1.conj() - xv * c2.conj();
             }
         }
         self.t[(j, j)] = t22;
@@ -220,8 +247,8 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// Both Schur paths (own QR and the QZ fallback) give `Z` unitary with
-    /// `Z^H A Z` upper triangular.
+    /// All Schur paths (real Francis QR, complex QR and the QZ fallback)
+    /// give `Z` unitary with `Z^H A Z` upper triangular.
     #[test]
     fn qr_and_qz_paths_agree_on_structure() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
@@ -229,7 +256,9 @@ mod tests {
             let a = Mat::from_fn(n, n, |_, _| Complex64::new(rng.random_range(-1.0..1.0), 0.0));
             let mut h = a.clone();
             let z_qr = hessenberg_qr::schur_in_place(&mut h).expect("QR converges");
-            for z in [z_qr, qz(a.as_ref())] {
+            let re = Mat::from_fn(n, n, |i, j| a[(i, j)].re);
+            let (_, z_fr, _) = francis_qr::schur(re.as_ref()).expect("Francis QR converges");
+            for z in [z_qr, qz(a.as_ref()), z_fr] {
                 let unit = (z.adjoint() * &z - Mat::<Complex64>::identity(n, n)).norm_l2();
                 assert!(unit < 1e-13 * n as f64);
                 let t = z.adjoint() * &a * &z;
