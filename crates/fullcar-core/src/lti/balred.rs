@@ -1,7 +1,7 @@
 //! Balanced truncation / singular-perturbation reduction (square-root
 //! method), with the unstable part split off and kept exactly.
 
-use super::dense::{blockdiag, continuous, eigenvalues, hcat, validate, vcat};
+use super::dense::{blockdiag, continuous, eigenvalues, hcat, singular_values, validate, vcat};
 use super::gram::{gram_with, sqrt_factor, stable_schur, GramKind};
 use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
@@ -76,6 +76,8 @@ struct Split {
     t: Mat<f64>,
     /// `T^-1`.
     t_inv: Mat<f64>,
+    /// `T = I` (no unstable part): `s` is the system itself.
+    identity: bool,
 }
 
 /// An orthonormal real basis (`n x k`) of the invariant subspace of the
@@ -113,7 +115,7 @@ fn split(sys: &StateSpace) -> Result<(Split, Option<BalancedSchur>)> {
     if schur.eigenvalues().into_iter().all(is_stable) {
         let (s, u) = (sys.clone(), StateSpace::new(Mat::zeros(0, 0), Mat::zeros(0, sys.nu()), Mat::zeros(sys.ny(), 0), sys.d.clone())?);
         let id = Mat::<f64>::identity(n, n);
-        return Ok((Split { s, u, t: id.clone(), t_inv: id }, Some(schur)));
+        return Ok((Split { s, u, t: id.clone(), t_inv: id, identity: true }, Some(schur)));
     }
     let n_stable = eigenvalues("A", sys.a.as_ref())?.into_iter().filter(|&p| is_stable(p)).count();
     let (ns, t, t_inv) = if n_stable == n || n_stable == 0 {
@@ -141,7 +143,7 @@ fn split(sys: &StateSpace) -> Result<(Split, Option<BalancedSchur>)> {
         let tc = t.as_ref().submatrix(0, r0, n, k);
         StateSpace::new(ti * &sys.a * tc, ti * &sys.b, &sys.c * tc, sys.d.clone())
     };
-    Ok((Split { s: part(0, ns)?, u: part(ns, n - ns)?, t, t_inv }, None))
+    Ok((Split { s: part(0, ns)?, u: part(ns, n - ns)?, t, t_inv, identity: false }, None))
 }
 
 /// Square-root balancing data of a stable system: `Lo' Lc = U diag(hsv) V'`.
@@ -153,8 +155,9 @@ struct Balancing {
     hsv: Vec<f64>,
 }
 
-/// `schur`: the balanced Schur form of `s.a` if already computed.
-fn balancing(s: &StateSpace, schur: Option<BalancedSchur>) -> Result<Balancing> {
+/// `schur`: the balanced Schur form of `s.a` if already computed; without
+/// `vectors` only the HSVs are computed (`u`, `v` empty).
+fn balancing(s: &StateSpace, schur: Option<BalancedSchur>, vectors: bool) -> Result<Balancing> {
     let n = s.nx();
     if n == 0 {
         let z = Mat::zeros(0, 0);
@@ -168,6 +171,10 @@ fn balancing(s: &StateSpace, schur: Option<BalancedSchur>) -> Result<Balancing> 
     let lc = sqrt_factor(gram_with(&schur, a, s.b.as_ref(), GramKind::Controllability)?.as_ref())?;
     let lo = sqrt_factor(gram_with(&schur, a, s.c.as_ref(), GramKind::Observability)?.as_ref())?;
     let m = lo.transpose() * &lc;
+    if !vectors {
+        let hsv = singular_values("Lo' Lc", m.as_ref())?;
+        return Ok(Balancing { u: Mat::zeros(0, 0), v: Mat::zeros(0, 0), lc, lo, hsv });
+    }
     let svd = m.svd().map_err(|e| Error::Numerical(format!("SVD of Lo' Lc: {e:?}")))?;
     let hsv = (0..n).map(|i| svd.S()[i]).collect();
     Ok(Balancing { u: svd.U().to_owned(), v: svd.V().to_owned(), lc, lo, hsv })
@@ -195,7 +202,7 @@ pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
     validate(sys)?;
     continuous(sys)?;
     let (sp, schur) = split(sys)?;
-    Ok(balancing(&sp.s, schur)?.hsv)
+    Ok(balancing(&sp.s, schur, false)?.hsv)
 }
 
 /// Model reduction by balancing (square-root method, Tombs & Postlethwaite
@@ -249,7 +256,7 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
     }
     let (sp, schur) = split(sys)?;
     let (ns, n_unstable) = (sp.s.nx(), sp.u.nx());
-    let bal = balancing(&sp.s, schur)?;
+    let bal = balancing(&sp.s, schur, true)?;
     let hsv = bal.hsv.clone();
     let rank = hsv.iter().filter(|&&h| h > HSV_RANK_TOL * hsv[0]).count();
     let wanted = match spec {
@@ -274,13 +281,11 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
     let error_bound = 2.0 * hsv[rs..].iter().sum::<f64>();
     // balancing projections of the first k balanced states
     let proj = |k: usize| -> (Mat<f64>, Mat<f64>) {
-        let tl = Mat::from_fn(k, ns, |i, j| {
-            (0..ns).map(|l| bal.u[(l, i)] * bal.lo[(j, l)]).sum::<f64>() / hsv[i].sqrt()
-        });
-        let tr = Mat::from_fn(ns, k, |i, j| {
-            (0..ns).map(|l| bal.lc[(i, l)] * bal.v[(l, j)]).sum::<f64>() / hsv[j].sqrt()
-        });
-        (tl, tr)
+        // T_l = S^-1/2 U_k' Lo', T_r = Lc V_k S^-1/2
+        let ul = bal.u.as_ref().submatrix(0, 0, ns, k).transpose() * bal.lo.transpose();
+        let lv = &bal.lc * bal.v.as_ref().submatrix(0, 0, ns, k);
+        let w: Vec<f64> = hsv[..k].iter().map(|h| 1.0 / h.sqrt()).collect();
+        (Mat::from_fn(k, ns, |i, j| ul[(i, j)] * w[i]), Mat::from_fn(ns, k, |i, j| lv[(i, j)] * w[j]))
     };
     let s = &sp.s;
     let (tl, tr, ar, br, cr, dr) = match method {
@@ -312,10 +317,15 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         }
     };
     let order = rs + n_unstable;
-    let t_inv_s = sp.t_inv.as_ref().submatrix(0, 0, ns, n);
-    let t_inv_u = sp.t_inv.as_ref().submatrix(ns, 0, n_unstable, n);
-    let t_left = vcat((&tl * t_inv_s).as_ref(), t_inv_u);
-    let t_right = hcat((sp.t.as_ref().submatrix(0, 0, n, ns) * &tr).as_ref(), sp.t.as_ref().submatrix(0, ns, n, n_unstable));
+    let (t_left, t_right) = if sp.identity {
+        (tl, tr)
+    } else {
+        let t_inv_s = sp.t_inv.as_ref().submatrix(0, 0, ns, n);
+        let t_inv_u = sp.t_inv.as_ref().submatrix(ns, 0, n_unstable, n);
+        let t_left = vcat((&tl * t_inv_s).as_ref(), t_inv_u);
+        let t_right = hcat((sp.t.as_ref().submatrix(0, 0, n, ns) * &tr).as_ref(), sp.t.as_ref().submatrix(0, ns, n, n_unstable));
+        (t_left, t_right)
+    };
     let reduced = StateSpace::with_names(
         blockdiag(ar.as_ref(), sp.u.a.as_ref()),
         vcat(br.as_ref(), sp.u.b.as_ref()),

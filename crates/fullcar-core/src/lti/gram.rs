@@ -118,3 +118,45 @@ pub(crate) fn sqrt_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
 pub fn gram_factor(sys: &StateSpace, kind: GramKind) -> Result<Mat<f64>> {
     psd_factor(gram(sys, kind)?.as_ref())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::{balred, hsvd, BalredMethod, ReductionOrder};
+    use faer::mat;
+
+    /// A mode the input cannot reach makes the controllability gramian
+    /// singular: the Cholesky factor does not exist and [`sqrt_factor`] falls
+    /// back to [`psd_factor`]. Analytic reference: `A = diag(-1, -2)`,
+    /// `B = [1; 0]`, `C = [1, 1]` give `P = diag(1/2, 0)`, `G(s) = 1/(s+1)`,
+    /// Hankel singular values `[1/2, 0]`.
+    #[test]
+    fn semidefinite_gramian_uses_the_eigen_factor() {
+        let want = mat![[0.5, 0.0], [0.0, 0.0]];
+        assert!(want.llt(Side::Lower).is_err(), "the reference must exercise the fallback");
+        let l = sqrt_factor(want.as_ref()).unwrap();
+        assert!((&l * l.transpose() - &want).norm_max() < 1e-15);
+        let sys = StateSpace::new(mat![[-1.0, 0.0], [0.0, -2.0]], mat![[1.0], [0.0]], mat![[1.0, 1.0]], mat![[0.0]]).unwrap();
+        let p = gram(&sys, GramKind::Controllability).unwrap();
+        assert!((&p - &want).norm_max() < 1e-15, "{p:?}");
+        let h = hsvd(&sys).unwrap();
+        assert!((h[0] - 0.5).abs() < 1e-14 && h[1].abs() < 1e-7, "{h:?}");
+        let r = balred(&sys, ReductionOrder::Order(1), BalredMethod::Truncate).unwrap();
+        let (a, bc) = (r.sys.a[(0, 0)], r.sys.b[(0, 0)] * r.sys.c[(0, 0)]);
+        assert!((a + 1.0).abs() < 1e-13 && (bc - 1.0).abs() < 1e-13, "a = {a}, bc = {bc}");
+    }
+
+    /// On a definite gramian the Cholesky and the eigen factor both
+    /// reproduce it (different factors of the same matrix).
+    #[test]
+    fn definite_gramian_factors_agree() {
+        let sys = StateSpace::new(mat![[-1.0, 1.0], [0.0, -2.0]], mat![[0.0], [1.0]], mat![[1.0, 0.0]], mat![[0.0]]).unwrap();
+        // P_22 = 1/4, P_12 = 1/12, P_11 = 1/12 from A P + P A' + B B' = 0 by hand
+        let want = mat![[1.0 / 12.0, 1.0 / 12.0], [1.0 / 12.0, 0.25]];
+        let p = gram(&sys, GramKind::Controllability).unwrap();
+        assert!((&p - &want).norm_max() < 1e-15, "{p:?}");
+        for l in [sqrt_factor(p.as_ref()).unwrap(), psd_factor(p.as_ref()).unwrap()] {
+            assert!((&l * l.transpose() - &want).norm_max() < 1e-15);
+        }
+    }
+}

@@ -186,18 +186,17 @@ impl BalancedSchur {
         // with the reversal J, J T^H J is upper triangular and the equation
         // for J W J (W = U^H Y U) has the first form.
         let w = |i: usize, j: usize| if transposed { 1.0 / (d[i] * d[j]) } else { d[i] * d[j] };
-        let qb = Mat::from_fn(n, n, |i, j| q[(i, j)] / w(i, j));
+        // the symmetric part of Q (the solution is then Hermitian, computed by halves)
+        let qb = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]) / w(i, j));
         let c = u.adjoint() * to_complex(qb.as_ref()) * u;
         let y = if transposed {
             let r = |i: usize| n - 1 - i;
             let tf = Mat::from_fn(n, n, |i, j| t[(r(j), r(i))].conj());
             let cf = Mat::from_fn(n, n, |i, j| c[(r(i), r(j))]);
-            let yf = triangular_solve(tf.as_ref(), tf.as_ref(), cf.as_ref(), kind, scale)
-                .map_err(|(li, lj)| singular(li, lj, kind))?;
+            let yf = solve_triangular(tf.as_ref(), cf.as_ref(), kind, scale)?;
             Mat::from_fn(n, n, |i, j| yf[(r(i), r(j))])
         } else {
-            triangular_solve(t.as_ref(), t.as_ref(), c.as_ref(), kind, scale)
-                .map_err(|(li, lj)| singular(li, lj, kind))?
+            solve_triangular(t.as_ref(), c.as_ref(), kind, scale)?
         };
         let xc = u * &y * u.adjoint();
         let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re * w(i, j)).as_ref());
@@ -211,6 +210,61 @@ impl BalancedSchur {
         }
         Ok(LyapSolution { x, residual })
     }
+}
+
+/// `T Y + Y T^H = -C` (continuous, Hermitian `C`) or `T Y T^H - Y = -C`.
+fn solve_triangular(t: MatRef<'_, Complex64>, c: MatRef<'_, Complex64>, kind: Kind, scale: f64) -> Result<Mat<Complex64>> {
+    match kind {
+        Kind::Continuous => hermitian_solve(t, c, scale),
+        Kind::Discrete => triangular_solve(t, t, c, kind, scale),
+    }
+    .map_err(|(li, lj)| singular(li, lj, kind))
+}
+
+/// [`triangular_solve`] for `T Y + Y T^H = -C` with Hermitian `C` (only its
+/// upper triangle is read): `Y` is Hermitian, so column `j` is solved for
+/// rows `0..=j` only, rows below taken from the columns already solved
+/// (`y_ij = conj(y_ji)`); half the work.
+fn hermitian_solve(
+    t: MatRef<'_, Complex64>,
+    c: MatRef<'_, Complex64>,
+    scale: f64,
+) -> std::result::Result<Mat<Complex64>, (Complex64, Complex64)> {
+    let n = t.nrows();
+    let zero = Complex64::new(0.0, 0.0);
+    let tv: Vec<Complex64> = (0..n * n).map(|k| t[(k % n, k / n)]).collect();
+    let mut y = vec![zero; n * n];
+    let mut r = vec![zero; n];
+    let tol = SINGULAR_TOL * scale;
+    for j in (0..n).rev() {
+        let d = tv[j + j * n].conj();
+        let rj = &mut r[..=j];
+        for (i, ri) in rj.iter_mut().enumerate() {
+            *ri = -c[(i, j)];
+        }
+        for k in j + 1..n {
+            // -sum_k conj(t_jk) y_k (rows 0..=j) and the known rows y_kj = conj(y_jk)
+            let w = tv[j + k * n].conj();
+            let ykj = y[j + k * n].conj();
+            y[k + j * n] = ykj;
+            let (yk, tk) = (&y[k * n..k * n + j + 1], &tv[k * n..k * n + j + 1]);
+            for ((ri, yik), tik) in rj.iter_mut().zip(yk).zip(tk) {
+                *ri -= w * yik + tik * ykj;
+            }
+        }
+        for i in (0..=j).rev() {
+            let pivot = tv[i + i * n] + d;
+            let p2 = pivot.norm_sqr();
+            let small = if (1e-280..=1e280).contains(&p2) { p2 <= tol * tol } else { !(pivot.norm() > tol) };
+            if small {
+                return Err((tv[i + i * n], d));
+            }
+            let yi = r[i] / pivot;
+            y[i + j * n] = yi;
+            r[..i].iter_mut().zip(&tv[i * n..i * n + i]).for_each(|(rk, tki)| *rk -= tki * yi);
+        }
+    }
+    Ok(Mat::from_fn(n, n, |i, j| y[i + j * n]))
 }
 
 /// Solves `T1 Y + Y T2^H = -C` (continuous) or `T1 Y T2^H - Y = -C`
