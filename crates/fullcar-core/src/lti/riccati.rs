@@ -197,9 +197,10 @@ pub(crate) fn eigenvalues(m: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     m.eigenvalues().map_err(|e| Error::Numerical(format!("eigenvalues did not converge: {e:?}")))
 }
 
-/// [`eigenvalues`] for the PBH tests, by the crate's own real Francis QR
-/// (cheaper on small matrices), faer's as the fallback.
-fn pbh_eigenvalues(m: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
+/// [`eigenvalues`] by the crate's own real Francis QR (cheaper on small
+/// matrices; conjugate pairs exact, positive imaginary part first), faer's
+/// as the fallback.
+fn fast_eigenvalues(m: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     match crate::lti::francis_qr::eigenvalues(m) {
         Some(l) => Ok(l),
         None => eigenvalues(m),
@@ -219,7 +220,7 @@ fn uncontrollable_mode(
     let nb = fro(b);
     let bs = if nb > 0.0 { s / nb } else { 1.0 };
     let ac = to_complex(a);
-    for l in pbh_eigenvalues(a)? {
+    for l in fast_eigenvalues(a)? {
         if l.im < 0.0 || !select(l, s) {
             continue;
         }
@@ -314,7 +315,7 @@ pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Resu
         acl = &p.a - &p.b * &ev.k;
         lin = scaled.prepare(acl.as_ref());
     }
-    let poles = eigenvalues(acl.as_ref())?;
+    let poles = fast_eigenvalues(acl.as_ref())?;
     if let Some(l) = poles.iter().find(|l| !scaled.stable(**l)) {
         return Err(Error::NoSolution(format!(
             "no stabilising solution found: closed-loop pole {} is not stable \

@@ -200,16 +200,18 @@ impl ComplexSchur {
             return; // equal eigenvalues, diagonal block: nothing to do.
         }
         let (c1, c2) = (f / r, g / r);
+        let n = self.z.nrows();
         // W = [[c1, -conj(c2)], [c2, conj(c1)]] is unitary; T <- W^H T W, Z <- Z W.
+        // rows j, j+1 of T vanish left of column j, columns j, j+1 below row j+1
         let (row1, row2) = self.t.as_mut().two_rows_mut(j, j + 1);
-        for (x, y) in row1.iter_mut().zip(row2.iter_mut()) {
+        for (x, y) in row1.iter_mut().zip(row2.iter_mut()).skip(j) {
             let (xv, yv) = (*x, *y);
             *x = c1.conj() * xv + c2.conj() * yv;
             *y = c1 * yv - c2 * xv;
         }
-        for m in [&mut self.t, &mut self.z] {
+        for (m, rows) in [(&mut self.t, j + 2), (&mut self.z, n)] {
             let (k1, k2) = m.as_mut().two_cols_mut(j, j + 1);
-            for (x, y) in k1.iter_mut().zip(k2.iter_mut()) {
+            for (x, y) in k1.iter_mut().zip(k2.iter_mut()).take(rows) {
                 let (xv, yv) = (*x, *y);
                 *x = xv * c1 + yv * c2;
                 *y = yv * c1.conj() - xv * c2.conj();
