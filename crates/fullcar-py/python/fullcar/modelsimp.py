@@ -59,7 +59,7 @@ def balred(sys, orders: int, method: str = "truncate", return_info: bool = False
     if isinstance(orders, (list, tuple, np.ndarray)):
         return [balred(s, o, method, return_info) for o in orders]
     (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), integer(orders, "orders"), method)
-    r = StateSpace(a, b, c, d, [f"xr{i}" for i in range(a.shape[0])], s.input_names, s.output_names)
+    r = StateSpace._from_core(a, b, c, d, [f"xr{i}" for i in range(a.shape[0])], s.input_names, s.output_names)
     return (r, BalredResult(hsv, bound, tl, tr, nu)) if return_info else r
 
 

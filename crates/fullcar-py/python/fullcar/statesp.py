@@ -56,6 +56,17 @@ class StateSpace:
                 raise ValueError(f"{what} has {len(names)} names for {k} signals")
         self.dt = dt
 
+    @classmethod
+    def _from_core(cls, A, B, C, D, state_names, input_names, output_names, dt=None) -> "StateSpace":
+        """A system from arrays the Rust core returned (float64, conforming,
+        finite, names of the right lengths): no re-validation, which would
+        cost more than a small reduction itself."""
+        self = cls.__new__(cls)
+        self.A, self.B, self.C, self.D = A, B, C, D
+        self.state_names, self.input_names, self.output_names = list(state_names), list(input_names), list(output_names)
+        self.dt = dt
+        return self
+
     @property
     def nstates(self) -> int:
         """Number of states."""
