@@ -126,3 +126,32 @@ pub fn positive_definite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()>
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Cholesky shortcut and the eigenvalue test give the documented
+    /// verdict on both sides of the tolerance (`tol = 1e-10`, `||m|| = 1`):
+    /// diagonal matrices, so the smallest eigenvalue is known exactly.
+    #[test]
+    fn definiteness_verdicts_at_the_tolerance() {
+        let d = |x: f64| Mat::from_fn(2, 2, |i, j| if i != j { 0.0 } else if i == 0 { 1.0 } else { x });
+        let tol = 1e-10;
+        // semidefinite: lmin >= -tol (the shortcut covers lmin > -tol/2, the eigenvalues the rest)
+        for x in [0.0, -0.3e-10, -0.7e-10, -0.99e-10] {
+            assert!(positive_semidefinite("Q", d(x).as_ref(), tol).is_ok(), "{x}");
+        }
+        for x in [-1.01e-10, -1e-6] {
+            let e = positive_semidefinite("Q", d(x).as_ref(), tol).unwrap_err();
+            assert!(e.to_string().contains("smallest eigenvalue"), "{e}");
+        }
+        // definite: lmin > tol (the shortcut covers lmin > 2 tol)
+        for x in [3e-10, 1.5e-10, 1.01e-10] {
+            assert!(positive_definite("R", d(x).as_ref(), tol).is_ok(), "{x}");
+        }
+        for x in [0.99e-10, 0.5e-10, 0.0, -1.0] {
+            assert!(positive_definite("R", d(x).as_ref(), tol).is_err(), "{x}");
+        }
+    }
+}
