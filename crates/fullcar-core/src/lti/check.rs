@@ -84,11 +84,25 @@ pub fn min_eigenvalue(name: &str, m: MatRef<'_, f64>) -> Result<f64> {
     Ok(ev.first().copied().unwrap_or(0.0))
 }
 
+/// Whether the Cholesky factorisation of `sym(m) + shift I` exists: a cheap
+/// sufficient test (up to rounding, `lmin(m) > -shift`) tried before the
+/// eigenvalues, which are only computed when it fails (and name `lmin`).
+fn cholesky_ok(m: MatRef<'_, f64>, shift: f64) -> bool {
+    let mut s = symmetrize(m);
+    for i in 0..s.nrows() {
+        s[(i, i)] += shift;
+    }
+    s.llt(Side::Lower).is_ok()
+}
+
 /// Fails unless `m` is symmetric positive semidefinite (eigenvalues >= -tol * ||m||).
 pub fn positive_semidefinite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()> {
     symmetric(name, m, tol)?;
-    let lmin = min_eigenvalue(name, m)?;
     let scale = max_abs(m).max(f64::MIN_POSITIVE);
+    if cholesky_ok(m, 0.5 * tol * scale) {
+        return Ok(()); // lmin > -tol * scale / 2 - rounding
+    }
+    let lmin = min_eigenvalue(name, m)?;
     if lmin < -tol * scale {
         return Err(Error::NotDefinite(format!(
             "{name} must be positive semidefinite: smallest eigenvalue is {lmin:e}"
@@ -100,12 +114,44 @@ pub fn positive_semidefinite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result
 /// Fails unless `m` is symmetric positive definite (eigenvalues > tol * ||m||).
 pub fn positive_definite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()> {
     symmetric(name, m, tol)?;
-    let lmin = min_eigenvalue(name, m)?;
     let scale = max_abs(m).max(f64::MIN_POSITIVE);
+    if cholesky_ok(m, -2.0 * tol * scale) {
+        return Ok(()); // lmin > 2 tol * scale - rounding
+    }
+    let lmin = min_eigenvalue(name, m)?;
     if lmin <= tol * scale {
         return Err(Error::NotDefinite(format!(
             "{name} must be positive definite: smallest eigenvalue is {lmin:e}"
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Cholesky shortcut and the eigenvalue test give the documented
+    /// verdict on both sides of the tolerance (`tol = 1e-10`, `||m|| = 1`):
+    /// diagonal matrices, so the smallest eigenvalue is known exactly.
+    #[test]
+    fn definiteness_verdicts_at_the_tolerance() {
+        let d = |x: f64| Mat::from_fn(2, 2, |i, j| if i != j { 0.0 } else if i == 0 { 1.0 } else { x });
+        let tol = 1e-10;
+        // semidefinite: lmin >= -tol (the shortcut covers lmin > -tol/2, the eigenvalues the rest)
+        for x in [0.0, -0.3e-10, -0.7e-10, -0.99e-10] {
+            assert!(positive_semidefinite("Q", d(x).as_ref(), tol).is_ok(), "{x}");
+        }
+        for x in [-1.01e-10, -1e-6] {
+            let e = positive_semidefinite("Q", d(x).as_ref(), tol).unwrap_err();
+            assert!(e.to_string().contains("smallest eigenvalue"), "{e}");
+        }
+        // definite: lmin > tol (the shortcut covers lmin > 2 tol)
+        for x in [3e-10, 1.5e-10, 1.01e-10] {
+            assert!(positive_definite("R", d(x).as_ref(), tol).is_ok(), "{x}");
+        }
+        for x in [0.99e-10, 0.5e-10, 0.0, -1.0] {
+            assert!(positive_definite("R", d(x).as_ref(), tol).is_err(), "{x}");
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! Controllability and observability gramians and their square-root factors.
 
-use super::dense::{continuous, eigenvalues, validate};
-use super::lyap::lyap;
+use super::dense::{continuous, validate};
+use super::lyap::BalancedSchur;
 use super::schur::fmt_mode;
 use super::StateSpace;
 use crate::error::{Error, Result};
@@ -19,22 +19,36 @@ pub enum GramKind {
 /// The gramian of `(A, M)` where `M = B` (controllability) or `M = C`
 /// (observability); `A` must have all poles in `Re < 0`.
 pub(crate) fn gram_of(a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
-    if let Some(p) = eigenvalues("A", a)?.into_iter().find(|p| p.re >= 0.0) {
+    let schur = stable_schur(a)?;
+    gram_with(&schur, a, m, kind)
+}
+
+/// The balanced Schur form of `A` for [`gram_with`], or the error naming a
+/// pole with `Re >= 0` (from the Schur diagonal).
+pub(crate) fn stable_schur(a: MatRef<'_, f64>) -> Result<BalancedSchur> {
+    let schur = BalancedSchur::new(a)?;
+    if let Some(p) = schur.eigenvalues().into_iter().find(|p| p.re >= 0.0) {
         return Err(Error::NoSolution(format!(
             "gramians need a stable system: pole {} has Re >= 0",
             fmt_mode(p)
         )));
     }
+    Ok(schur)
+}
+
+/// [`gram_of`] with the Schur form of `A` (from [`stable_schur`]) given:
+/// both gramians share one form.
+pub(crate) fn gram_with(schur: &BalancedSchur, a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
     let sol = match kind {
-        GramKind::Controllability => lyap(a, (m * m.transpose()).as_ref())?,
-        GramKind::Observability => lyap(a.transpose(), (m.transpose() * m).as_ref())?,
+        GramKind::Controllability => schur.continuous(a, (m * m.transpose()).as_ref(), false)?,
+        GramKind::Observability => schur.continuous(a, (m.transpose() * m).as_ref(), true)?,
     };
     Ok(sol.x)
 }
 
 /// The controllability gramian `P` (`A P + P A' + B B' = 0`) or the
 /// observability gramian `Q` (`A' Q + Q A + C' C = 0`) of a stable
-/// continuous-time system, by [`lyap()`](crate::lti::lyap()) (python-control's `gram`
+/// continuous-time system, by the Bartels-Stewart method of [`lyap()`](crate::lti::lyap()) (python-control's `gram`
 /// with `'c'` / `'o'`).
 ///
 /// Errors: a pole with `Re >= 0` ([`Error::NoSolution`] naming it), a
@@ -76,6 +90,16 @@ pub(crate) fn psd_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
     Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
 }
 
+/// A square factor `L` with `W ~= L L'` of a symmetric PSD `W`: the Cholesky
+/// factor when `W` is numerically positive definite (cheap), else
+/// [`psd_factor`] (semidefinite `W`, e.g. an uncontrollable mode).
+pub(crate) fn sqrt_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    match super::check::symmetrize(w).llt(Side::Lower) {
+        Ok(llt) => Ok(llt.L().to_owned()),
+        Err(_) => psd_factor(w),
+    }
+}
+
 /// The square-root factor `L` (`W ~= L L'`) of the gramian `W` of `kind`,
 /// for square-root balancing: see [`gram`] for `W` and the errors. `L` is
 /// `U diag(sqrt(max(l, 0)))` from the symmetric eigendecomposition
@@ -93,4 +117,46 @@ pub(crate) fn psd_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// ```
 pub fn gram_factor(sys: &StateSpace, kind: GramKind) -> Result<Mat<f64>> {
     psd_factor(gram(sys, kind)?.as_ref())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::{balred, hsvd, BalredMethod, ReductionOrder};
+    use faer::mat;
+
+    /// A mode the input cannot reach makes the controllability gramian
+    /// singular: the Cholesky factor does not exist and [`sqrt_factor`] falls
+    /// back to [`psd_factor`]. Analytic reference: `A = diag(-1, -2)`,
+    /// `B = [1; 0]`, `C = [1, 1]` give `P = diag(1/2, 0)`, `G(s) = 1/(s+1)`,
+    /// Hankel singular values `[1/2, 0]`.
+    #[test]
+    fn semidefinite_gramian_uses_the_eigen_factor() {
+        let want = mat![[0.5, 0.0], [0.0, 0.0]];
+        assert!(want.llt(Side::Lower).is_err(), "the reference must exercise the fallback");
+        let l = sqrt_factor(want.as_ref()).unwrap();
+        assert!((&l * l.transpose() - &want).norm_max() < 1e-15);
+        let sys = StateSpace::new(mat![[-1.0, 0.0], [0.0, -2.0]], mat![[1.0], [0.0]], mat![[1.0, 1.0]], mat![[0.0]]).unwrap();
+        let p = gram(&sys, GramKind::Controllability).unwrap();
+        assert!((&p - &want).norm_max() < 1e-15, "{p:?}");
+        let h = hsvd(&sys).unwrap();
+        assert!((h[0] - 0.5).abs() < 1e-14 && h[1].abs() < 1e-7, "{h:?}");
+        let r = balred(&sys, ReductionOrder::Order(1), BalredMethod::Truncate).unwrap();
+        let (a, bc) = (r.sys.a[(0, 0)], r.sys.b[(0, 0)] * r.sys.c[(0, 0)]);
+        assert!((a + 1.0).abs() < 1e-13 && (bc - 1.0).abs() < 1e-13, "a = {a}, bc = {bc}");
+    }
+
+    /// On a definite gramian the Cholesky and the eigen factor both
+    /// reproduce it (different factors of the same matrix).
+    #[test]
+    fn definite_gramian_factors_agree() {
+        let sys = StateSpace::new(mat![[-1.0, 1.0], [0.0, -2.0]], mat![[0.0], [1.0]], mat![[1.0, 0.0]], mat![[0.0]]).unwrap();
+        // P_22 = 1/4, P_12 = 1/12, P_11 = 1/12 from A P + P A' + B B' = 0 by hand
+        let want = mat![[1.0 / 12.0, 1.0 / 12.0], [1.0 / 12.0, 0.25]];
+        let p = gram(&sys, GramKind::Controllability).unwrap();
+        assert!((&p - &want).norm_max() < 1e-15, "{p:?}");
+        for l in [sqrt_factor(p.as_ref()).unwrap(), psd_factor(p.as_ref()).unwrap()] {
+            assert!((&l * l.transpose() - &want).norm_max() < 1e-15);
+        }
+    }
 }
