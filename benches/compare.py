@@ -38,15 +38,6 @@ import statistics
 import time
 import warnings
 
-# One BLAS thread, set before numpy loads: every reference call timed here
-# is a small dense problem (n <= 28) that fullcar runs on one core, and
-# OpenBLAS's worker pool on a shared 2-core machine made python-control and
-# scipy up to 16x slower and very noisy (control.care n = 14: 0.5 ms with one
-# thread, 1.4-8 ms with the default pool while other jobs ran). Override by
-# setting the variables yourself.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
 import numpy as np
 import scipy
 import scipy.linalg as sla

@@ -20,30 +20,38 @@ pub(crate) const BLOCK: usize = 256;
 
 /// Where a block of an output's series goes.
 pub(crate) trait OutputSink {
-    /// The zero-filled destination of samples `start..start + len` of output `i`.
-    fn block(&mut self, i: usize, start: usize, len: usize) -> &mut [f64];
+    /// Stores `values` as samples `start..start + values.len()` of output `i`.
+    fn write(&mut self, i: usize, start: usize, values: &[f64]);
 }
 
 /// One series per output, extended block by block.
 impl OutputSink for Vec<Vec<f64>> {
-    fn block(&mut self, i: usize, _start: usize, len: usize) -> &mut [f64] {
-        let series = &mut self[i];
-        let at = series.len();
-        series.resize(at + len, 0.0);
-        &mut series[at..]
+    fn write(&mut self, i: usize, _start: usize, values: &[f64]) {
+        self[i].extend_from_slice(values);
     }
 }
 
-/// Row-major `ny x cols` storage (output `i` at `data[i * cols..]`), zero-filled.
+/// Row-major `ny x cols` storage (output `i` at `data[i * cols..]`).
 pub(crate) struct Rows<'a> {
     pub data: &'a mut [f64],
     pub cols: usize,
 }
 
 impl OutputSink for Rows<'_> {
-    fn block(&mut self, i: usize, start: usize, len: usize) -> &mut [f64] {
+    fn write(&mut self, i: usize, start: usize, values: &[f64]) {
         let at = i * self.cols + start;
-        &mut self.data[at..at + len]
+        self.data[at..at + values.len()].copy_from_slice(values);
+    }
+}
+
+/// A `ny x samples` matrix (one column per sample).
+pub(crate) struct Cols<'a>(pub faer::MatMut<'a, f64>);
+
+impl OutputSink for Cols<'_> {
+    fn write(&mut self, i: usize, start: usize, values: &[f64]) {
+        for (k, v) in values.iter().enumerate() {
+            self.0[(i, start + k)] = *v;
+        }
     }
 }
 
@@ -56,6 +64,8 @@ pub(crate) struct OutputBlocks {
     sources: Vec<f64>,
     fill: usize,
     flushed: usize,
+    /// One output's block.
+    acc: Vec<f64>,
 }
 
 impl OutputBlocks {
@@ -69,7 +79,7 @@ impl OutputBlocks {
                 states.chain(inputs).filter(|&(_, a)| a != 0.0).collect()
             })
             .collect();
-        Self { terms, sources: vec![0.0; (nx + nw) * BLOCK], fill: 0, flushed: 0 }
+        Self { terms, sources: vec![0.0; (nx + nw) * BLOCK], fill: 0, flushed: 0, acc: vec![0.0; BLOCK] }
     }
 
     /// Adds the sample with state `x` and input `w`; a full block is
@@ -92,9 +102,11 @@ impl OutputBlocks {
         if n == 0 {
             return;
         }
+        let acc = &mut self.acc[..n];
         for (i, terms) in self.terms.iter().enumerate() {
-            let acc = sink.block(i, self.flushed, n);
+            acc.fill(0.0);
             accumulate(terms, &self.sources, acc);
+            sink.write(i, self.flushed, acc);
         }
         self.flushed += n;
         self.fill = 0;
@@ -135,7 +147,7 @@ mod tests {
     use faer::Mat;
 
     #[test]
-    fn series_and_rows_sinks_give_c_x_plus_d_w_across_blocks() {
+    fn every_sink_gets_c_x_plus_d_w_across_blocks() {
         let (nx, nw, ny) = (3, 2, 4);
         let c = Mat::from_fn(ny, nx, |i, j| if (i + j) % 2 == 0 { (i as f64) - 0.5 * j as f64 } else { 0.0 });
         let d = Mat::from_fn(ny, nw, |i, j| if i == j { 2.0 } else { 0.0 });
@@ -143,17 +155,23 @@ mod tests {
         let xs: Vec<[f64; 3]> = (0..samples).map(|k| [k as f64, (k as f64).sin(), 1.0 / (1.0 + k as f64)]).collect();
         let ws: Vec<[f64; 2]> = (0..samples).map(|k| [(k % 5) as f64, -(k as f64).sqrt()]).collect();
         let (mut series, mut data) = (vec![Vec::new(); ny], vec![0.0; ny * samples]);
-        let (mut a, mut b) = (OutputBlocks::new(c.as_ref(), d.as_ref()), OutputBlocks::new(c.as_ref(), d.as_ref()));
+        let mut mat = Mat::<f64>::zeros(ny, samples);
+        let new = || OutputBlocks::new(c.as_ref(), d.as_ref());
+        let (mut a, mut b, mut m) = (new(), new(), new());
         let mut rows = Rows { data: &mut data, cols: samples };
+        let mut cols = Cols(mat.as_mut());
         for k in 0..samples {
             a.push(xs[k].iter().copied(), &ws[k], &mut series);
             b.push(xs[k].iter().copied(), &ws[k], &mut rows);
+            m.push(xs[k].iter().copied(), &ws[k], &mut cols);
         }
         a.flush(&mut series);
         b.flush(&mut rows);
+        m.flush(&mut cols);
         for i in 0..ny {
             assert_eq!(series[i].len(), samples);
             assert_eq!(series[i][..], data[i * samples..(i + 1) * samples]);
+            assert!((0..samples).all(|k| mat[(i, k)] == series[i][k]));
             for k in 0..samples {
                 let want: f64 = (0..nx).map(|j| c[(i, j)] * xs[k][j]).sum::<f64>() + (0..nw).map(|j| d[(i, j)] * ws[k][j]).sum::<f64>();
                 assert!((series[i][k] - want).abs() <= 1e-12 * (1.0 + want.abs()), "y{i}[{k}] = {} want {want}", series[i][k]);

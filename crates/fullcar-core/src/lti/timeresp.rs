@@ -2,7 +2,7 @@
 //! computed exactly by the matrix exponential (python-control's
 //! `forced_response`).
 
-use super::output_blocks::{OutputBlocks, Rows};
+use super::output_blocks::{Cols, OutputBlocks, OutputSink, Rows};
 use super::{c2d::expm, check, ColMajor, StateSpace};
 use crate::error::{Error, Result};
 use faer::Mat;
@@ -64,13 +64,12 @@ pub fn forced_response(
     x0: Option<&[f64]>,
     hold: Hold,
 ) -> Result<ForcedResponse> {
-    let r = forced_response_rows(sys, t, u, x0, hold)?;
+    let run = Prepared::new(sys, t, u, x0, hold)?;
     let nt = t.len();
-    Ok(ForcedResponse {
-        states: Mat::from_fn(sys.nx(), nt, |i, k| r.states[i * nt + k]),
-        outputs: Mat::from_fn(sys.ny(), nt, |i, k| r.outputs[i * nt + k]),
-        time_s: r.time_s,
-    })
+    let mut states = Mat::<f64>::zeros(sys.nx(), nt);
+    let mut outputs = Mat::<f64>::zeros(sys.ny(), nt);
+    run.run(|k, x| states.col_mut(k).iter_mut().zip(x).for_each(|(s, v)| *s = *v), &mut Cols(outputs.as_mut()));
+    Ok(ForcedResponse { time_s: t.to_vec(), states, outputs })
 }
 
 /// [`forced_response`] into row-major buffers ([`ForcedResponseRows`]): the
@@ -94,83 +93,145 @@ pub fn forced_response_rows(
     x0: Option<&[f64]>,
     hold: Hold,
 ) -> Result<ForcedResponseRows> {
-    if sys.dt_s.is_some() {
-        return Err(Error::Dimension("forced_response takes a continuous-time system".into()));
-    }
-    let (n, m, p) = (sys.nx(), sys.nu(), sys.ny());
+    let run = Prepared::new(sys, t, u, x0, hold)?;
     let nt = t.len();
-    if nt < 2 {
-        return Err(Error::Dimension(format!("T must have at least 2 time points, got {nt}")));
-    }
-    if t.iter().any(|v| !v.is_finite()) {
-        return Err(Error::NonFinite("T".into()));
-    }
-    let dt = t[1] - t[0];
-    if !(dt > 0.0) {
-        return Err(Error::invalid("T", "must be strictly increasing; step", dt));
-    }
-    for (k, w) in t.windows(2).enumerate() {
-        if ((w[1] - w[0]) - dt).abs() > 1e-9 * dt.max(t[nt - 1].abs() * 1e-6) {
-            return Err(Error::Dimension(format!(
-                "T must be uniformly spaced: step {} at index {k} differs from {dt}",
-                w[1] - w[0]
-            )));
-        }
-    }
-    check::shape("U", u, m, nt)?;
-    check::finite("U", u)?;
-    let x = match x0 {
-        None => vec![0.0; n],
-        Some(v) if v.len() == n => v.to_vec(),
-        Some(v) => return Err(Error::Dimension(format!("X0 has {} entries, the system {n} states", v.len()))),
-    };
-    if x.iter().any(|v| !v.is_finite()) {
-        return Err(Error::NonFinite("X0".into()));
-    }
-    // exp([[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]) gives Ad, Bd0 + Bd1, Bd1
-    // (Bd1 multiplies the input slope over the step).
-    let extra = if hold == Hold::Foh { m } else { 0 };
-    let size = n + m + extra;
-    let big = Mat::from_fn(size, size, |i, j| {
-        if i < n && j < n {
-            sys.a[(i, j)] * dt
-        } else if i < n && j < n + m {
-            sys.b[(i, j - n)] * dt
-        } else if hold == Hold::Foh && i >= n && i < n + m && j == i + m {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    let e = expm(big.as_ref())?;
-    // Column-major kernels for the step loop: x+ = Ad x + B0 u_k + B1 u_{k+1}.
-    let ad = ColMajor::from_faer(e.as_ref().submatrix(0, 0, n, n));
-    let b1 = |i: usize, j: usize| if hold == Hold::Foh { e[(i, n + m + j)] } else { 0.0 };
-    let b0 = ColMajor::from_faer(Mat::from_fn(n, m, |i, j| e[(i, n + j)] - b1(i, j)).as_ref());
-    let b1 = ColMajor::from_faer(Mat::from_fn(n, m, b1).as_ref());
-    // Inputs one time point after the other; states and outputs row-major.
-    let uc: Vec<f64> = (0..nt).flat_map(|k| (0..m).map(move |j| (j, k))).map(|(j, k)| u[(j, k)]).collect();
-    let mut states = vec![0.0; n * nt];
-    let mut outputs = vec![0.0; p * nt];
-    let mut blocks = OutputBlocks::new(sys.c.as_ref(), sys.d.as_ref());
-    let mut sink = Rows { data: &mut outputs, cols: nt };
-    let (mut xk, mut next) = (x, vec![0.0; n]);
-    for k in 0..nt {
-        for (i, v) in xk.iter().enumerate() {
-            states[i * nt + k] = *v;
-        }
-        let u0 = &uc[k * m..(k + 1) * m];
-        blocks.push(xk.iter().copied(), u0, &mut sink);
-        if k + 1 == nt {
-            break;
-        }
-        ad.mul_to(&xk, &mut next);
-        b0.mul_add(u0, &mut next);
-        if hold == Hold::Foh {
-            b1.mul_add(&uc[(k + 1) * m..(k + 2) * m], &mut next);
-        }
-        std::mem::swap(&mut xk, &mut next);
-    }
-    blocks.flush(&mut sink);
+    let mut states = vec![0.0; sys.nx() * nt];
+    let mut outputs = vec![0.0; sys.ny() * nt];
+    run.run(
+        |k, x| x.iter().enumerate().for_each(|(i, v)| states[i * nt + k] = *v),
+        &mut Rows { data: &mut outputs, cols: nt },
+    );
     Ok(ForcedResponseRows { time_s: t.to_vec(), states, outputs })
+}
+
+/// A validated problem with its discretisation, ready to step.
+struct Prepared<'a> {
+    sys: &'a StateSpace,
+    nt: usize,
+    x0: Vec<f64>,
+    hold: Hold,
+    /// Inputs one time point after the other.
+    uc: Vec<f64>,
+    ad: ColMajor,
+    b0: ColMajor,
+    b1: ColMajor,
+}
+
+impl<'a> Prepared<'a> {
+    fn new(sys: &'a StateSpace, t: &[f64], u: faer::MatRef<'_, f64>, x0: Option<&[f64]>, hold: Hold) -> Result<Self> {
+        if sys.dt_s.is_some() {
+            return Err(Error::Dimension("forced_response takes a continuous-time system".into()));
+        }
+        let (n, m) = (sys.nx(), sys.nu());
+        let nt = t.len();
+        if nt < 2 {
+            return Err(Error::Dimension(format!("T must have at least 2 time points, got {nt}")));
+        }
+        if t.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite("T".into()));
+        }
+        let dt = t[1] - t[0];
+        if !(dt > 0.0) {
+            return Err(Error::invalid("T", "must be strictly increasing; step", dt));
+        }
+        for (k, w) in t.windows(2).enumerate() {
+            if ((w[1] - w[0]) - dt).abs() > 1e-9 * dt.max(t[nt - 1].abs() * 1e-6) {
+                return Err(Error::Dimension(format!(
+                    "T must be uniformly spaced: step {} at index {k} differs from {dt}",
+                    w[1] - w[0]
+                )));
+            }
+        }
+        check::shape("U", u, m, nt)?;
+        check::finite("U", u)?;
+        let x = match x0 {
+            None => vec![0.0; n],
+            Some(v) if v.len() == n => v.to_vec(),
+            Some(v) => return Err(Error::Dimension(format!("X0 has {} entries, the system {n} states", v.len()))),
+        };
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite("X0".into()));
+        }
+        // exp([[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]) gives Ad, Bd0 + Bd1, Bd1
+        // (Bd1 multiplies the input slope over the step).
+        let extra = if hold == Hold::Foh { m } else { 0 };
+        let size = n + m + extra;
+        let big = Mat::from_fn(size, size, |i, j| {
+            if i < n && j < n {
+                sys.a[(i, j)] * dt
+            } else if i < n && j < n + m {
+                sys.b[(i, j - n)] * dt
+            } else if hold == Hold::Foh && i >= n && i < n + m && j == i + m {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let e = expm(big.as_ref())?;
+        // Column-major kernels for the step loop: x+ = Ad x + B0 u_k + B1 u_{k+1}.
+        let ad = ColMajor::from_faer(e.as_ref().submatrix(0, 0, n, n));
+        let b1 = |i: usize, j: usize| if hold == Hold::Foh { e[(i, n + m + j)] } else { 0.0 };
+        let b0 = ColMajor::from_faer(Mat::from_fn(n, m, |i, j| e[(i, n + j)] - b1(i, j)).as_ref());
+        let b1 = ColMajor::from_faer(Mat::from_fn(n, m, b1).as_ref());
+        let uc: Vec<f64> = (0..nt).flat_map(|k| (0..m).map(move |j| (j, k))).map(|(j, k)| u[(j, k)]).collect();
+        Ok(Self { sys, nt, x0: x, hold, uc, ad, b0, b1 })
+    }
+
+    /// Steps the response: `store(k, x_k)` for every state sample, the
+    /// outputs block by block into `sink`.
+    fn run(&self, mut store: impl FnMut(usize, &[f64]), sink: &mut impl OutputSink) {
+        let (nt, m) = (self.nt, self.sys.nu());
+        let mut blocks = OutputBlocks::new(self.sys.c.as_ref(), self.sys.d.as_ref());
+        let (mut xk, mut next) = (self.x0.clone(), vec![0.0; self.x0.len()]);
+        for k in 0..nt {
+            store(k, &xk);
+            let u0 = &self.uc[k * m..(k + 1) * m];
+            blocks.push(xk.iter().copied(), u0, sink);
+            if k + 1 == nt {
+                break;
+            }
+            self.ad.mul_to(&xk, &mut next);
+            self.b0.mul_add(u0, &mut next);
+            if self.hold == Hold::Foh {
+                self.b1.mul_add(&self.uc[(k + 1) * m..(k + 2) * m], &mut next);
+            }
+            std::mem::swap(&mut xk, &mut next);
+        }
+        blocks.flush(sink);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrix_and_row_major_forms_agree_with_the_closed_form() {
+        // Two decoupled first-order states, unit step input, long enough for
+        // several output blocks: x_i(t) = (1 - exp(-a_i t)) / a_i.
+        let (a1, a2) = (1.0, 3.0);
+        let sys = StateSpace::new(
+            faer::mat![[-a1, 0.0], [0.0, -a2]],
+            faer::mat![[1.0], [1.0]],
+            faer::mat![[1.0, 0.0], [0.0, 2.0], [1.0, -1.0]],
+            faer::mat![[0.0], [0.0], [0.5]],
+        )
+        .unwrap();
+        let nt = 1001;
+        let t: Vec<f64> = (0..nt).map(|k| k as f64 * 2e-3).collect();
+        let u = Mat::from_fn(1, nt, |_, _| 1.0);
+        for hold in [Hold::Zoh, Hold::Foh] {
+            let m = forced_response(&sys, &t, u.as_ref(), None, hold).unwrap();
+            let r = forced_response_rows(&sys, &t, u.as_ref(), None, hold).unwrap();
+            for k in 0..nt {
+                let (x1, x2) = ((1.0 - (-a1 * t[k]).exp()) / a1, (1.0 - (-a2 * t[k]).exp()) / a2);
+                let want = [x1, 2.0 * x2, x1 - x2 + 0.5];
+                for i in 0..3 {
+                    assert_eq!(m.outputs[(i, k)], r.outputs[i * nt + k]);
+                    assert!((r.outputs[i * nt + k] - want[i]).abs() < 1e-13, "{hold:?} y{i}[{k}]");
+                }
+                assert_eq!(m.states[(1, k)], r.states[nt + k]);
+            }
+        }
+    }
 }
