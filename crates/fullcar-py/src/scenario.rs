@@ -122,7 +122,7 @@ fn simulate<'py>(py: Python<'py>, scenario_spec: &str, controller: Option<&str>,
 }
 
 /// Runs many scenarios in parallel, batched (`scenario::run_batch`: shared
-/// designs, state-feedback runs stepped together; GIL released); each entry
+/// designs, state-feedback runs on the shared model; GIL released); each entry
 /// is a dict or a `{"error": message}` dict, in input order.
 #[pyfunction]
 #[pyo3(signature = (scenario_specs, signals=false))]
