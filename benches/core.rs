@@ -44,11 +44,9 @@ fn numerics(c: &mut Criterion) {
     // The closed loop of compare.py: LQR on the full car, 49 outputs, four
     // road inputs, 10 s at 1 kHz, first-order hold.
     let full = build_model(&v, ModelKind::Full, &Actuator::Ideal).expect("model");
-    let d = design_lqr(&v, ModelKind::Full, &Actuator::Ideal, &LqrSpec::default()).expect("design");
     let plant = Plant::new(full.clone()).expect("plant");
     let lqr = ControllerSpec::of_kind("lqr").build(&plant, &v, ModelKind::Full, &Actuator::Ideal, 1e-3).expect("lqr");
     let k = lqr.controller.static_gain(&plant).expect("gain");
-    drop(d);
     let cmd = plant.command_inputs.clone();
     let road: Vec<usize> = plant.road_inputs.iter().map(|&(i, _)| i).collect();
     let bc = fullcar::faer::Mat::from_fn(14, cmd.len(), |i, j| full.b[(i, cmd[j])]);

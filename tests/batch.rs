@@ -92,7 +92,7 @@ fn soa_lanes_equal_one_by_one_simulations() {
             (plant, k)
         })
         .collect();
-    let nan_gain = fullcar::faer::Mat::from_fn(4, 14, |i, j| if j == 0 && i < 4 { f64::NAN } else { 0.0 });
+    let nan_gain = fullcar::faer::Mat::from_fn(4, 14, |_, j| if j == 0 { f64::NAN } else { 0.0 });
     let batch: Vec<BatchRun<'_>> = built
         .iter()
         .zip(&runs)

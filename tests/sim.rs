@@ -161,3 +161,15 @@ fn bad_settings_are_rejected() {
     let e = simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits { force_limit_n: Some(-3.0), rate_limit_n_per_s: None }, &settings(Integrator::Zoh, 1e-3), None).unwrap_err();
     assert_eq!(e.to_string(), "actuator.force_limit_n must be > 0, got -3");
 }
+
+#[test]
+fn a_static_gain_of_the_wrong_shape_is_an_error_not_a_panic() {
+    let s = fullcar::scenario::Scenario::load("single-bump-up").unwrap();
+    let plant = fullcar::sim::Plant::new(fullcar::model::build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+    let settings = fullcar::sim::SimSettings { duration_s: 0.1, ..Default::default() };
+    for (rows, cols) in [(5, 14), (4, 15), (4, 13), (3, 14)] {
+        let mut law = fullcar::control::StateFeedback::new("k", fullcar::faer::Mat::zeros(rows, cols));
+        let e = fullcar::sim::simulate(&plant, &mut law, &s.road, &s.limits, &settings, None).unwrap_err();
+        assert!(e.to_string().contains(&format!("{rows}x{cols}")), "{e}");
+    }
+}

@@ -73,8 +73,9 @@ pub trait Controller: Send {
     }
 
     /// The gain `K` (commands x plant states) if the law is the static
-    /// state feedback `u = -K x` (zeros for the passive car); such laws can
-    /// be stepped in batches ([`sim::batch`](crate::sim::batch)).
+    /// state feedback `u = -K x` (zeros for the passive car); such laws run
+    /// on a shared design in [`run_batch`](crate::scenario::run_batch) and
+    /// can be stepped in lockstep by [`sim::batch`](crate::sim::batch).
     fn static_gain(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
         None

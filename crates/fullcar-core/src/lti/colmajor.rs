@@ -139,6 +139,8 @@ mod tests {
 
     #[test]
     fn wide_and_portable_paths_agree_bit_for_bit() {
+        // (Without AVX both runs take the portable path; the check against
+        // the definition below still applies.)
         for (rows, cols) in [(14, 14), (14, 8), (4, 14), (5, 3), (40, 7), (1, 1), (22, 30), (0, 3), (3, 0)] {
             let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 7 + j * 13) % 11) as f64 / 3.0 - 1.7);
             let x: Vec<f64> = (0..cols).map(|j| (j as f64 * 0.37).sin()).collect();

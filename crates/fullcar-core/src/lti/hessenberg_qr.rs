@@ -2,7 +2,9 @@
 //! single-shift complex QR algorithm (Wilkinson shifts, exceptional shifts
 //! every 10 iterations without deflation, as LAPACK `zlahqr`).
 //!
-//! Used by [`complex_schur`](crate::lti::complex_schur); on `n <= 120`
+//! Used by [`complex_schur_cplx`](crate::lti::complex_schur_cplx), and by
+//! [`complex_schur`](crate::lti::complex_schur) as the fallback of the real
+//! Francis QR; on `n <= 120`
 //! matrices its `O(n^3)` cost is negligible. The work is done on flat
 //! column-major buffers (no per-entry bounds-checked 2-D indexing); a real
 //! input is reduced to Hessenberg form in real arithmetic; rotations avoid

@@ -3,7 +3,8 @@
 //!
 //! Forming `y` per sample is a `ny x (nx + nw)` matrix-vector product per
 //! step. Instead the states and inputs of the last [`BLOCK`] samples are
-//! kept in a small source-major buffer that stays in L1, and each output's
+//! kept in a small source-major buffer (45 KB for the car's 22 sources,
+//! so in L1/L2), and each output's
 //! series is extended a block at a time by the nonzero terms of its rows of
 //! `C` and `D` (for the car's outputs one to four terms each). The inner
 //! loops run along time, so they vectorise; nothing of the run's length is

@@ -64,7 +64,10 @@ pub fn complex_schur(a: MatRef<'_, f64>) -> Result<ComplexSchur> {
         Some((t, z, lower)) => {
             let scale = fro(a).max(f64::MIN_POSITIVE);
             if lower.is_nan() || lower > 1e-8 * scale {
-                return Err(not_converged(lower, scale));
+                // The 2x2 rotations left too much below the diagonal: try
+                // the complex QR (and QZ) path before giving up.
+                return complex_schur_cplx(to_complex(a).as_ref())
+                    .map_err(|_| not_converged(lower, scale));
             }
             Ok(ComplexSchur { t, z })
         }

@@ -19,6 +19,11 @@ pub enum Hold {
 
 /// The response: `states` is `nx x nt`, `outputs` `ny x nt` (python-control's
 /// layout, one column per time point).
+///
+/// Outputs are formed from the nonzero entries of `C` and `D` only: if a
+/// state overflows to infinity, an output that does not depend on it stays
+/// finite (a dense product, as python-control's, gives NaN there from
+/// `0 * inf`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForcedResponse {
     /// Time points, s.

@@ -80,7 +80,7 @@ impl<'a> ClosedLoop<'a> {
     /// `x0` (zero if `None`).
     ///
     /// Errors: invalid limits or `dt_s`, an initial state of the wrong
-    /// length, an unstable RK4 step (naming the largest stable one), a
+    /// length, a static gain of the wrong shape, an unstable RK4 step (naming the largest stable one), a
     /// failed discretisation.
     pub fn new(
         plant: &'a Plant,
@@ -94,6 +94,15 @@ impl<'a> ClosedLoop<'a> {
         crate::params::Rule::Positive.check("sim.dt_s", dt_s)?;
         let sys = &plant.sys;
         let (nx, nw, ny, nc) = (sys.nx(), sys.nu(), sys.ny(), plant.n_commands());
+        if let Some(k) = controller.static_gain(plant) {
+            if (k.nrows(), k.ncols()) != (nc, nx) {
+                return Err(Error::Dimension(format!(
+                    "the controller's gain is {}x{}, the plant needs {nc}x{nx} (commands x states)",
+                    k.nrows(),
+                    k.ncols()
+                )));
+            }
+        }
         let stepper = match integrator {
             Integrator::Zoh => {
                 let d = c2d(sys, dt_s)?;

@@ -1,6 +1,7 @@
 //! The log of a run: sample times, applied commands, road heights and every
 //! plant output (formed in blocks of samples from the states and inputs,
-//! see [`OutputBlocks`]; no per-step output product, no log of the states).
+//! see `lti::OutputBlocks`; no per-step output product, no log of the
+//! states).
 
 use super::result::SimResult;
 use crate::lti::{OutputBlocks, StateSpace};
