@@ -61,7 +61,8 @@ def c2d(sys, dt: float) -> StateSpace:
     s = as_ss(sys)
     dt = real(dt, "dt")
     a, b, c, d = _fullcar.c2d(*s._abcd(), dt)
-    return StateSpace(a, b, c, d, s.state_names, s.input_names, s.output_names, dt=dt)
+    # The core returns conforming finite arrays: no second validation.
+    return StateSpace._from_core(a, b, c, d, s.state_names, s.input_names, s.output_names, dt=dt)
 
 
 def freqresp(sys, omega) -> np.ndarray:
