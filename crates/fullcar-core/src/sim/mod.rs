@@ -19,8 +19,6 @@
 
 pub mod batch;
 mod closed_loop;
-mod dense;
-pub(crate) use dense::Dense;
 mod limits;
 mod plant;
 mod record;

@@ -10,7 +10,8 @@ use crate::control::{Controller, LqrDesign};
 use crate::error::{Error, Result};
 use crate::params::Rule;
 use crate::road::Road;
-use crate::sim::{Dense, Plant};
+use crate::lti::ColMajor;
+use crate::sim::Plant;
 use faer::Mat;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -149,8 +150,8 @@ pub struct Mpc {
     shortcut: Option<Unconstrained>,
     forecast: RoadForecast,
     road_inputs: Vec<super::model::RoadInput>,
-    from_plant: Dense,
-    k: Dense,
+    from_plant: ColMajor,
+    k: ColMajor,
     k_plant: Mat<f64>,
     force_limit_n: f64,
     ts_s: f64,
@@ -186,16 +187,16 @@ impl Mpc {
         let shortcut = opts.unconstrained_shortcut.then(|| Unconstrained::new(&model, &qp));
         let forecast =
             RoadForecast::new(plant, dt_s, ts_s, opts.horizon, opts.rear_preview, opts.preview_s, road)?;
-        let k_plant = &model.k * Mat::from_fn(model.n, plant.sys.nx(), |i, j| model.from_plant.data[i * plant.sys.nx() + j]);
+        let k_plant = &model.k * &model.from_plant;
         let stats = MpcStats { solve_times_s: Vec::with_capacity(1 << 16), ..Default::default() };
         Ok(Self {
             name: name.to_string(),
             w: vec![0.0; (opts.horizon + 1) * model.nw],
             x0: vec![0.0; model.n],
             u_hold: vec![0.0; model.m],
-            k: Dense::from_faer(model.k.as_ref()),
+            k: ColMajor::from_faer(model.k.as_ref()),
             road_inputs: model.road.clone(),
-            from_plant: model.from_plant,
+            from_plant: ColMajor::from_faer(model.from_plant.as_ref()),
             k_plant,
             force_limit_n: opts.force_limit_n,
             ts_s,

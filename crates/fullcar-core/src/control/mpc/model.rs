@@ -5,7 +5,7 @@ use crate::control::weights::command_inputs;
 use crate::control::LqrDesign;
 use crate::error::{Error, Result};
 use crate::lti::{c2d, dare};
-use crate::sim::{Dense, Plant, CORNERS};
+use crate::sim::{Plant, CORNERS};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
@@ -42,7 +42,7 @@ pub(crate) struct DiscreteModel {
     pub dsu: Mat<f64>,
     pub dsw: Mat<f64>,
     /// Plant state -> design state (`T_left S`), row-major.
-    pub from_plant: Dense,
+    pub from_plant: Mat<f64>,
 }
 
 impl DiscreteModel {
@@ -134,7 +134,7 @@ fn steady_state_map(ad: &Mat<f64>, bw: &Mat<f64>, road: &[RoadInput]) -> Mat<f64
 
 /// The map from plant states to the design states: selection by name, then
 /// the reduction's `T_left` when the design model is reduced.
-fn plant_to_design(design: &LqrDesign, plant: &Plant) -> Result<Dense> {
+fn plant_to_design(design: &LqrDesign, plant: &Plant) -> Result<Mat<f64>> {
     let names = &design.design_sys.state_names;
     let mut sel = Mat::zeros(names.len(), plant.sys.nx());
     for (i, s) in names.iter().enumerate() {
@@ -144,5 +144,5 @@ fn plant_to_design(design: &LqrDesign, plant: &Plant) -> Result<Dense> {
         Some(red) => &red.t_left * &sel,
         None => sel,
     };
-    Ok(Dense::from_faer(t.as_ref()))
+    Ok(t)
 }

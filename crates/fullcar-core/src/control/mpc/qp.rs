@@ -17,7 +17,7 @@
 
 use super::model::DiscreteModel;
 use crate::control::weights::FORCE_SCALE_N;
-use crate::sim::Dense;
+use crate::lti::ColMajor;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::SupportedConeT;
 use faer::Mat;
@@ -105,14 +105,14 @@ pub(crate) struct MpcQp {
     pub b: Vec<f64>,
     nw: usize,
     travel_limit_m: f64,
-    ad: Dense,
-    bw: Dense,
-    xs: Dense,
-    dsw: Dense,
+    ad: ColMajor,
+    bw: ColMajor,
+    xs: ColMajor,
+    dsw: ColMajor,
     /// `2 FORCE_SCALE_N N'`, `2 Q`, `2 X`.
-    nt2: Dense,
-    q2: Dense,
-    x2: Dense,
+    nt2: ColMajor,
+    q2: ColMajor,
+    x2: ColMajor,
     /// Steady states `s_0 .. s_H`, and one state-sized scratch vector.
     s: Vec<f64>,
     tmp: Vec<f64>,
@@ -180,7 +180,7 @@ impl MpcQp {
             SupportedConeT::ZeroConeT(h * lay.n),
             SupportedConeT::NonnegativeConeT(nr - h * lay.n),
         ];
-        let scaled = |m: &Mat<f64>, s: f64| Dense::from_faer((m * faer::Scale(s)).as_ref());
+        let scaled = |m: &Mat<f64>, s: f64| ColMajor::from_faer((m * faer::Scale(s)).as_ref());
         Self {
             lay,
             p: p.csc(nv, nv),
@@ -190,10 +190,10 @@ impl MpcQp {
             b,
             nw: model.nw,
             travel_limit_m,
-            ad: Dense::from_faer(model.ad.as_ref()),
-            bw: Dense::from_faer(model.bw.as_ref()),
-            xs: Dense::from_faer(model.xs.as_ref()),
-            dsw: Dense::from_faer(model.dsw.as_ref()),
+            ad: ColMajor::from_faer(model.ad.as_ref()),
+            bw: ColMajor::from_faer(model.bw.as_ref()),
+            xs: ColMajor::from_faer(model.xs.as_ref()),
+            dsw: ColMajor::from_faer(model.dsw.as_ref()),
             nt2: scaled(&model.n_cross.transpose().to_owned(), 2.0 * fs),
             q2: scaled(&model.q, 2.0),
             x2: scaled(&model.x_term, 2.0),

@@ -35,21 +35,21 @@ use super::model::DiscreteModel;
 use super::qp::MpcQp;
 use crate::control::weights::FORCE_SCALE_N;
 use crate::lti::check::symmetrize;
-use crate::sim::Dense;
+use crate::lti::ColMajor;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Scale};
 
 /// Riccati gains of the unconstrained QP and the per-step buffers.
 pub(crate) struct Unconstrained {
-    ad: Dense,
-    adt: Dense,
-    bv: Dense,
-    bvt: Dense,
+    ad: ColMajor,
+    adt: ColMajor,
+    bv: ColMajor,
+    bvt: ColMajor,
     /// Per stage `k = 0..H-1`: `S_{k+1}`, `G_k^-1`, `K_k`, `K_k'`.
-    s_next: Vec<Dense>,
-    ginv: Vec<Dense>,
-    kv: Vec<Dense>,
-    kvt: Vec<Dense>,
+    s_next: Vec<ColMajor>,
+    ginv: Vec<ColMajor>,
+    kv: Vec<ColMajor>,
+    kvt: Vec<ColMajor>,
     /// The inequality rows of `A` on the command and state columns, by row
     /// (CSR; the slack columns are zero in the candidate): row `i` is
     /// `row_ptr[i]..row_ptr[i + 1]`, QP row `eq_rows + i`.
@@ -85,10 +85,10 @@ impl Unconstrained {
             let mk = &nvt + &bts * ad;
             let gi = g.partial_piv_lu().solve(Mat::<f64>::identity(m, m));
             let k = &gi * &mk;
-            s_next.push(Dense::from_faer(s.as_ref()));
-            ginv.push(Dense::from_faer(gi.as_ref()));
-            kv.push(Dense::from_faer(k.as_ref()));
-            kvt.push(Dense::from_faer(k.transpose()));
+            s_next.push(ColMajor::from_faer(s.as_ref()));
+            ginv.push(ColMajor::from_faer(gi.as_ref()));
+            kv.push(ColMajor::from_faer(k.as_ref()));
+            kvt.push(ColMajor::from_faer(k.transpose()));
             let s_k = &qx + ad.transpose() * &s * ad - mk.transpose() * &k;
             s = symmetrize(s_k.as_ref());
         }
@@ -112,10 +112,10 @@ impl Unconstrained {
             row_ptr.push(cols.len());
         }
         Self {
-            ad: Dense::from_faer(ad.as_ref()),
-            adt: Dense::from_faer(ad.transpose()),
-            bv: Dense::from_faer(bv.as_ref()),
-            bvt: Dense::from_faer(bv.transpose()),
+            ad: ColMajor::from_faer(ad.as_ref()),
+            adt: ColMajor::from_faer(ad.transpose()),
+            bv: ColMajor::from_faer(bv.as_ref()),
+            bvt: ColMajor::from_faer(bv.transpose()),
             s_next,
             ginv,
             kv,
