@@ -17,6 +17,14 @@ fn ss(a: &A2, b: &A2, c: &A2, d: &A2) -> fullcar_core::Result<StateSpace> {
     StateSpace::new(mat(a), mat(b), mat(c), mat(d))
 }
 
+/// A system whose names are never shown (empty names: no allocation; for
+/// functions whose results and errors do not use them).
+fn ss_unnamed(a: &A2, b: &A2, c: &A2, d: &A2) -> fullcar_core::Result<StateSpace> {
+    let (a, b, c, d) = (mat(a), mat(b), mat(c), mat(d));
+    let (nx, nu, ny) = (a.nrows(), b.ncols(), c.nrows());
+    StateSpace::with_names(a, b, c, d, vec![String::new(); nx], vec![String::new(); nu], vec![String::new(); ny])
+}
+
 /// `(A, B, C, D)` of a system as a Python tuple.
 fn ss_tuple<'py>(py: Python<'py>, s: &StateSpace) -> PyResult<Bound<'py, PyTuple>> {
     PyTuple::new(py, [to_py(py, &s.a), to_py(py, &s.b), to_py(py, &s.c), to_py(py, &s.d)])
@@ -99,7 +107,7 @@ fn gram<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, ki
 /// Hankel singular values, descending.
 #[pyfunction]
 fn hsvd<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let sys = guarded(|| ss_unnamed(&a, &b, &c, &d))?;
     let h = detached(py, || lti::hsvd(&sys))?;
     Ok(vec_to_py(py, h))
 }
@@ -121,7 +129,7 @@ fn balred<'py>(
         "matchdc" => BalredMethod::MatchDc,
         other => return Err(crate::FullcarError::new_err(format!("method must be 'truncate' or 'matchdc', got '{other}'"))),
     };
-    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let sys = guarded(|| ss_unnamed(&a, &b, &c, &d))?;
     let r = detached(py, || lti::balred(&sys, ReductionOrder::Order(order), m))?;
     Ok((ss_tuple(py, &r.sys)?, vec_to_py(py, r.hsv), r.error_bound, to_py(py, &r.t_left), to_py(py, &r.t_right), r.n_unstable))
 }

@@ -1,7 +1,7 @@
 //! Balanced truncation / singular-perturbation reduction (square-root
 //! method), with the unstable part split off and kept exactly.
 
-use super::dense::{blockdiag, continuous, eigenvalues, hcat, singular_values, validate, vcat};
+use super::dense::{blockdiag, continuous, hcat, validate, vcat};
 use super::gram::{gram_with, sqrt_factor, stable_schur, GramKind};
 use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
@@ -70,14 +70,40 @@ fn is_stable(p: Complex64) -> bool {
 
 /// `x = T z` with `z = [z_s; z_u]` and `T^-1 A T = diag(A_s, A_u)`.
 struct Split {
-    s: StateSpace,
-    u: StateSpace,
-    /// `[V_s, V_u]`, `n x n`.
+    /// The stable part; `None`: the system itself (`T = I`).
+    s: Option<Part>,
+    u: Part,
+    /// `[V_s, V_u]`, `n x n` (empty when `identity`).
     t: Mat<f64>,
-    /// `T^-1`.
+    /// `T^-1` (empty when `identity`).
     t_inv: Mat<f64>,
     /// `T = I` (no unstable part): `s` is the system itself.
     identity: bool,
+}
+
+/// `(A, B, C)` of a part of the system (no names: internal).
+struct Part {
+    a: Mat<f64>,
+    b: Mat<f64>,
+    c: Mat<f64>,
+}
+
+/// A borrowed `(A, B, C)`.
+#[derive(Clone, Copy)]
+struct Abc<'a> {
+    a: MatRef<'a, f64>,
+    b: MatRef<'a, f64>,
+    c: MatRef<'a, f64>,
+}
+
+impl Split {
+    /// The stable part of `sys` (this split's system).
+    fn stable<'a>(&'a self, sys: &'a StateSpace) -> Abc<'a> {
+        match &self.s {
+            Some(p) => Abc { a: p.a.as_ref(), b: p.b.as_ref(), c: p.c.as_ref() },
+            None => Abc { a: sys.a.as_ref(), b: sys.b.as_ref(), c: sys.c.as_ref() },
+        }
+    }
 }
 
 /// An orthonormal real basis (`n x k`) of the invariant subspace of the
@@ -112,12 +138,12 @@ fn real_invariant_basis(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) 
 fn split(sys: &StateSpace) -> Result<(Split, Option<BalancedSchur>)> {
     let n = sys.nx();
     let schur = BalancedSchur::new(sys.a.as_ref())?;
-    if schur.eigenvalues().into_iter().all(is_stable) {
-        let (s, u) = (sys.clone(), StateSpace::new(Mat::zeros(0, 0), Mat::zeros(0, sys.nu()), Mat::zeros(sys.ny(), 0), sys.d.clone())?);
-        let id = Mat::<f64>::identity(n, n);
-        return Ok((Split { s, u, t: id.clone(), t_inv: id, identity: true }, Some(schur)));
+    let poles = schur.eigenvalues();
+    if poles.iter().copied().all(is_stable) {
+        let u = Part { a: Mat::zeros(0, 0), b: Mat::zeros(0, sys.nu()), c: Mat::zeros(sys.ny(), 0) };
+        return Ok((Split { s: None, u, t: Mat::zeros(0, 0), t_inv: Mat::zeros(0, 0), identity: true }, Some(schur)));
     }
-    let n_stable = eigenvalues("A", sys.a.as_ref())?.into_iter().filter(|&p| is_stable(p)).count();
+    let n_stable = poles.into_iter().filter(|&p| is_stable(p)).count();
     let (ns, t, t_inv) = if n_stable == n || n_stable == 0 {
         (n_stable, Mat::<f64>::identity(n, n), Mat::<f64>::identity(n, n))
     } else {
@@ -138,12 +164,12 @@ fn split(sys: &StateSpace) -> Result<(Split, Option<BalancedSchur>)> {
         let t_inv = t.full_piv_lu().solve(Mat::<f64>::identity(n, n));
         (ns, t, t_inv)
     };
-    let part = |r0: usize, k: usize| -> Result<StateSpace> {
+    let part = |r0: usize, k: usize| -> Part {
         let ti = t_inv.as_ref().submatrix(r0, 0, k, n);
         let tc = t.as_ref().submatrix(0, r0, n, k);
-        StateSpace::new(ti * &sys.a * tc, ti * &sys.b, &sys.c * tc, sys.d.clone())
+        Part { a: ti * &sys.a * tc, b: ti * &sys.b, c: &sys.c * tc }
     };
-    Ok((Split { s: part(0, ns)?, u: part(ns, n - ns)?, t, t_inv, identity: false }, None))
+    Ok((Split { s: Some(part(0, ns)), u: part(ns, n - ns), t, t_inv, identity: false }, None))
 }
 
 /// Square-root balancing data of a stable system: `Lo' Lc = U diag(hsv) V'`.
@@ -157,27 +183,43 @@ struct Balancing {
 
 /// `schur`: the balanced Schur form of `s.a` if already computed; without
 /// `vectors` only the HSVs are computed (`u`, `v` empty).
-fn balancing(s: &StateSpace, schur: Option<BalancedSchur>, vectors: bool) -> Result<Balancing> {
-    let n = s.nx();
+fn balancing(s: Abc<'_>, schur: Option<BalancedSchur>, vectors: bool) -> Result<Balancing> {
+    let n = s.a.nrows();
     if n == 0 {
         let z = Mat::zeros(0, 0);
         return Ok(Balancing { lc: z.clone(), lo: z.clone(), u: z.clone(), v: z, hsv: Vec::new() });
     }
     let schur = match schur {
         Some(f) => f,
-        None => stable_schur(s.a.as_ref())?,
+        None => stable_schur(s.a)?,
     };
-    let a = s.a.as_ref();
-    let lc = sqrt_factor(gram_with(&schur, a, s.b.as_ref(), GramKind::Controllability)?.as_ref())?;
-    let lo = sqrt_factor(gram_with(&schur, a, s.c.as_ref(), GramKind::Observability)?.as_ref())?;
+    let lc = sqrt_factor(gram_with(&schur, s.a, s.b, GramKind::Controllability)?.as_ref())?;
+    let lo = sqrt_factor(gram_with(&schur, s.a, s.c, GramKind::Observability)?.as_ref())?;
     let m = lo.transpose() * &lc;
-    if !vectors {
-        let hsv = singular_values("Lo' Lc", m.as_ref())?;
-        return Ok(Balancing { u: Mat::zeros(0, 0), v: Mat::zeros(0, 0), lc, lo, hsv });
+    let (hsv, uv) = svd(m.as_ref(), vectors)?;
+    let (u, v) = uv.unwrap_or_else(|| (Mat::zeros(0, 0), Mat::zeros(0, 0)));
+    Ok(Balancing { lc, lo, u, v, hsv })
+}
+
+/// `M = U diag(s) V'` of the square `m` (`n >= 1`), `s` descending; `U`,
+/// `V` only with `vectors`. nalgebra's Golub-Kahan SVD (bidiagonalisation
+/// and implicit-shift QR) is about twice as fast as faer's at this size.
+fn svd(m: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<(Mat<f64>, Mat<f64>)>)> {
+    let n = m.nrows();
+    let dm = nalgebra::DMatrix::from_fn(n, n, |i, j| m[(i, j)]);
+    let svd = dm
+        .try_svd(vectors, vectors, f64::EPSILON, 100 * n.max(10))
+        .ok_or_else(|| Error::Numerical("SVD of Lo' Lc did not converge".into()))?;
+    let s: Vec<f64> = svd.singular_values.iter().copied().collect();
+    if s.iter().any(|x| !x.is_finite()) || s.windows(2).any(|w| w[0] < w[1]) {
+        return Err(Error::Numerical("SVD of Lo' Lc: non-finite or unsorted singular values".into()));
     }
-    let svd = m.svd().map_err(|e| Error::Numerical(format!("SVD of Lo' Lc: {e:?}")))?;
-    let hsv = (0..n).map(|i| svd.S()[i]).collect();
-    Ok(Balancing { u: svd.U().to_owned(), v: svd.V().to_owned(), lc, lo, hsv })
+    let uv = match (vectors, svd.u, svd.v_t) {
+        (true, Some(u), Some(vt)) => Some((Mat::from_fn(n, n, |i, j| u[(i, j)]), Mat::from_fn(n, n, |i, j| vt[(j, i)]))),
+        (true, _, _) => return Err(Error::Numerical("SVD of Lo' Lc: no singular vectors".into())),
+        (false, _, _) => None,
+    };
+    Ok((s, uv))
 }
 
 /// The Hankel singular values of the stable part, descending.
@@ -202,7 +244,7 @@ pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
     validate(sys)?;
     continuous(sys)?;
     let (sp, schur) = split(sys)?;
-    Ok(balancing(&sp.s, schur, false)?.hsv)
+    Ok(balancing(sp.stable(sys), schur, false)?.hsv)
 }
 
 /// Model reduction by balancing (square-root method, Tombs & Postlethwaite
@@ -255,8 +297,9 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         }
     }
     let (sp, schur) = split(sys)?;
-    let (ns, n_unstable) = (sp.s.nx(), sp.u.nx());
-    let bal = balancing(&sp.s, schur, true)?;
+    let s = sp.stable(sys);
+    let (ns, n_unstable) = (s.a.nrows(), sp.u.a.nrows());
+    let bal = balancing(s, schur, true)?;
     let hsv = bal.hsv.clone();
     let rank = hsv.iter().filter(|&&h| h > HSV_RANK_TOL * hsv[0]).count();
     let wanted = match spec {
@@ -287,16 +330,15 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         let w: Vec<f64> = hsv[..k].iter().map(|h| 1.0 / h.sqrt()).collect();
         (Mat::from_fn(k, ns, |i, j| ul[(i, j)] * w[i]), Mat::from_fn(ns, k, |i, j| lv[(i, j)] * w[j]))
     };
-    let s = &sp.s;
     let (tl, tr, ar, br, cr, dr) = match method {
         BalredMethod::Truncate => {
             let (tl, tr) = proj(rs);
-            let (ar, br, cr) = (&tl * &s.a * &tr, &tl * &s.b, &s.c * &tr);
+            let (ar, br, cr) = (&tl * s.a * &tr, &tl * s.b, s.c * &tr);
             (tl, tr, ar, br, cr, sys.d.clone())
         }
         BalredMethod::MatchDc => {
             let (tl, tr) = proj(rank);
-            let (ab, bb, cb) = (&tl * &s.a * &tr, &tl * &s.b, &s.c * &tr);
+            let (ab, bb, cb) = (&tl * s.a * &tr, &tl * s.b, s.c * &tr);
             let k2 = rank - rs;
             let a12 = ab.as_ref().submatrix(0, rs, rs, k2);
             let a22 = ab.as_ref().submatrix(rs, rs, k2, k2);

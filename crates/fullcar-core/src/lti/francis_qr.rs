@@ -40,7 +40,8 @@ fn hessenberg_acc(a: MatRef<'_, f64>, accumulate: bool) -> (Vec<f64>, Vec<f64>) 
         let vn = v.iter().map(|c| c * c).sum::<f64>().sqrt();
         v.iter_mut().for_each(|c| *c /= vn);
         // H <- P H P with P = I - 2 v v' on indices k+1..n; Z <- Z P.
-        for j in 0..n {
+        // (columns j < k are zero in rows k+1..n: P leaves them unchanged)
+        for j in k..n {
             let col = &mut h[j * n + k + 1..(j + 1) * n];
             let dot = 2.0 * v.iter().zip(col.iter()).map(|(a, b)| a * b).sum::<f64>();
             col.iter_mut().zip(&v).for_each(|(ht, vt)| *ht -= vt * dot);
@@ -127,11 +128,32 @@ fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
 /// rotations left in `T` (rounding level, discarded), or `None` if the
 /// iteration did not converge.
 pub(crate) fn schur(a: MatRef<'_, f64>) -> Option<(Mat<Complex64>, Mat<Complex64>, f64)> {
+    let (hv, zv) = real_schur(a)?;
+    Some(complexify(a.nrows(), &hv, &zv))
+}
+
+/// The real Schur form `a = Q R Q'` of the real square `a`: column-major
+/// `(R, Q)`, `R` upper quasi-triangular (entries below the first
+/// subdiagonal exactly zero; a nonzero subdiagonal entry `R[k+1, k]` marks
+/// the 2x2 block at `k`, whose neighbours' subdiagonal entries are zero),
+/// `Q` orthogonal; `None` if the iteration did not converge.
+pub(crate) fn real_schur(a: MatRef<'_, f64>) -> Option<(Vec<f64>, Vec<f64>)> {
     let n = a.nrows();
     let (mut hv, mut zv) = hessenberg_real(a);
     if !francis(&mut Sq { n, v: &mut hv }, Some(&mut Sq { n, v: &mut zv })) {
         return None;
     }
+    for j in 0..n {
+        for i in j + 2..n {
+            hv[i + j * n] = 0.0;
+        }
+    }
+    Some((hv, zv))
+}
+
+/// The complex Schur form `(T, Z, lower)` of [`schur`] from the real one
+/// `(R, Q)` of [`real_schur`] (column-major, `n x n`).
+pub(crate) fn complexify(n: usize, hv: &[f64], zv: &[f64]) -> (Mat<Complex64>, Mat<Complex64>, f64) {
     let mut t = Mat::from_fn(n, n, |i, j| Complex64::new(if i <= j + 1 { hv[i + j * n] } else { 0.0 }, 0.0));
     let mut z = Mat::from_fn(n, n, |i, j| Complex64::new(zv[i + j * n], 0.0));
     // triangularise each remaining 2x2 block by a unitary rotation
@@ -178,7 +200,7 @@ pub(crate) fn schur(a: MatRef<'_, f64>) -> Option<(Mat<Complex64>, Mat<Complex64
         t[(k + 1, k)] = Complex64::new(0.0, 0.0);
         k += 2;
     }
-    Some((t, z, lower))
+    (t, z, lower)
 }
 
 /// The eigenvalues of the real square `a` from its quasi-triangular form
@@ -190,6 +212,13 @@ pub(crate) fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<Complex64>> {
     if !francis(&mut Sq { n, v: &mut hv }, None) {
         return None;
     }
+    Some(quasi_eigenvalues(n, &hv))
+}
+
+/// The eigenvalues of a column-major quasi-triangular `n x n` `h` (as
+/// [`eigenvalues`] orders them: block by block, conjugate pairs with the
+/// positive imaginary part first).
+pub(crate) fn quasi_eigenvalues(n: usize, hv: &[f64]) -> Vec<Complex64> {
     let h = |i: usize, j: usize| hv[i + j * n];
     let mut out = Vec::with_capacity(n);
     let mut k = 0;
@@ -199,21 +228,25 @@ pub(crate) fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<Complex64>> {
             k += 1;
             continue;
         }
-        let (a11, b, c, d) = (h(k, k), h(k, k + 1), h(k + 1, k), h(k + 1, k + 1));
-        let (mean, half) = (0.5 * (a11 + d), 0.5 * (a11 - d));
-        let disc = half * half + b * c;
-        if disc >= 0.0 {
-            // larger-magnitude root first, the other from the determinant
-            let l1 = mean + disc.sqrt().copysign(mean);
-            let l2 = if l1 != 0.0 { (a11 * d - b * c) / l1 } else { mean - disc.sqrt() };
-            out.extend([Complex64::new(l1, 0.0), Complex64::new(l2, 0.0)]);
-        } else {
-            let im = (-disc).sqrt();
-            out.extend([Complex64::new(mean, im), Complex64::new(mean, -im)]);
-        }
+        out.extend(block_eigenvalues([h(k, k), h(k, k + 1), h(k + 1, k), h(k + 1, k + 1)]));
         k += 2;
     }
-    Some(out)
+    out
+}
+
+/// The two eigenvalues of the 2x2 block `[[a11, b], [c, d]]`.
+pub(crate) fn block_eigenvalues([a11, b, c, d]: [f64; 4]) -> [Complex64; 2] {
+    let (mean, half) = (0.5 * (a11 + d), 0.5 * (a11 - d));
+    let disc = half * half + b * c;
+    if disc >= 0.0 {
+        // larger-magnitude root first, the other from the determinant
+        let l1 = mean + disc.sqrt().copysign(mean);
+        let l2 = if l1 != 0.0 { (a11 * d - b * c) / l1 } else { mean - disc.sqrt() };
+        [Complex64::new(l1, 0.0), Complex64::new(l2, 0.0)]
+    } else {
+        let im = (-disc).sqrt();
+        [Complex64::new(mean, im), Complex64::new(mean, -im)]
+    }
 }
 
 /// `dlahqr` on the Hessenberg `h`, leaving it quasi-triangular: with `z`

@@ -32,7 +32,8 @@ use crate::lti::balance::balance;
 use crate::lti::check;
 use crate::lti::dense::fro;
 use crate::lti::riccati::ratio;
-use crate::lti::schur::{complex_schur, fmt_mode, to_complex, ComplexSchur};
+use crate::lti::schur::{complex_schur, complex_schur_cplx, fmt_mode, to_complex, ComplexSchur};
+use crate::lti::{francis_qr, quasi_lyap};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
@@ -137,78 +138,137 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
     check::finite("A", a)?;
     check::finite("Q", q)?;
     check::symmetric("Q", q, 1e-10)?;
-    BalancedSchur::new(a)?.solve(a, q, kind, false)
+    match kind {
+        Kind::Continuous => BalancedSchur::new(a)?.continuous(a, q, false),
+        Kind::Discrete => {
+            let (d, ab) = balanced(a);
+            let schur = complex_schur(ab.as_ref())?;
+            let norm = fro(ab.as_ref());
+            let (t, u) = (&schur.t, &schur.z);
+            let qb = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]) / (d[i] * d[j]));
+            let c = u.adjoint() * to_complex(qb.as_ref()) * u;
+            let y = solve_triangular(t.as_ref(), c.as_ref(), kind, 1.0 + norm * norm)?;
+            let xc = u * &y * u.adjoint();
+            let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re * d[i] * d[j]).as_ref());
+            checked(a, q, x, kind)
+        }
+    }
 }
 
-/// The balanced complex Schur form `D^-1 A D = U T U^H` of a (finite,
-/// square) `A`, computed once and shared by several Lyapunov equations in
-/// `A` or `A'` (the two gramians, the closed-loop equations of a Riccati
-/// solver). `A'` needs no second form: `D A' D^-1 = U T^H U^H`.
+/// Parlett-Reinsch balancing `D^-1 A D` of `a` ([`balance`]): `(d, D^-1 A D)`.
+fn balanced(a: MatRef<'_, f64>) -> (Vec<f64>, Mat<f64>) {
+    let d = balance(a);
+    let ab = Mat::from_fn(a.nrows(), a.nrows(), |i, j| a[(i, j)] * d[j] / d[i]);
+    (d, ab)
+}
+
+/// The solution with its residual, or the error if the residual is too large.
+fn checked(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: Mat<f64>, kind: Kind) -> Result<LyapSolution> {
+    let residual = residual(a, q, x.as_ref(), kind);
+    if residual.is_nan() || residual > 1e-8 {
+        return Err(Error::NoSolution(format!(
+            "the {} Lyapunov equation is numerically singular (relative residual {residual:e})",
+            if kind == Kind::Continuous { "continuous" } else { "discrete" }
+        )));
+    }
+    Ok(LyapSolution { x, residual })
+}
+
+/// The balanced Schur form `D^-1 A D = Q R Q'` of a (finite, square) `A`
+/// for continuous Lyapunov equations, computed once and shared by several
+/// equations in `A` or `A'` (the two gramians, the closed-loop equations of
+/// a Riccati solver). `A'` needs no second form: `D A' D^-1 = Q R' Q'`.
+/// `R` is the real quasi-triangular form ([`francis_qr::real_schur`]),
+/// solved in real arithmetic ([`quasi_lyap`]); should the real iteration
+/// not converge, the complex Schur form `U T U^H` ([`complex_schur_cplx`])
+/// is used instead.
 pub(crate) struct BalancedSchur {
     d: Vec<f64>,
     /// `||D^-1 A D||_F`.
     norm: f64,
-    schur: ComplexSchur,
+    form: Form,
+}
+
+enum Form {
+    /// Column-major quasi-triangular `R`, its diagonal blocks, orthogonal `Q`.
+    Real { r: Vec<f64>, blocks: Vec<(usize, usize)>, q: Mat<f64> },
+    Complex(ComplexSchur),
 }
 
 impl BalancedSchur {
-    /// Balances `a` ([`balance`]) and computes the complex Schur form.
+    /// Balances `a` ([`balance`]) and computes the Schur form.
     pub(crate) fn new(a: MatRef<'_, f64>) -> Result<Self> {
-        let n = a.nrows();
-        let d = balance(a);
-        let ab = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
-        let schur = complex_schur(ab.as_ref())?;
-        Ok(BalancedSchur { d, norm: fro(ab.as_ref()), schur })
+        let n = check::square("A", a)?;
+        check::finite("A", a)?;
+        let (d, ab) = balanced(a);
+        let norm = fro(ab.as_ref());
+        let real = francis_qr::real_schur(ab.as_ref())
+            .and_then(|(r, qv)| quasi_lyap::diagonal_blocks(n, &r).map(|blocks| (r, blocks, qv)));
+        let form = match real {
+            Some((r, blocks, qv)) => Form::Real { r, blocks, q: Mat::from_fn(n, n, |i, j| qv[i + j * n]) },
+            None => Form::Complex(complex_schur_cplx(to_complex(ab.as_ref()).as_ref())?),
+        };
+        Ok(BalancedSchur { d, norm, form })
     }
 
-    /// The eigenvalues of `A` (diagonal of `T`).
+    /// The eigenvalues of `A` (from the diagonal blocks of the form).
     pub(crate) fn eigenvalues(&self) -> Vec<Complex64> {
-        self.schur.eigenvalues()
+        match &self.form {
+            Form::Real { r, .. } => francis_qr::quasi_eigenvalues(self.d.len(), r),
+            Form::Complex(s) => s.eigenvalues(),
+        }
     }
 
     /// Solves `A X + X A' + Q = 0` (`transposed = false`) or
     /// `A' X + X A + Q = 0` (`transposed = true`) for the `a` this form was
-    /// computed from, `Q` symmetric (not re-checked), continuous kind only.
+    /// computed from, `Q` symmetric (not re-checked).
     pub(crate) fn continuous(&self, a: MatRef<'_, f64>, q: MatRef<'_, f64>, transposed: bool) -> Result<LyapSolution> {
-        self.solve(a, q, Kind::Continuous, transposed)
-    }
-
-    /// See [`continuous`](Self::continuous); `transposed` only for the continuous kind.
-    fn solve(&self, a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind, transposed: bool) -> Result<LyapSolution> {
         let n = a.nrows();
-        let (d, t, u) = (&self.d, &self.schur.t, &self.schur.z);
-        let scale = match kind {
-            Kind::Continuous => 2.0 * self.norm,
-            Kind::Discrete => 1.0 + self.norm * self.norm,
-        };
-        // A X + X A' + Q = 0: X = D Y D, Q~ = D^-1 Q D^-1, equation in T, T^H.
-        // A' X + X A + Q = 0: X = D^-1 Y D^-1, Q~ = D Q D, equation in T^H, T;
-        // with the reversal J, J T^H J is upper triangular and the equation
-        // for J W J (W = U^H Y U) has the first form.
+        let d = &self.d;
+        let scale = 2.0 * self.norm;
+        // A X + X A' + Q = 0: X = D Y D, Q~ = D^-1 Q D^-1, equation in R, R'.
+        // A' X + X A + Q = 0: X = D^-1 Y D^-1, Q~ = D Q D, equation in R', R;
+        // with the reversal J, J R' J is upper quasi-triangular and the
+        // equation for J W J (W = Q' Y Q) has the first form.
         let w = |i: usize, j: usize| if transposed { 1.0 / (d[i] * d[j]) } else { d[i] * d[j] };
-        // the symmetric part of Q (the solution is then Hermitian, computed by halves)
+        // the symmetric part of Q (the solution is then symmetric, computed by halves)
         let qb = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]) / w(i, j));
-        let c = u.adjoint() * to_complex(qb.as_ref()) * u;
-        let y = if transposed {
-            let r = |i: usize| n - 1 - i;
-            let tf = Mat::from_fn(n, n, |i, j| t[(r(j), r(i))].conj());
-            let cf = Mat::from_fn(n, n, |i, j| c[(r(i), r(j))]);
-            let yf = solve_triangular(tf.as_ref(), cf.as_ref(), kind, scale)?;
-            Mat::from_fn(n, n, |i, j| yf[(r(i), r(j))])
-        } else {
-            solve_triangular(t.as_ref(), c.as_ref(), kind, scale)?
+        let rev = |i: usize| n - 1 - i;
+        let x = match &self.form {
+            Form::Real { r, blocks, q: u } => {
+                let c = u.transpose() * &qb * u;
+                let tol = SINGULAR_TOL * scale;
+                let y = if transposed {
+                    let rf: Vec<f64> = (0..n * n).map(|k| r[rev(k / n) + rev(k % n) * n]).collect();
+                    let bf: Vec<(usize, usize)> = blocks.iter().rev().map(|&(k0, s)| (n - k0 - s, s)).collect();
+                    let cf: Vec<f64> = (0..n * n).map(|k| c[(rev(k % n), rev(k / n))]).collect();
+                    let yf = quasi_lyap::solve(n, &rf, &bf, &cf, tol).map_err(|(li, lj)| singular(li, lj, Kind::Continuous))?;
+                    Mat::from_fn(n, n, |i, j| yf[rev(i) + rev(j) * n])
+                } else {
+                    let cv: Vec<f64> = (0..n * n).map(|k| c[(k % n, k / n)]).collect();
+                    let yv = quasi_lyap::solve(n, r, blocks, &cv, tol).map_err(|(li, lj)| singular(li, lj, Kind::Continuous))?;
+                    Mat::from_fn(n, n, |i, j| yv[i + j * n])
+                };
+                let xr = u * &y * u.transpose();
+                Mat::from_fn(n, n, |i, j| xr[(i, j)] * w(i, j))
+            }
+            Form::Complex(schur) => {
+                let (t, u) = (&schur.t, &schur.z);
+                let c = u.adjoint() * to_complex(qb.as_ref()) * u;
+                let y = if transposed {
+                    let tf = Mat::from_fn(n, n, |i, j| t[(rev(j), rev(i))].conj());
+                    let cf = Mat::from_fn(n, n, |i, j| c[(rev(i), rev(j))]);
+                    let yf = solve_triangular(tf.as_ref(), cf.as_ref(), Kind::Continuous, scale)?;
+                    Mat::from_fn(n, n, |i, j| yf[(rev(i), rev(j))])
+                } else {
+                    solve_triangular(t.as_ref(), c.as_ref(), Kind::Continuous, scale)?
+                };
+                let xc = u * &y * u.adjoint();
+                Mat::from_fn(n, n, |i, j| xc[(i, j)].re * w(i, j))
+            }
         };
-        let xc = u * &y * u.adjoint();
-        let x = check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re * w(i, j)).as_ref());
-        let at = if transposed { a.transpose() } else { a };
-        let residual = residual(at, q, x.as_ref(), kind);
-        if residual.is_nan() || residual > 1e-8 {
-            return Err(Error::NoSolution(format!(
-                "the {} Lyapunov equation is numerically singular (relative residual {residual:e})",
-                if kind == Kind::Continuous { "continuous" } else { "discrete" }
-            )));
-        }
-        Ok(LyapSolution { x, residual })
+        let x = check::symmetrize(x.as_ref());
+        checked(if transposed { a.transpose() } else { a }, q, x, Kind::Continuous)
     }
 }
 
@@ -340,11 +400,15 @@ fn singular(li: Complex64, lj: Complex64, kind: Kind) -> Error {
     ))
 }
 
-/// The relative residual documented on [`LyapSolution::residual`].
+/// The relative residual documented on [`LyapSolution::residual`] (`x` symmetric).
 fn residual(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: MatRef<'_, f64>, kind: Kind) -> f64 {
     let (na, nx, nq) = (fro(a), fro(x), fro(q));
     let (r, den) = match kind {
-        Kind::Continuous => (a * x + x * a.transpose() + q, 2.0 * na * nx + nq),
+        // X is symmetric: X A' = (A X)'
+        Kind::Continuous => {
+            let ax = a * x;
+            (Mat::from_fn(q.nrows(), q.ncols(), |i, j| ax[(i, j)] + ax[(j, i)] + q[(i, j)]), 2.0 * na * nx + nq)
+        }
         Kind::Discrete => (a * x * a.transpose() - x + q, (na * na + 1.0) * nx + nq),
     };
     ratio(fro(r.as_ref()), den)

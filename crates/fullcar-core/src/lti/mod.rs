@@ -11,6 +11,7 @@ pub mod check;
 pub mod dare;
 mod francis_qr;
 mod hessenberg_qr;
+mod quasi_lyap;
 mod statespace;
 pub mod lyap;
 pub mod riccati;
