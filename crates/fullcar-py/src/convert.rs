@@ -3,14 +3,18 @@
 use fullcar_core::faer::Mat;
 use fullcar_core::num_complex::Complex64;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 /// A 2-D float64 array as a faer matrix.
 pub fn mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
     let v = a.as_array();
-    let s = a.shape();
-    Mat::from_fn(s[0], s[1], |i, j| v[[i, j]])
+    let (rows, cols) = v.dim();
+    match v.as_slice() {
+        // C-contiguous (the usual case): plain row-major indexing
+        Some(s) => Mat::from_fn(rows, cols, |i, j| s[i * cols + j]),
+        None => Mat::from_fn(rows, cols, |i, j| v[[i, j]]),
+    }
 }
 
 /// An optional 2-D array.

@@ -6,6 +6,9 @@ use faer::{Mat, MatRef, Side};
 
 /// Fails unless every entry of `m` is finite; `name` appears in the error.
 pub fn finite(name: &str, m: MatRef<'_, f64>) -> Result<()> {
+    if m.is_all_finite() {
+        return Ok(());
+    }
     for j in 0..m.ncols() {
         for i in 0..m.nrows() {
             if !m[(i, j)].is_finite() {

@@ -90,11 +90,13 @@ pub(crate) fn psd_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
     Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
 }
 
-/// A square factor `L` with `W ~= L L'` of a symmetric PSD `W`: the Cholesky
-/// factor when `W` is numerically positive definite (cheap), else
-/// [`psd_factor`] (semidefinite `W`, e.g. an uncontrollable mode).
+/// A square factor `L` with `W ~= L L'` of a symmetric PSD `W` (exactly
+/// symmetric, as the gramians are: the Cholesky factorisation reads its
+/// lower triangle): the Cholesky factor when `W` is numerically positive
+/// definite (cheap), else [`psd_factor`] (semidefinite `W`, e.g. an
+/// uncontrollable mode).
 pub(crate) fn sqrt_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    match super::check::symmetrize(w).llt(Side::Lower) {
+    match w.llt(Side::Lower) {
         Ok(llt) => Ok(llt.L().to_owned()),
         Err(_) => psd_factor(w),
     }

@@ -34,7 +34,8 @@ use crate::lti::dense::fro;
 use crate::lti::riccati::ratio;
 use crate::lti::schur::{complex_schur, complex_schur_cplx, fmt_mode, to_complex, ComplexSchur};
 use crate::lti::{francis_qr, quasi_lyap};
-use faer::{Mat, MatRef};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use num_complex::Complex64;
 
 /// Solution of a Lyapunov equation.
@@ -236,21 +237,31 @@ impl BalancedSchur {
         let rev = |i: usize| n - 1 - i;
         let x = match &self.form {
             Form::Real { r, blocks, q: u } => {
-                let c = u.transpose() * &qb * u;
+                // column-major work buffers (products into them: no temporaries)
+                let mut t1 = vec![0.0f64; n * n];
+                let mut cv = vec![0.0f64; n * n];
+                let mm = |dst: &mut [f64], l: MatRef<'_, f64>, rr: MatRef<'_, f64>| {
+                    matmul(MatMut::from_column_major_slice_mut(dst, n, n), Accum::Replace, l, rr, 1.0, Par::Seq)
+                };
+                mm(&mut t1, u.transpose(), qb.as_ref());
+                mm(&mut cv, MatRef::from_column_major_slice(&t1, n, n), u.as_ref());
                 let tol = SINGULAR_TOL * scale;
+                let singular_pair = |(li, lj)| singular(li, lj, Kind::Continuous);
                 let y = if transposed {
+                    // J M J (reversal of rows and columns) reverses the column-major vector
                     let rf: Vec<f64> = (0..n * n).map(|k| r[rev(k / n) + rev(k % n) * n]).collect();
                     let bf: Vec<(usize, usize)> = blocks.iter().rev().map(|&(k0, s)| (n - k0 - s, s)).collect();
-                    let cf: Vec<f64> = (0..n * n).map(|k| c[(rev(k % n), rev(k / n))]).collect();
-                    let yf = quasi_lyap::solve(n, &rf, &bf, &cf, tol).map_err(|(li, lj)| singular(li, lj, Kind::Continuous))?;
-                    Mat::from_fn(n, n, |i, j| yf[rev(i) + rev(j) * n])
+                    cv.reverse();
+                    let mut yf = quasi_lyap::solve(n, &rf, &bf, &cv, tol).map_err(singular_pair)?;
+                    yf.reverse();
+                    yf
                 } else {
-                    let cv: Vec<f64> = (0..n * n).map(|k| c[(k % n, k / n)]).collect();
-                    let yv = quasi_lyap::solve(n, r, blocks, &cv, tol).map_err(|(li, lj)| singular(li, lj, Kind::Continuous))?;
-                    Mat::from_fn(n, n, |i, j| yv[i + j * n])
+                    quasi_lyap::solve(n, r, blocks, &cv, tol).map_err(singular_pair)?
                 };
-                let xr = u * &y * u.transpose();
-                Mat::from_fn(n, n, |i, j| xr[(i, j)] * w(i, j))
+                mm(&mut t1, u.as_ref(), MatRef::from_column_major_slice(&y, n, n));
+                mm(&mut cv, MatRef::from_column_major_slice(&t1, n, n), u.transpose());
+                // symmetric part, scaled back
+                Mat::from_fn(n, n, |i, j| 0.5 * (cv[i + j * n] + cv[j + i * n]) * w(i, j))
             }
             Form::Complex(schur) => {
                 let (t, u) = (&schur.t, &schur.z);
@@ -264,10 +275,9 @@ impl BalancedSchur {
                     solve_triangular(t.as_ref(), c.as_ref(), Kind::Continuous, scale)?
                 };
                 let xc = u * &y * u.adjoint();
-                Mat::from_fn(n, n, |i, j| xc[(i, j)].re * w(i, j))
+                check::symmetrize(Mat::from_fn(n, n, |i, j| xc[(i, j)].re * w(i, j)).as_ref())
             }
         };
-        let x = check::symmetrize(x.as_ref());
         checked(if transposed { a.transpose() } else { a }, q, x, Kind::Continuous)
     }
 }
