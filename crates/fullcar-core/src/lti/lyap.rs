@@ -1,4 +1,4 @@
-//! Lyapunov equations by the Bartels-Stewart method on the complex Schur form.
+//! Lyapunov equations by the Bartels-Stewart method on a Schur form.
 //!
 //! * [`lyap`] solves the continuous equation `A X + X A' + Q = 0`,
 //! * [`dlyap`] solves the discrete (Stein) equation `A X A' - X + Q = 0`,
@@ -6,11 +6,15 @@
 //! (python-control conventions). `A` is first balanced by a diagonal
 //! similarity `D^-1 A D` (powers of 2, [`balance`]); with `Q`
 //! transformed to `D^-1 Q D^-1` the equation keeps its form and `X = D X~ D`.
-//! With `A = U T U^H` ([`complex_schur`]) and
-//! `Y = U^H X U`, `C = U^H Q U` the equations become triangular,
-//! `T Y + Y T^H = -C` resp. `T Y T^H - Y = -C`, and are solved column by
-//! column from the last one. The solution is real and symmetric for real
-//! symmetric `Q`; the result is symmetrised.
+//! Continuous: with the real Schur form `A = Q R Q'` (`R` quasi-triangular,
+//! 1x1 and 2x2 diagonal blocks) and `Y = Q' X Q`, `C = Q' Q~ Q`, the equation
+//! `R Y + Y R' = -C` is solved block column by block column from the last
+//! one in real arithmetic (crate-internal `quasi_lyap`; the complex Schur form is the
+//! fallback should the real iteration not converge). Discrete: with
+//! `A = U T U^H` ([`complex_schur`]), `Y = U^H X U`, `C = U^H Q U`,
+//! `T Y T^H - Y = -C` is solved column by column from the last one. The
+//! solution is real and symmetric for real symmetric `Q`; the result is
+//! symmetrised.
 //!
 //! The continuous equation is singular when two eigenvalues of `A` satisfy
 //! `lambda_i + lambda_j = 0`, the discrete one when `lambda_i lambda_j = 1`;
