@@ -44,7 +44,7 @@ fn allocations(kind: &str, integrator: Integrator, duration_s: f64) -> usize {
     let s = Scenario::load("double-bump-up").unwrap();
     let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
-    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator, log_rate_hz: 100.0 };
+    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None };
     let c: &mut dyn Controller = built.controller.as_mut();
     let before = ALLOCS.load(Ordering::Relaxed);
     COUNTING.with(|f| f.set(true));

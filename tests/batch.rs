@@ -100,7 +100,7 @@ fn soa_lanes_equal_one_by_one_simulations() {
         .map(|(i, ((plant, k), s))| BatchRun { plant, gain: if i == 4 { &nan_gain } else { k }, road: &s.road, limits: limits_of(i, s) })
         .collect();
     // One duration and step for all (a batch shares its settings).
-    let settings = runs[0].sim;
+    let settings = runs[0].sim.clone();
     let results = simulate_batch(&batch, &settings).unwrap();
     assert_eq!(results.len(), runs.len());
     for (i, (r, ((plant, k), s))) in results.iter().zip(built.iter().zip(&runs)).enumerate() {

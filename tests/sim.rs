@@ -34,7 +34,7 @@ fn plant(act: Actuator) -> Plant {
 }
 
 fn settings(integrator: Integrator, dt: f64) -> SimSettings {
-    SimSettings { duration_s: 3.0, dt_s: dt, integrator, log_rate_hz: 100.0 }
+    SimSettings { duration_s: 3.0, dt_s: dt, integrator, log_rate_hz: 100.0, outputs: None }
 }
 
 /// Very fine classic RK4 of x' = A x + B w(t) (no control), written here.
@@ -102,7 +102,7 @@ fn zoh_and_rk4_agree_with_a_fine_reference_on_a_passive_bump() {
 #[test]
 fn unstable_rk4_step_is_refused_with_the_largest_stable_step() {
     let p = plant(Actuator::ElectroHydraulic(Default::default()));
-    let s = SimSettings { duration_s: 1.0, dt_s: 0.02, integrator: Integrator::Rk4, log_rate_hz: 10.0 };
+    let s = SimSettings { duration_s: 1.0, dt_s: 0.02, integrator: Integrator::Rk4, log_rate_hz: 10.0, outputs: None };
     let err = simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &s, None).unwrap_err().to_string();
     assert!(err.starts_with("sim.dt_s is an unstable RK4 step"), "{err}");
     assert!(err.contains("the largest stable dt_s is"), "{err}");
@@ -122,7 +122,7 @@ fn divergence_is_reported_with_time_and_state() {
     }
     let mut c = StateFeedback::new("unstable", k);
     let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
-    let s = SimSettings { duration_s: 20.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0 };
+    let s = SimSettings { duration_s: 20.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
     let err = simulate(&p, &mut c, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap_err().to_string();
     assert!(err.contains("simulation diverged at t = "), "{err}");
     assert!(err.contains("state "), "{err}");
@@ -172,4 +172,110 @@ fn a_static_gain_of_the_wrong_shape_is_an_error_not_a_panic() {
         let e = fullcar::sim::simulate(&plant, &mut law, &s.road, &s.limits, &settings, None).unwrap_err();
         assert!(e.to_string().contains(&format!("{rows}x{cols}")), "{e}");
     }
+}
+
+/// State feedback hidden behind the plain `Controller` interface (no static
+/// gain declared), so the loop takes the unfolded ZOH step.
+struct Opaque(StateFeedback);
+
+impl fullcar::control::Controller for Opaque {
+    fn name(&self) -> &str {
+        "opaque"
+    }
+    fn reset(&mut self) {}
+    fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]) {
+        self.0.update(t_s, x, y, u);
+    }
+    fn reads_outputs(&self) -> bool {
+        false
+    }
+}
+
+fn max_rel_diff(a: &fullcar::sim::SimResult, b: &fullcar::sim::SimResult) -> f64 {
+    let mut worst = 0.0f64;
+    for (sa, sb) in a.outputs.iter().chain(&a.commands).zip(b.outputs.iter().chain(&b.commands)) {
+        let peak = sb.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if peak > 1e-9 {
+            worst = sa.iter().zip(sb).fold(worst, |m, (x, y)| m.max((x - y).abs() / peak));
+        }
+    }
+    worst
+}
+
+#[test]
+fn folded_static_gain_step_matches_the_unfolded_step_with_and_without_limits() {
+    use fullcar::control::Controller;
+    let p = plant(Actuator::Ideal);
+    let mut k = Mat::zeros(4, 14);
+    for i in 0..4 {
+        k[(i, 7)] = 3e4; // heave-rate damping
+        k[(i, 0)] = 2e4;
+    }
+    let cases = [
+        ActuatorLimits::default(),
+        ActuatorLimits { force_limit_n: Some(300.0), rate_limit_n_per_s: Some(1e5) },
+    ];
+    for limits in cases {
+        let mut folded = StateFeedback::new("k", k.clone());
+        assert!(folded.static_gain(&p).is_some());
+        let mut plain = Opaque(StateFeedback::new("k", k.clone()));
+        let s = settings(Integrator::Zoh, 1e-3);
+        let a = simulate(&p, &mut folded, &TestBump, &limits, &s, None).unwrap();
+        let b = simulate(&p, &mut plain, &TestBump, &limits, &s, None).unwrap();
+        assert_eq!(a.clipped_commands, b.clipped_commands, "{limits:?}");
+        if limits.force_limit_n.is_some() {
+            assert!(a.clipped_commands > 100, "the limits must act on this bump: {}", a.clipped_commands);
+        }
+        let d = max_rel_diff(&a, &b);
+        assert!(d < 1e-11, "{limits:?}: folded vs unfolded differ by {d:e} of the peak");
+    }
+}
+
+#[test]
+fn selected_outputs_are_the_full_runs_series_and_unknown_ones_are_named() {
+    let p = plant(Actuator::Ideal);
+    let limits = ActuatorLimits::default();
+    let full = simulate(&p, &mut Passive, &TestBump, &limits, &settings(Integrator::Zoh, 1e-3), None).unwrap();
+    let pick = SimSettings { outputs: Some(vec!["susp_defl_*".into(), "heave_accel".into()]), ..settings(Integrator::Zoh, 1e-3) };
+    let some = simulate(&p, &mut Passive, &TestBump, &limits, &pick, None).unwrap();
+    // Model order, each once, nothing else.
+    let want: Vec<&String> = full.output_names.iter().filter(|n| n.starts_with("susp_defl_") || *n == "heave_accel").collect();
+    assert_eq!(want.len(), 5);
+    assert_eq!(some.output_names.iter().collect::<Vec<_>>(), want);
+    for n in &some.output_names {
+        assert_eq!(some.output(n).unwrap(), full.output(n).unwrap(), "{n}");
+    }
+    assert_eq!(some.commands, full.commands);
+    assert_eq!(some.road, full.road);
+    assert_eq!(some.time_s, full.time_s);
+    let e = some.output("heave").unwrap_err().to_string();
+    assert!(e.contains("heave"), "{e}");
+
+    let bad = SimSettings { outputs: Some(vec!["heave_accel".into(), "heave_acc".into()]), ..settings(Integrator::Zoh, 1e-3) };
+    let e = simulate(&p, &mut Passive, &TestBump, &limits, &bad, None).unwrap_err().to_string();
+    assert!(e.starts_with("unknown sim.outputs entry (an output name or a prefix ending in *) 'heave_acc'"), "{e}");
+    assert!(e.contains("susp_defl_fl"), "the error lists the outputs: {e}");
+    let empty = SimSettings { outputs: Some(vec![]), ..settings(Integrator::Zoh, 1e-3) };
+    let e = simulate(&p, &mut Passive, &TestBump, &limits, &empty, None).unwrap_err().to_string();
+    assert!(e.starts_with("sim.outputs must name at least one output"), "{e}");
+}
+
+#[test]
+fn a_summary_of_selected_outputs_leaves_out_what_was_not_recorded() {
+    let v = VehicleParams::thesis();
+    let p = plant(Actuator::Ideal);
+    let limits = ActuatorLimits::default();
+    let full = simulate(&p, &mut Passive, &TestBump, &limits, &settings(Integrator::Zoh, 1e-3), None).unwrap();
+    let pick = SimSettings { outputs: Some(vec!["heave_accel".into()]), ..settings(Integrator::Zoh, 1e-3) };
+    let some = simulate(&p, &mut Passive, &TestBump, &limits, &pick, None).unwrap();
+    let (sf, ss) = (fullcar::metrics::summarize(&full, &v).unwrap(), fullcar::metrics::summarize(&some, &v).unwrap());
+    assert_eq!(ss.metrics["heave_accel"], sf.metrics["heave_accel"]);
+    assert_eq!(ss.get("overall", "comfort_wk_rms"), sf.get("overall", "comfort_wk_rms"));
+    assert_eq!(ss.get("overall", "rattle_space_m"), Some(v.rattle_space_m));
+    // No travel, tyre or actuator output recorded: no such figure (not 0).
+    for key in ["susp_travel_peak", "tyre_load_ratio_peak", "actuator_force_peak", "actuator_power_mean_abs_w"] {
+        assert!(sf.get("overall", key).is_some(), "{key} in the full summary");
+        assert_eq!(ss.get("overall", key), None, "{key}");
+    }
+    assert_eq!(ss.metrics.len(), 2, "heave_accel and overall: {:?}", ss.metrics.keys().collect::<Vec<_>>());
 }

@@ -115,3 +115,30 @@ fn bad_input_exits_2_and_failed_runs_exit_1() {
     .unwrap();
     assert_exit(&["run", p.to_str().unwrap()], 2, "unstable RK4 step");
 }
+
+#[test]
+fn a_scenario_recording_some_outputs_summarises_those_and_names_what_is_missing() {
+    let d = tmpdir();
+    let p = d.join("some.toml");
+    let base = "[road]\nkind = \"bump\"\nheight_m = 0.05\nwidth_s = 0.25\nspeed_mps = 10\n[sim]\nduration_s = 1.5\n";
+    std::fs::write(&p, format!("{base}outputs = [\"heave_accel\", \"susp_defl_*\"]\n")).unwrap();
+    let json = d.join("some.json");
+    let mcap = d.join("some.mcap");
+    let out = fullcar(&["run", p.to_str().unwrap(), "--summary-json", json.to_str().unwrap(), "-o", mcap.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("heave peak - m"), "an unrecorded figure shows as '-': {text}");
+    assert!(!text.contains("NaN"), "{text}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let outputs: Vec<&String> = v["metrics"].as_object().unwrap().keys().collect();
+    assert_eq!(outputs, ["heave_accel", "overall", "susp_defl_fl", "susp_defl_fr", "susp_defl_rl", "susp_defl_rr"]);
+    assert!(v["metrics"]["overall"]["susp_travel_peak"].as_f64().unwrap() > 0.0);
+    assert!(v["metrics"]["overall"].get("actuator_force_peak").is_none(), "{}", v["metrics"]["overall"]);
+    assert!(std::fs::metadata(&mcap).unwrap().len() > 1000);
+    // The default comparison needs outputs this scenario does not record: the error lists what it has.
+    assert_exit(&["compare", p.to_str().unwrap()], 2, "unknown metric 'body_z_fl.rms' (expected one of: the metrics of the outputs the scenario records");
+    let out = fullcar(&["compare", p.to_str().unwrap(), "--metrics", "heave_accel.wk_rms,overall.susp_travel_peak"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::write(&p, format!("{base}outputs = [\"heave_acel\"]\n")).unwrap();
+    assert_exit(&["run", p.to_str().unwrap()], 2, "unknown sim.outputs entry (an output name or a prefix ending in *) 'heave_acel'");
+}

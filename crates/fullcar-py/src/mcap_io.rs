@@ -51,7 +51,9 @@ fn run_from_series(
         })
     };
     let sys = build_model(&s.vehicle, s.kind, &s.actuator)?;
-    let output_names = sys.output_names.clone();
+    // The outputs the scenario records (`sim.outputs`; all by default).
+    let rows = s.sim.output_rows(&sys.output_names)?;
+    let output_names: Vec<String> = rows.iter().map(|&i| sys.output_names[i].clone()).collect();
     let outputs = output_names.iter().map(|o| take(o)).collect::<fullcar_core::Result<Vec<_>>>()?;
     let command_names = Plant::new(sys)?.command_names();
     let commands = command_names.iter().map(|c| take(c)).collect::<fullcar_core::Result<Vec<_>>>()?;

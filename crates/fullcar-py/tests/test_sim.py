@@ -85,3 +85,26 @@ def test_iso2631_and_iso8608_helpers():
     x2, l2, _ = fullcar.road.iso8608("C", 200.0, 20.0, seed=3)
     assert np.array_equal(l, l2) and not np.array_equal(l, r)
     assert x[-1] == pytest.approx(200.0)
+
+
+def test_simulate_records_only_the_selected_outputs(tmp_path):
+    road = {"kind": "bump", "height_m": 0.05, "start_s": 0.5, "width_s": 0.25, "speed_mps": 10.0}
+    full = fullcar.simulate({"road": road, "sim": {"duration_s": 2.0}})
+    some = fullcar.simulate({"road": road, "sim": {"duration_s": 2.0, "outputs": ["heave_accel", "susp_defl_*"]}})
+    outputs = {n for n in some.signals if not n.startswith(("road_", "force_"))}
+    assert outputs == {"heave_accel", "susp_defl_fl", "susp_defl_fr", "susp_defl_rl", "susp_defl_rr"}, sorted(some.signals)
+    for name, values in some.signals.items():
+        assert np.array_equal(values, full.signals[name]), name
+    assert some.metrics["heave_accel"] == full.metrics["heave_accel"]
+    assert set(some.metrics) == {"heave_accel", "overall", "susp_defl_fl", "susp_defl_fr", "susp_defl_rl", "susp_defl_rr"}
+    assert "actuator_force_peak" not in some.metrics["overall"]
+    assert some.metrics["overall"]["susp_travel_peak"] == full.metrics["overall"]["susp_travel_peak"]
+    # The log of such a run round-trips too.
+    p = tmp_path / "some.mcap"
+    some.to_mcap(p)
+    log = fullcar.read_mcap(p)
+    got = {n: v for fields in log.values() for n, v in fields.items() if n in some.signals}
+    assert set(got) == set(some.signals)
+    assert np.array_equal(got["heave_accel"], some.signals["heave_accel"])
+    with pytest.raises(fullcar.FullcarError, match="unknown sim.outputs entry .* 'heave_acel'"):
+        fullcar.simulate({"road": road, "sim": {"duration_s": 2.0, "outputs": ["heave_acel"]}})

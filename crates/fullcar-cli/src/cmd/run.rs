@@ -83,7 +83,8 @@ impl RunCmd {
 
 fn print_summary(scenario: &Scenario, out: &RunOutput, verbose: bool) {
     let s = &out.summary;
-    let get = |o: &str, m: &str| s.get(o, m).unwrap_or(f64::NAN);
+    // A figure of an output the scenario does not record (`sim.outputs`) shows as "-".
+    let get = |o: &str, m: &str, digits: usize| s.get(o, m).map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"));
     println!("scenario '{}' with controller '{}': {} steps of {} s", scenario.name, out.controller, out.result.time_s.len() - 1, scenario.sim.dt_s);
     if verbose {
         for (name, v) in s.flatten() {
@@ -91,15 +92,15 @@ fn print_summary(scenario: &Scenario, out: &RunOutput, verbose: bool) {
         }
         return;
     }
-    println!("  heave peak {:.4} m, heave accel Wk RMS {:.4} m/s^2", get("heave", "peak_abs"), get("heave_accel", "wk_rms"));
-    println!("  pitch peak {:.5} rad, roll peak {:.5} rad", get("pitch", "peak_abs"), get("roll", "peak_abs"));
+    println!("  heave peak {} m, heave accel Wk RMS {} m/s^2", get("heave", "peak_abs", 4), get("heave_accel", "wk_rms", 4));
+    println!("  pitch peak {} rad, roll peak {} rad", get("pitch", "peak_abs", 5), get("roll", "peak_abs", 5));
     println!(
-        "  suspension travel peak {:.4} m (rattle space {:.3} m), tyre load ratio peak {:.3}",
-        get("overall", "susp_travel_peak"),
-        get("overall", "rattle_space_m"),
-        get("overall", "tyre_load_ratio_peak")
+        "  suspension travel peak {} m (rattle space {} m), tyre load ratio peak {}",
+        get("overall", "susp_travel_peak", 4),
+        get("overall", "rattle_space_m", 3),
+        get("overall", "tyre_load_ratio_peak", 3)
     );
-    println!("  actuator force peak {:.1} N", get("overall", "actuator_force_peak"));
+    println!("  actuator force peak {} N", get("overall", "actuator_force_peak", 1));
     if let Some(stats) = &out.controller_stats {
         let items: Vec<String> = stats.iter().map(|(k, v)| format!("{k} {v:.4e}")).collect();
         println!("  controller: {}", items.join(", "));

@@ -40,8 +40,13 @@ impl ColMajor {
     /// `y = M x` (overwrites `y`).
     #[inline]
     pub fn mul_to(&self, x: &[f64], y: &mut [f64]) {
-        y[..self.rows].fill(0.0);
-        self.mul_add(x, y);
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: `wide` is set only when the CPU reports AVX.
+            unsafe { mul_to_avx(self, x, y) };
+            return;
+        }
+        dispatch::<false>(self, x, y);
     }
 
     /// `y += M x`.
@@ -53,7 +58,7 @@ impl ColMajor {
             unsafe { mul_add_avx(self, x, y) };
             return;
         }
-        dispatch(self, x, y);
+        dispatch::<true>(self, x, y);
     }
 }
 
@@ -71,26 +76,39 @@ fn has_avx() -> bool {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn mul_add_avx(m: &ColMajor, x: &[f64], y: &mut [f64]) {
-    dispatch(m, x, y);
+    dispatch::<true>(m, x, y);
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn mul_to_avx(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    dispatch::<false>(m, x, y);
+}
+
+/// `y += M x` (`ADD`) or `y = M x`.
 #[inline(always)]
-fn dispatch(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+fn dispatch<const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
     match m.stride {
-        4 => fixed::<4>(m, x, y),
-        8 => fixed::<8>(m, x, y),
-        12 => fixed::<12>(m, x, y),
-        16 => fixed::<16>(m, x, y),
-        24 => fixed::<24>(m, x, y),
-        32 => fixed::<32>(m, x, y),
-        _ => generic(m, x, y),
+        4 => fixed::<4, ADD>(m, x, y),
+        8 => fixed::<8, ADD>(m, x, y),
+        12 => fixed::<12, ADD>(m, x, y),
+        16 => fixed::<16, ADD>(m, x, y),
+        24 => fixed::<24, ADD>(m, x, y),
+        32 => fixed::<32, ADD>(m, x, y),
+        _ => {
+            if !ADD {
+                y[..m.rows].fill(0.0);
+            }
+            generic(m, x, y)
+        }
     }
 }
 
 /// Stride `S` known at compile time: two accumulators (even and odd
-/// columns) of `S` entries that stay in registers.
+/// columns) of `S` entries that stay in registers, added to `y` (`ADD`) or
+/// stored in it.
 #[inline(always)]
-fn fixed<const S: usize>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+fn fixed<const S: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
     let (mut even, mut odd) = ([0.0; S], [0.0; S]);
     let mut cols = m.data.chunks_exact(S).zip(&x[..m.cols]);
     while let Some((c0, &x0)) = cols.next() {
@@ -103,7 +121,11 @@ fn fixed<const S: usize>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
         }
     }
     for (i, yi) in y[..m.rows].iter_mut().enumerate() {
-        *yi += even[i] + odd[i];
+        if ADD {
+            *yi += even[i] + odd[i];
+        } else {
+            *yi = even[i] + odd[i];
+        }
     }
 }
 
@@ -151,6 +173,16 @@ mod tests {
             let mut y_port = vec![0.25; rows];
             k.mul_add(&x, &mut y_port);
             assert_eq!(y_wide, y_port, "{rows}x{cols}");
+            let (mut z_wide, mut z_port) = (vec![7.0; rows], vec![-3.0; rows]);
+            k.wide = has_avx();
+            k.mul_to(&x, &mut z_wide);
+            k.wide = false;
+            k.mul_to(&x, &mut z_port);
+            assert_eq!(z_wide, z_port, "mul_to {rows}x{cols}");
+            for i in 0..rows {
+                let want = (0..cols).map(|j| m[(i, j)] * x[j]).sum::<f64>();
+                assert!((z_port[i] - want).abs() < 1e-13, "mul_to {rows}x{cols} row {i}");
+            }
             for i in 0..rows {
                 let want = 0.25 + (0..cols).map(|j| m[(i, j)] * x[j]).sum::<f64>();
                 assert!((y_port[i] - want).abs() < 1e-13, "{rows}x{cols} row {i}");

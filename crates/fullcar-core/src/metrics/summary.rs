@@ -14,6 +14,13 @@
 //! `rattle_space_m`, `tyre_load_ratio_peak`, `actuator_force_peak` (N),
 //! `actuator_power_mean_abs_w` (sum over corners) and `comfort_wk_rms`
 //! (the heave acceleration's Wk RMS).
+//!
+//! A run that records only some outputs (`sim.outputs`) gets the metrics
+//! of those; an `overall` figure is left out when none of the outputs it is
+//! taken from was recorded (`susp_travel_peak` needs a `susp_defl_*`,
+//! `tyre_load_ratio_peak` a `tyre_force_*`, `actuator_force_peak` an
+//! `actuator_force_*`, `actuator_power_mean_abs_w` an `actuator_force_*`
+//! with its `susp_vel_*`, `comfort_wk_rms` `heave_accel`), never given as 0.
 
 use super::{peak_abs, rise_time_s, rms, settling_time_s, vdv, weighted_rms, Weighting};
 use crate::error::Result;
@@ -91,10 +98,12 @@ pub fn summarize(r: &SimResult, vehicle: &VehicleParams) -> Result<Summary> {
     let fs = r.fs_hz();
     let dt = r.dt_s;
     let mut out: BTreeMap<String, BTreeMap<String, f64>> = BTreeMap::new();
-    let mut travel_peak = 0.0f64;
-    let mut load_ratio_peak = 0.0f64;
-    let mut force_peak = 0.0f64;
-    let mut power = 0.0f64;
+    // Overall figures: `None` until an output they are taken from is recorded.
+    let mut travel_peak: Option<f64> = None;
+    let mut load_ratio_peak: Option<f64> = None;
+    let mut force_peak: Option<f64> = None;
+    let mut power: Option<f64> = None;
+    let max_in = |acc: &mut Option<f64>, v: f64| *acc = Some(acc.map_or(v, |a| a.max(v)));
     for (name, s) in r.output_names.iter().zip(&r.outputs) {
         if !reported(name) {
             continue;
@@ -115,29 +124,35 @@ pub fn summarize(r: &SimResult, vehicle: &VehicleParams) -> Result<Summary> {
             }
         }
         if name.starts_with("susp_defl_") {
-            travel_peak = travel_peak.max(peak_abs(s));
+            max_in(&mut travel_peak, peak_abs(s));
         }
         if let Some(c) = name.strip_prefix("tyre_force_") {
             let ratio = peak_abs(s) / static_wheel_load_n(vehicle, c);
             m.insert("load_ratio_peak".to_string(), ratio);
-            load_ratio_peak = load_ratio_peak.max(ratio);
+            max_in(&mut load_ratio_peak, ratio);
         }
         if let Some(c) = name.strip_prefix("actuator_force_") {
-            force_peak = force_peak.max(peak_abs(s));
+            max_in(&mut force_peak, peak_abs(s));
             if let Ok(v) = r.output(&format!("susp_vel_{c}")) {
                 let p = s.iter().zip(v).map(|(f, v)| (f * v).abs()).sum::<f64>() / s.len().max(1) as f64;
                 m.insert("power_mean_abs_w".to_string(), p);
-                power += p;
+                *power.get_or_insert(0.0) += p;
             }
         }
         out.insert(name.clone(), m);
     }
     let mut overall = BTreeMap::new();
-    overall.insert("susp_travel_peak".to_string(), travel_peak);
     overall.insert("rattle_space_m".to_string(), vehicle.rattle_space_m);
-    overall.insert("tyre_load_ratio_peak".to_string(), load_ratio_peak);
-    overall.insert("actuator_force_peak".to_string(), force_peak);
-    overall.insert("actuator_power_mean_abs_w".to_string(), power);
+    for (key, v) in [
+        ("susp_travel_peak", travel_peak),
+        ("tyre_load_ratio_peak", load_ratio_peak),
+        ("actuator_force_peak", force_peak),
+        ("actuator_power_mean_abs_w", power),
+    ] {
+        if let Some(v) = v {
+            overall.insert(key.to_string(), v);
+        }
+    }
     if let Some(w) = out.get("heave_accel").and_then(|m| m.get("wk_rms")) {
         overall.insert("comfort_wk_rms".to_string(), *w);
     }

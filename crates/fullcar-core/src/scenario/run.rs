@@ -107,7 +107,14 @@ pub fn compare(scenario: &Scenario, controllers: &[ControllerSpec], metrics: &[S
                 f.iter().find(|(n, _)| n == m).map(|(_, v)| *v).ok_or_else(|| Error::UnknownName {
                     what: "metric".into(),
                     name: m.clone(),
-                    expected: "output.metric names of the summary, e.g. heave_accel.wk_rms".into(),
+                    expected: match &scenario.sim.outputs {
+                        // Most likely an output the scenario does not record: say which ones it has.
+                        Some(list) => format!(
+                            "the metrics of the outputs the scenario records, sim.outputs = {list:?}: {}",
+                            f.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", ")
+                        ),
+                        None => "output.metric names of the summary, e.g. heave_accel.wk_rms".into(),
+                    },
                 })
             })
             .collect::<Result<_>>()?;

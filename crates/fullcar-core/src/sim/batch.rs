@@ -90,6 +90,7 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
     }
     let Some(first) = runs.first() else { return Ok(Vec::new()) };
     let (nx, nc) = (first.plant.sys.nx(), first.plant.n_commands());
+    let rows = settings.output_rows(&first.plant.sys.output_names)?;
     for (i, r) in runs.iter().enumerate() {
         r.limits.validate()?;
         if !same_structure(first.plant, r.plant) {
@@ -105,7 +106,7 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
     }
     let mut out = Vec::with_capacity(runs.len());
     for chunk in runs.chunks(LANES) {
-        out.extend(simulate_lanes(chunk, settings));
+        out.extend(simulate_lanes(chunk, settings, &rows));
     }
     Ok(out)
 }
@@ -198,7 +199,7 @@ impl Kernel {
     }
 }
 
-fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<SimResult>> {
+fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[usize]) -> Vec<Result<SimResult>> {
     let n_runs = runs.len();
     let plant0 = runs[0].plant;
     let sys0 = &plant0.sys;
@@ -231,7 +232,7 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<S
     let (ad, bd, k) = (SoaMat::new(&ads, 1.0), SoaMat::new(&bds, 1.0), SoaMat::new(&ks, -1.0));
     let kernel = Kernel::detect();
 
-    let mut recorders: Vec<Recorder> = runs.iter().map(|r| Recorder::new(&r.plant.sys, nc, n)).collect();
+    let mut recorders: Vec<Recorder> = runs.iter().map(|r| Recorder::new(&r.plant.sys, rows, nc, n)).collect();
     let mut clipped = vec![0usize; n_runs];
 
     let mut x = vec![[0.0; LANES]; nx];
@@ -303,7 +304,7 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings) -> Vec<Result<S
     for (l, rec) in recorders.into_iter().enumerate() {
         results.push(match failed[l].take() {
             Some(e) => Err(e),
-            None => Ok(rec.finish(&runs[l].plant.sys, runs[l].plant.command_names(), dt, clipped[l])),
+            None => Ok(rec.finish(runs[l].plant.command_names(), dt, clipped[l])),
         });
     }
     results

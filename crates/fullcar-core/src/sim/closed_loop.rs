@@ -46,6 +46,12 @@ use crate::lti::{c2d, ColMajor, StateSpace};
 
 enum Stepper {
     Zoh { ad: ColMajor, bd: ColMajor },
+    /// ZOH under a static gain `u = -K x`, folded into the state matrix:
+    /// `x+ = (Ad - Bd_u K) x + Bd w_road + Bd_u (u - u_law)`. The road term
+    /// does not depend on `x` and the last term is nonzero only on steps
+    /// where the limits changed the law's command, so the dependent chain
+    /// of a step is one `n x n` product (see [`ClosedLoop::new`]).
+    Folded { acl: ColMajor, bd: ColMajor, bu: ColMajor },
     Rk4 { a: ColMajor, b: ColMajor },
 }
 
@@ -62,6 +68,12 @@ pub struct ClosedLoop<'a> {
     reads_outputs: bool,
     x: Vec<f64>,
     u: Vec<f64>,
+    /// The law's command before the limits acted.
+    u_law: Vec<f64>,
+    /// Whether the limits changed `u_law` at this step.
+    limited: bool,
+    /// Zero commands (the folded step's road-only input vector).
+    u_zero: Vec<f64>,
     u_prev: Vec<f64>,
     /// Inputs at `t_k` with `u_k` applied (what the log records).
     w: Vec<f64>,
@@ -79,6 +91,14 @@ impl<'a> ClosedLoop<'a> {
     /// has one, else the plant's), resets the controller and starts from
     /// `x0` (zero if `None`).
     ///
+    /// Under ZOH, a law with a static gain (`Controller::static_gain`: state
+    /// feedback, passive) is folded into the step: `Ad - Bd_u K` is formed
+    /// once, the law still computes its command every step (for the log and
+    /// the limits) and a step the limits changed adds `Bd_u (u - u_law)`.
+    /// That is the same recursion in exact arithmetic with a shorter
+    /// dependent chain per step; results agree with the unfolded step to
+    /// rounding.
+    ///
     /// Errors: invalid limits or `dt_s`, an initial state of the wrong
     /// length, a static gain of the wrong shape, an unstable RK4 step (naming the largest stable one), a
     /// failed discretisation.
@@ -94,7 +114,8 @@ impl<'a> ClosedLoop<'a> {
         crate::params::Rule::Positive.check("sim.dt_s", dt_s)?;
         let sys = &plant.sys;
         let (nx, nw, ny, nc) = (sys.nx(), sys.nu(), sys.ny(), plant.n_commands());
-        if let Some(k) = controller.static_gain(plant) {
+        let gain = controller.static_gain(plant);
+        if let Some(k) = &gain {
             if (k.nrows(), k.ncols()) != (nc, nx) {
                 return Err(Error::Dimension(format!(
                     "the controller's gain is {}x{}, the plant needs {nc}x{nx} (commands x states)",
@@ -103,12 +124,22 @@ impl<'a> ClosedLoop<'a> {
                 )));
             }
         }
-        let stepper = match integrator {
-            Integrator::Zoh => {
+        let stepper = match (integrator, gain) {
+            (Integrator::Zoh, Some(k)) => {
+                let d = c2d(sys, dt_s)?;
+                let bu = faer::Mat::from_fn(nx, nc, |i, j| d.b[(i, plant.command_inputs[j])]);
+                let acl = &d.a - &bu * &k;
+                Stepper::Folded {
+                    acl: ColMajor::from_faer(acl.as_ref()),
+                    bd: ColMajor::from_faer(d.b.as_ref()),
+                    bu: ColMajor::from_faer(bu.as_ref()),
+                }
+            }
+            (Integrator::Zoh, None) => {
                 let d = c2d(sys, dt_s)?;
                 Stepper::Zoh { ad: ColMajor::from_faer(d.a.as_ref()), bd: ColMajor::from_faer(d.b.as_ref()) }
             }
-            Integrator::Rk4 => {
+            (Integrator::Rk4, _) => {
                 check_rk4_step(plant, &*controller, dt_s)?;
                 Stepper::Rk4 { a: ColMajor::from_faer(sys.a.as_ref()), b: ColMajor::from_faer(sys.b.as_ref()) }
             }
@@ -133,6 +164,9 @@ impl<'a> ClosedLoop<'a> {
             reads_outputs,
             x,
             u: vec![0.0; nc],
+            u_law: vec![0.0; nc],
+            limited: false,
+            u_zero: vec![0.0; nc],
             u_prev: vec![0.0; nc],
             w: vec![0.0; nw],
             w_step: vec![0.0; nw],
@@ -155,7 +189,10 @@ impl<'a> ClosedLoop<'a> {
             self.d.mul_add(&self.w, &mut self.y);
         }
         self.controller.update(t_s, &self.x, &self.y, &mut self.u);
-        self.clipped += self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
+        self.u_law.copy_from_slice(&self.u);
+        let clipped = self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
+        self.limited = clipped > 0;
+        self.clipped += clipped;
         self.controller.applied(&self.u);
         p.assemble_input(&self.u, heights, rates, &mut self.w);
         &self.u
@@ -176,6 +213,20 @@ impl<'a> ClosedLoop<'a> {
                 p.assemble_input(&self.u, &h, &r, &mut self.w_step);
                 ad.mul_to(&self.x, &mut self.xt);
                 bd.mul_add(&self.w_step, &mut self.xt);
+                std::mem::swap(&mut self.x, &mut self.xt);
+            }
+            Stepper::Folded { acl, bd, bu } => {
+                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
+                p.assemble_input(&self.u_zero, &h, &r, &mut self.w_step);
+                acl.mul_to(&self.x, &mut self.xt);
+                bd.mul_add(&self.w_step, &mut self.xt);
+                if self.limited {
+                    for (d, (u, l)) in self.u_zero.iter_mut().zip(self.u.iter().zip(&self.u_law)) {
+                        *d = u - l;
+                    }
+                    bu.mul_add(&self.u_zero, &mut self.xt);
+                    self.u_zero.fill(0.0);
+                }
                 std::mem::swap(&mut self.x, &mut self.xt);
             }
             Stepper::Rk4 { a, b } => {

@@ -1,5 +1,5 @@
-//! The log of a run: sample times, applied commands, road heights and every
-//! plant output (formed in blocks of samples from the states and inputs,
+//! The log of a run: sample times, applied commands, road heights and the
+//! recorded plant outputs (all of them unless the settings select some; formed in blocks of samples from the states and inputs,
 //! see `lti::OutputBlocks`; no per-step output product, no log of the
 //! states).
 
@@ -9,6 +9,7 @@ use crate::lti::{OutputBlocks, StateSpace};
 /// Collects one run's log.
 pub(crate) struct Recorder {
     blocks: OutputBlocks,
+    output_names: Vec<String>,
     time_s: Vec<f64>,
     outputs: Vec<Vec<f64>>,
     commands: Vec<Vec<f64>>,
@@ -16,13 +17,22 @@ pub(crate) struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder for `samples` samples of `sys` with `n_commands` commands.
-    pub fn new(sys: &StateSpace, n_commands: usize, samples: usize) -> Self {
+    /// A recorder for `samples` samples of the outputs `rows` of `sys`
+    /// (see [`SimSettings::output_rows`](super::SimSettings::output_rows))
+    /// with `n_commands` commands.
+    pub fn new(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize) -> Self {
         let series = |count: usize| -> Vec<Vec<f64>> { (0..count).map(|_| Vec::with_capacity(samples)).collect() };
+        let (c, d) = if rows.len() == sys.ny() {
+            (sys.c.clone(), sys.d.clone())
+        } else {
+            let pick = |m: &faer::Mat<f64>| faer::Mat::from_fn(rows.len(), m.ncols(), |i, j| m[(rows[i], j)]);
+            (pick(&sys.c), pick(&sys.d))
+        };
         Self {
-            blocks: OutputBlocks::new(sys.c.as_ref(), sys.d.as_ref()),
+            blocks: OutputBlocks::new(c.as_ref(), d.as_ref()),
+            output_names: rows.iter().map(|&i| sys.output_names[i].clone()).collect(),
             time_s: Vec::with_capacity(samples),
-            outputs: series(sys.ny()),
+            outputs: series(rows.len()),
             commands: series(n_commands),
             road: std::array::from_fn(|_| Vec::with_capacity(samples)),
         }
@@ -54,12 +64,12 @@ impl Recorder {
     }
 
     /// The finished log.
-    pub fn finish(mut self, sys: &StateSpace, command_names: Vec<String>, dt_s: f64, clipped_commands: usize) -> SimResult {
+    pub fn finish(mut self, command_names: Vec<String>, dt_s: f64, clipped_commands: usize) -> SimResult {
         self.blocks.flush(&mut self.outputs);
         SimResult {
             dt_s,
             time_s: self.time_s,
-            output_names: sys.output_names.clone(),
+            output_names: self.output_names,
             outputs: self.outputs,
             command_names,
             commands: self.commands,

@@ -40,7 +40,8 @@ impl RoadSource for Road {
 /// plant's); an unstable step is refused with the largest stable `dt_s`.
 /// A state that becomes non-finite stops the run with the time and the
 /// state's name. The loop is [`ClosedLoop`] stepped `steps` times, logged
-/// by the recorder (outputs formed in blocks of samples).
+/// by the recorder (outputs formed in blocks of samples; only those
+/// `settings.outputs` selects, every output by default).
 pub fn simulate(
     plant: &Plant,
     controller: &mut dyn Controller,
@@ -52,8 +53,9 @@ pub fn simulate(
     settings.validate()?;
     let dt = settings.dt_s;
     let steps = settings.steps();
+    let rows = settings.output_rows(&plant.sys.output_names)?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
-    let mut rec = Recorder::new(&plant.sys, plant.n_commands(), steps + 1);
+    let mut rec = Recorder::new(&plant.sys, &rows, plant.n_commands(), steps + 1);
     let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
     for k in 0..=steps {
         let t = k as f64 * dt;
@@ -65,5 +67,5 @@ pub fn simulate(
         }
     }
     let clipped = cl.clipped_commands();
-    Ok(rec.finish(&plant.sys, plant.command_names(), dt, clipped))
+    Ok(rec.finish(plant.command_names(), dt, clipped))
 }

@@ -15,7 +15,7 @@ pub enum Integrator {
 }
 
 /// Validated simulation settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SimSettings {
     /// Simulated duration, s.
     pub duration_s: f64,
@@ -25,15 +25,23 @@ pub struct SimSettings {
     pub integrator: Integrator,
     /// Rate of logged messages, Hz (metrics use every step).
     pub log_rate_hz: f64,
+    /// The outputs the run records (`None`: every output of the model).
+    /// Each entry is an output name (`heave_accel`) or a prefix ending in
+    /// `*` (`susp_defl_*`); see [`output_rows`](Self::output_rows). Commands
+    /// and road heights are always recorded. Fewer outputs make long runs
+    /// and sweeps lighter; the summary then holds metrics of the recorded
+    /// outputs only.
+    pub outputs: Option<Vec<String>>,
 }
 
 impl Default for SimSettings {
     fn default() -> Self {
-        Self { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0 }
+        Self { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None }
     }
 }
 
-/// The `[sim]` table: every key optional (defaults: 10 s, 1 ms, `zoh`, 100 Hz).
+/// The `[sim]` table: every key optional (defaults: 10 s, 1 ms, `zoh`,
+/// 100 Hz, every output recorded).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimSpec {
@@ -49,6 +57,9 @@ pub struct SimSpec {
     /// Log rate, Hz.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub log_rate_hz: Option<f64>,
+    /// Recorded outputs: names or `prefix*` patterns (default: all).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<Vec<String>>,
 }
 
 impl SimSpec {
@@ -60,6 +71,7 @@ impl SimSpec {
             dt_s: self.dt_s.unwrap_or(d.dt_s),
             integrator: self.integrator.unwrap_or(d.integrator),
             log_rate_hz: self.log_rate_hz.unwrap_or(d.log_rate_hz),
+            outputs: self.outputs.clone(),
         };
         s.validate()?;
         Ok(s)
@@ -85,7 +97,47 @@ impl SimSettings {
         if self.steps() > 50_000_000 {
             return Err(Error::invalid("sim.dt_s", "gives more than 50 million steps; use a larger step", self.dt_s));
         }
+        if let Some(list) = &self.outputs {
+            if list.is_empty() {
+                return Err(Error::InvalidParameter {
+                    field: "sim.outputs".into(),
+                    rule: "must name at least one output (leave it out to record every output)".into(),
+                    value: "[]".into(),
+                });
+            }
+        }
         Ok(())
+    }
+
+    /// The rows (indices into `names`, in model order, each once) of the
+    /// outputs to record: all of them without [`outputs`](Self::outputs),
+    /// else those named exactly or matching a `prefix*` entry.
+    ///
+    /// Errors: an entry that matches no output ([`Error::UnknownName`]
+    /// listing the outputs).
+    ///
+    /// ```
+    /// use fullcar_core::sim::SimSettings;
+    /// let names: Vec<String> = ["heave", "heave_accel", "susp_defl_fl", "susp_defl_fr"].map(String::from).into();
+    /// let s = SimSettings { outputs: Some(vec!["susp_defl_*".into(), "heave".into()]), ..SimSettings::default() };
+    /// assert_eq!(s.output_rows(&names).unwrap(), [0, 2, 3]);
+    /// let bad = SimSettings { outputs: Some(vec!["heave_acc".into()]), ..SimSettings::default() };
+    /// assert!(bad.output_rows(&names).unwrap_err().to_string().contains("heave_acc"));
+    /// ```
+    pub fn output_rows(&self, names: &[String]) -> Result<Vec<usize>> {
+        let Some(list) = &self.outputs else { return Ok((0..names.len()).collect()) };
+        let matches = |entry: &str, name: &str| match entry.strip_suffix('*') {
+            Some(prefix) => name.starts_with(prefix),
+            None => name == entry,
+        };
+        if let Some(entry) = list.iter().find(|e| !names.iter().any(|n| matches(e, n))) {
+            return Err(Error::UnknownName {
+                what: "sim.outputs entry (an output name or a prefix ending in *)".into(),
+                name: entry.clone(),
+                expected: names.join(", "),
+            });
+        }
+        Ok((0..names.len()).filter(|&i| list.iter().any(|e| matches(e, &names[i]))).collect())
     }
 
     /// Number of steps (`duration / dt`, rounded).

@@ -98,7 +98,10 @@ def simulate(scenario, controller: str | None = None) -> SimResult:
     """Run a scenario: a built-in name, a TOML path, or a dict of the same structure.
 
     ``controller`` overrides the scenario's controller kind. The GIL is
-    released while the engine runs.
+    released while the engine runs. ``sim.outputs`` (output names or
+    ``prefix*`` patterns) records only those outputs, which makes long runs
+    and sweeps lighter; ``metrics`` then holds the metrics of those outputs
+    (commands and road heights are always in ``signals``).
 
     Examples
     --------
@@ -106,6 +109,10 @@ def simulate(scenario, controller: str | None = None) -> SimResult:
     >>> r = fullcar.simulate("single-bump-up")
     >>> r.controller, bool(r.metrics["heave_accel"]["wk_rms"] > 0)
     ('lqr', True)
+    >>> road = {"kind": "bump", "height_m": 0.05, "start_s": 0.5, "width_s": 0.25, "speed_mps": 10.0}
+    >>> r = fullcar.simulate({"road": road, "sim": {"duration_s": 2.0, "outputs": ["heave_accel", "susp_defl_f*"]}})
+    >>> sorted(n for n in r.metrics if n != "overall")
+    ['heave_accel', 'susp_defl_fl', 'susp_defl_fr']
     """
     spec = _scenario_arg(scenario)
     source = os.path.abspath(spec) if os.path.isfile(spec) else spec
