@@ -279,3 +279,43 @@ fn a_summary_of_selected_outputs_leaves_out_what_was_not_recorded() {
     }
     assert_eq!(ss.metrics.len(), 2, "heave_accel and overall: {:?}", ss.metrics.keys().collect::<Vec<_>>());
 }
+
+/// A law behind the plain `Controller` interface that reads every output
+/// (no `measured_outputs`), so the loop forms all of `y`.
+struct ReadsAll(Box<dyn fullcar::control::Controller>);
+
+impl fullcar::control::Controller for ReadsAll {
+    fn name(&self) -> &str {
+        "reads-all"
+    }
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+    fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]) {
+        self.0.update(t_s, x, y, u);
+    }
+    fn applied(&mut self, u: &[f64]) {
+        self.0.applied(u);
+    }
+}
+
+#[test]
+fn laws_that_read_some_outputs_run_as_if_every_output_were_formed() {
+    use fullcar::control::{Controller, ControllerSpec};
+    let s = fullcar::scenario::Scenario::load("double-bump-up").unwrap();
+    let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+    let sim = SimSettings { duration_s: 3.0, ..Default::default() };
+    for kind in ["lqg", "skyhook", "pid", "fuzzy"] {
+        let mut some = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller;
+        let rows = some.measured_outputs().map(<[usize]>::to_vec).unwrap_or_default();
+        assert!(!rows.is_empty() && rows.len() < p.sys.ny(), "{kind} reads {} of {} outputs", rows.len(), p.sys.ny());
+        let all = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller;
+        let mut all = ReadsAll(all);
+        let a = simulate(&p, some.as_mut(), &s.road, &s.limits, &sim, None).unwrap();
+        let b = simulate(&p, &mut all, &s.road, &s.limits, &sim, None).unwrap();
+        let d = max_rel_diff(&a, &b);
+        assert!(d < 1e-10, "{kind}: selected vs all outputs formed differ by {d:e} of the peak");
+        let peak = a.commands[0].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(peak > 1.0, "{kind} must act on the bumps (peak force {peak} N)");
+    }
+}

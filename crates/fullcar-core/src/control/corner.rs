@@ -66,6 +66,8 @@ type Rows = [usize; 4];
 pub struct CornerController<L: CornerLaw> {
     law: L,
     rows: Vec<Rows>,
+    /// `rows` flattened, sorted, each once (what the law reads of `y`).
+    read: Vec<usize>,
 }
 
 impl<L: CornerLaw> CornerController<L> {
@@ -80,7 +82,10 @@ impl<L: CornerLaw> CornerController<L> {
             rows.push([row("body_z")?, row("body_vel")?, row("wheel_vel")?, row("susp_vel")?]);
         }
         law.set_corners(rows.len());
-        Ok(Self { law, rows })
+        let mut read: Vec<usize> = rows.iter().flatten().copied().collect();
+        read.sort_unstable();
+        read.dedup();
+        Ok(Self { law, rows, read })
     }
 
     /// The law.
@@ -101,6 +106,9 @@ impl<L: CornerLaw> Controller for CornerController<L> {
             let s = CornerSignals { body_z_m: y[r[0]], body_vel_mps: y[r[1]], wheel_vel_mps: y[r[2]], susp_vel_mps: y[r[3]] };
             u[k] = self.law.force(k, &s);
         }
+    }
+    fn measured_outputs(&self) -> Option<&[usize]> {
+        Some(&self.read)
     }
     fn applied(&mut self, u: &[f64]) {
         for (k, &uk) in u.iter().enumerate() {

@@ -157,6 +157,9 @@ impl Controller for Lqg {
             *e = y[row] - dy;
         }
     }
+    fn measured_outputs(&self) -> Option<&[usize]> {
+        Some(&self.sensor_rows)
+    }
     fn applied(&mut self, u: &[f64]) {
         self.phi.mul_to(&self.xh, &mut self.xn);
         self.gamma_u.mul_add(u, &mut self.xn);

@@ -45,8 +45,10 @@ pub trait Controller: Send {
     fn reset(&mut self);
 
     /// Computes the commands `u` (one per actuator, N) at time `t_s` from the
-    /// plant's true state `x` and its measured outputs `y` (every named
-    /// output of the plant, read before the new command acts).
+    /// plant's true state `x` and its measured outputs `y` (indexed like the
+    /// plant's named outputs, read before the new command acts; only the
+    /// rows of [`measured_outputs`](Self::measured_outputs) are formed when
+    /// it names some).
     /// Must not allocate.
     fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]);
 
@@ -56,6 +58,15 @@ pub trait Controller: Send {
     /// (`y` holds zeros for them).
     fn reads_outputs(&self) -> bool {
         true
+    }
+
+    /// The rows of `y` that [`update`](Self::update) reads, if it reads
+    /// only some (an observer's sensors, a corner law's four signals per
+    /// corner). The loop then forms only those outputs before the update;
+    /// the other entries of `y` hold zeros. `None` (the default): every
+    /// output is formed. Asked once, when a run starts.
+    fn measured_outputs(&self) -> Option<&[usize]> {
+        None
     }
 
     /// Told the commands actually applied at this step (after saturation

@@ -7,7 +7,8 @@
 //!
 //! 1. [`ClosedLoop::control`] at `t_k` with the road under the wheels: the
 //!    controller reads `x_k` (and `y_k = C x_k + D [u_{k-1}; w(t_k)]` if it
-//!    uses outputs), the limits act, the command `u_k` is applied;
+//!    uses outputs: the rows it names in `Controller::measured_outputs`, or
+//!    all of them), the limits act, the command `u_k` is applied;
 //! 2. [`ClosedLoop::advance`] to `t_{k+1}` with `u_k` held: exact ZOH with
 //!    the road at the step's midpoint, or RK4 with the road at `t_k`,
 //!    `t_k + dt/2`, `t_k + dt`.
@@ -63,8 +64,12 @@ pub struct ClosedLoop<'a> {
     limits: ActuatorLimits,
     dt_s: f64,
     stepper: Stepper,
+    /// The rows of `C` and `D` the controller reads (all, or its
+    /// `measured_outputs`), formed into `ys` and scattered into `y`.
     c: ColMajor,
     d: ColMajor,
+    measured: Vec<usize>,
+    ys: Vec<f64>,
     reads_outputs: bool,
     x: Vec<f64>,
     u: Vec<f64>,
@@ -153,14 +158,27 @@ impl<'a> ClosedLoop<'a> {
         };
         controller.reset();
         let reads_outputs = controller.reads_outputs();
+        let measured: Vec<usize> = match controller.measured_outputs() {
+            Some(rows) if reads_outputs => {
+                if let Some(&bad) = rows.iter().find(|&&r| r >= ny) {
+                    return Err(Error::Dimension(format!("the controller reads output row {bad}, the plant has {ny} outputs")));
+                }
+                rows.to_vec()
+            }
+            _ => (0..ny).collect(),
+        };
+        let pick = |m: &faer::Mat<f64>| faer::Mat::from_fn(measured.len(), m.ncols(), |i, j| m[(measured[i], j)]);
+        let (c, d) = (pick(&sys.c), pick(&sys.d));
         Ok(Self {
             plant,
             controller,
             limits,
             dt_s,
             stepper,
-            c: ColMajor::from_faer(sys.c.as_ref()),
-            d: ColMajor::from_faer(sys.d.as_ref()),
+            c: ColMajor::from_faer(c.as_ref()),
+            d: ColMajor::from_faer(d.as_ref()),
+            ys: vec![0.0; measured.len()],
+            measured,
             reads_outputs,
             x,
             u: vec![0.0; nc],
@@ -185,8 +203,11 @@ impl<'a> ClosedLoop<'a> {
         if self.reads_outputs {
             // Sensors read with the previous command still acting.
             p.assemble_input(&self.u_prev, heights, rates, &mut self.w);
-            self.c.mul_to(&self.x, &mut self.y);
-            self.d.mul_add(&self.w, &mut self.y);
+            self.c.mul_to(&self.x, &mut self.ys);
+            self.d.mul_add(&self.w, &mut self.ys);
+            for (&row, &v) in self.measured.iter().zip(&self.ys) {
+                self.y[row] = v;
+            }
         }
         self.controller.update(t_s, &self.x, &self.y, &mut self.u);
         self.u_law.copy_from_slice(&self.u);
