@@ -125,3 +125,27 @@ fn soa_lanes_equal_one_by_one_simulations() {
         }
     }
 }
+
+#[test]
+fn laws_without_a_static_gain_run_as_run_scenario_in_a_batch() {
+    let mut runs = Vec::new();
+    for kind in ["lqg", "skyhook", "lqr", "warp"] {
+        let mut s = Scenario::load("double-bump-up").unwrap();
+        s.sim.duration_s = 1.5;
+        s.controller = ControllerSpec::of_kind(kind);
+        runs.push(s);
+    }
+    let batch = run_batch(&runs);
+    for (s, b) in runs.iter().zip(&batch) {
+        match (run_scenario(s, None), b) {
+            (Ok(one), Ok(b)) => {
+                assert_eq!(b.controller, one.controller);
+                assert_eq!(b.result.outputs, one.result.outputs, "{}", one.controller);
+                assert_eq!(b.summary, one.summary, "{}", one.controller);
+            }
+            (Err(e1), Err(e2)) => assert_eq!(e1.to_string(), e2.to_string()),
+            (one, b) => panic!("run_scenario {:?} vs run_batch {:?}", one.map(|o| o.controller), b.as_ref().map(|o| &o.controller)),
+        }
+    }
+    assert!(batch[3].as_ref().unwrap_err().to_string().contains("unknown controller kind 'warp'"));
+}

@@ -3,12 +3,13 @@
 //! [`run_batch`] gives the same [`RunOutput`]s as [`run_scenario`] on each
 //! scenario (in order, each run failing alone), faster for sweeps:
 //!
-//! 1. **Shared designs.** Runs with the same vehicle, model kind, actuator,
-//!    controller spec, limits and step build their model and controller
-//!    once (a sweep over roads or speeds designs one LQR, not hundreds).
-//! 2. **No rebuild for static gains.** A run whose law is a static state
-//!    feedback (passive, LQR) is simulated with the shared plant and gain;
-//!    other laws (LQG, PID, fuzzy, skyhook, MPC) are built per run.
+//! 1. **Shared designs.** Runs of a static state feedback (passive, LQR)
+//!    with the same vehicle, model kind, actuator, controller spec, limits
+//!    and step build their model and gain once (a sweep over roads or
+//!    speeds designs one LQR, not hundreds) and are simulated with the
+//!    shared plant and gain.
+//! 2. Other laws (LQG, PID, fuzzy, skyhook, MPC: they hold state, and some
+//!    read the road when built) run as [`run_scenario`], built per run.
 //! 3. Designs and runs (simulation and metric summary) run on rayon's pool
 //!    (all cores, or the pool the caller installs).
 //!
@@ -87,11 +88,16 @@ fn output_of(s: &Scenario, d: &Design, result: crate::sim::SimResult) -> Result<
 /// Runs every scenario (see the [module docs](self)); entry `i` is the
 /// result of `scenarios[i]`.
 pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
-    // 1. One design per distinct key, built in parallel.
-    let keys: Vec<String> = scenarios.iter().map(design_key).collect();
+    // 1. One design per distinct key of a law that can be a static gain,
+    // built in parallel (a kind that builds to something else is still
+    // run correctly below, by `run_scenario`).
+    let shared = |s: &Scenario| matches!(s.controller.kind(), Ok("passive" | "lqr"));
+    let keys: Vec<String> = scenarios.iter().map(|s| if shared(s) { design_key(s) } else { String::new() }).collect();
     let mut first_of: HashMap<&str, usize> = HashMap::new();
     for (i, k) in keys.iter().enumerate() {
-        first_of.entry(k.as_str()).or_insert(i);
+        if !k.is_empty() {
+            first_of.entry(k.as_str()).or_insert(i);
+        }
     }
     let mut unique: Vec<usize> = first_of.values().copied().collect();
     unique.sort_unstable();
@@ -104,6 +110,9 @@ pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
         .par_iter()
         .zip(&keys)
         .map(|(s, key)| {
+            if key.is_empty() {
+                return catch_panic(|| super::run::run_scenario(s, None));
+            }
             match design_of[key.as_str()] {
                 Err(e) => Err(e.clone()),
                 Ok(d) => match &d.gain {
