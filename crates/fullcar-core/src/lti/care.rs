@@ -5,16 +5,22 @@
 //! stabilising solution (all eigenvalues of `A - B K` in the open left half
 //! plane) with the gain `K = R^-1 (B'X + N')`.
 //!
-//! Method: after validation and PBH tests, the state is scaled by a diagonal
-//! matrix of powers of 2 that balances the Hamiltonian symplectically
-//! (see [`balance`](crate::lti::balance)); the Schur
-//! method (Laub) is applied to the Hamiltonian
-//! `H = [[A_N, -G], [-Q_N, -A_N']]`: its complex Schur form is reordered so
-//! that the `n` stable eigenvalues come first, the leading Schur vectors
-//! `[U11; U21]` give `X = U21 U11^-1`. The solution is transformed back,
+//! Method: after validation the state is scaled by a diagonal matrix of
+//! powers of 2 that balances the Hamiltonian symplectically (see
+//! [`balance`](crate::lti::balance)). Fast path: the structure-preserving
+//! doubling algorithm (SDA) after a Cayley transform of the Hamiltonian
+//! `H = [[A_N, -G], [-Q_N, -A_N']]` (see `cayley_doubling`), refined by
+//! Newton-Kleinman steps; its result is kept only if it is clean (status
+//! `Solved`, closed-loop poles clear of the imaginary axis), which also
+//! proves stabilisability and detectability. Otherwise (refused, not
+//! converged, not clean) the robust path runs: PBH tests naming any
+//! offending mode, then Laub's Schur method: the complex Schur form of `H`
+//! is reordered so that the `n` stable eigenvalues come first, the leading
+//! Schur vectors `[U11; U21]` give `X = U21 U11^-1`. Either solution is
 //! symmetrised and refined by Newton-Kleinman steps in correction form
 //! (`Acl' D + D Acl + Res(X) = 0`, `X <- X + D`), kept only while the residual
-//! decreases.
+//! decreases. [`RiccatiSolution::method`] says which method was used;
+//! [`care_schur`] runs the robust path alone.
 //!
 //! The whole computation (Schur method, refinement, closed-loop check,
 //! condition estimate) runs in the scaled coordinates; `X` and `K` are mapped
@@ -44,8 +50,9 @@ use crate::lti::balance::hamiltonian;
 use crate::lti::check;
 use crate::lti::dense::fro;
 use crate::lti::lyap::BalancedSchur;
+use crate::lti::dare::doubling;
 use crate::lti::riccati::{
-    ratio, solve, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
+    ratio, solve, Equation, Eval, Problem, RiccatiMethod, RiccatiSolution, RiccatiStatus, BOUNDARY_TOL,
 };
 use crate::lti::schur::{complex_schur, fmt_mode};
 use faer::linalg::solvers::Solve;
@@ -69,15 +76,68 @@ pub fn care(
     r: MatRef<'_, f64>,
     n_cross: Option<MatRef<'_, f64>>,
 ) -> Result<RiccatiSolution> {
-    let p = Problem::new(a, b, q, r, n_cross)?;
+    let (original, scaled) = problems(Problem::new(a, b, q, r, n_cross)?)?;
+    if let Some(s) = doubling_path(&original, &scaled) {
+        return Ok(s);
+    }
+    schur_path(&original, &scaled)
+}
+
+/// The CARE by the Schur method only (no doubling attempt): the fallback
+/// of [`care`], with the same inputs, results and errors. Useful as a
+/// second method to cross-check [`care`].
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::{care_schur, RiccatiMethod};
+///
+/// let s = care_schur(mat![[1.0]].as_ref(), mat![[1.0]].as_ref(), mat![[3.0]].as_ref(),
+///                    mat![[1.0]].as_ref(), None).unwrap();
+/// assert!((s.x[(0, 0)] - 3.0).abs() < 1e-12); // x^2 - 2x - 3 = 0
+/// assert_eq!(s.method, RiccatiMethod::Schur);
+/// ```
+pub fn care_schur(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    n_cross: Option<MatRef<'_, f64>>,
+) -> Result<RiccatiSolution> {
+    let (original, scaled) = problems(Problem::new(a, b, q, r, n_cross)?)?;
+    schur_path(&original, &scaled)
+}
+
+/// The validated problem and its symplectically scaled twin.
+fn problems(p: Problem) -> Result<(Care, Care)> {
     let ps = p.scaled()?;
-    ps.require_well_posed(
+    Ok((Care(p), Care(ps)))
+}
+
+/// PBH tests, Schur method, refinement: every error of [`care`] comes from here.
+fn schur_path(original: &Care, scaled: &Care) -> Result<RiccatiSolution> {
+    scaled.0.require_well_posed(
         |l, s| l.re >= -BOUNDARY_TOL * s,
         |l, s| l.re.abs() <= BOUNDARY_TOL * s,
         "on the imaginary axis",
     )?;
-    let x0 = schur_method(&ps)?;
-    solve(&Care(p), &Care(ps), x0)
+    let x0 = schur_method(&scaled.0)?;
+    solve(original, scaled, x0, RiccatiMethod::Schur)
+}
+
+/// The fast path: doubling, refinement, and acceptance only of a clean
+/// result (status [`Solved`](crate::lti::RiccatiStatus::Solved), every
+/// closed-loop pole at least `BOUNDARY_TOL ||A||` left of the imaginary axis).
+/// A stabilising solution with that margin proves what the PBH tests of the
+/// Schur path check ((A, B) stabilisable, no undetectable mode on the axis:
+/// such a mode would stay an eigenvalue of `A - B K`), so they are skipped.
+/// `None` (refused, not converged, not clean) means: take the Schur path.
+fn doubling_path(original: &Care, scaled: &Care) -> Option<RiccatiSolution> {
+    let p = &scaled.0;
+    let x0 = cayley_doubling(p, MAX_DOUBLING).ok()?;
+    let s = solve(original, scaled, x0, RiccatiMethod::Doubling).ok()?;
+    let margin = BOUNDARY_TOL * fro(p.a.as_ref()).max(fro(p.a_n.as_ref()));
+    let clean = s.status == RiccatiStatus::Solved && s.closed_loop_poles.iter().all(|l| l.re < -margin);
+    clean.then_some(s)
 }
 
 struct Care(Problem);
@@ -108,6 +168,10 @@ impl Equation for Care {
 
     fn closed_loop_lyap(&self, (acl, schur): &Self::Lin, rhs: MatRef<'_, f64>) -> Result<Mat<f64>> {
         Ok(schur.continuous(acl.as_ref(), rhs, true)?.x)
+    }
+
+    fn poles(&self, (_, schur): &Self::Lin) -> Option<Vec<Complex64>> {
+        Some(schur.real_eigenvalues())
     }
 
     fn condition_slope(&self, x_norm: f64) -> f64 {
@@ -157,4 +221,74 @@ fn schur_method(p: &Problem) -> Result<Mat<f64>> {
     let x = Mat::from_fn(n, n, |i, j| xh[(j, i)].re); // X = (X^H)^H, real part
 
     Ok(check::symmetrize(x.as_ref()))
+}
+
+/// Most doubling steps of the fast path (each squares the convergence
+/// factor; beyond this the closed loop is so close to the imaginary axis
+/// that the Schur method is the better tool).
+const MAX_DOUBLING: usize = 40;
+/// Relative change at which doubling stops: the error after that step is
+/// about its square, far below rounding (the residual is checked anyway).
+const DOUBLING_TOL: f64 = 1e-9;
+/// Smallest accepted `min |u_ii| / max |u_ii|` of the LU factors of the
+/// Cayley transform (a cheap singularity test).
+const PIVOT_TOL: f64 = 1e-12;
+
+/// SDA for the CARE (Chu, Fan, Lin 2005): with `A_g = A_N - g I` and
+/// `V = A_g + G A_g^-T Q_N`, the Cayley transform `(H - g I)^-1 (H + g I)`
+/// of the Hamiltonian has the symplectic form of a DARE with
+/// `E0 = I + 2g V^-1`, `G0 = 2g A_g^-1 G V^-T`, `H0 = 2g V^-1' Q_N A_g^-1`,
+/// whose stabilising solution is that of the CARE; [`doubling`] solves it
+/// (convergence factor `max |(l + g) / (l - g)|` over the closed-loop poles
+/// `l`, squared each step). The shift `g = |det H|^(1 / 2n)` is the
+/// geometric mean of the moduli of the Hamiltonian's eigenvalues, which
+/// are the closed-loop poles and their mirror images. Refused (error) when
+/// `H`, `A_g` or `V` is numerically singular or doubling does not converge
+/// within `max_steps`.
+fn cayley_doubling(p: &Problem, max_steps: usize) -> Result<Mat<f64>> {
+    let n = p.a.nrows();
+    let refused = |what: &str| Error::Numerical(format!("CARE doubling refused: {what} is numerically singular"));
+    let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref());
+    let log_det = log_abs_det(h.as_ref()).ok_or_else(|| refused("the Hamiltonian"))?;
+    let gamma = (log_det / (2 * n) as f64).exp();
+    if !gamma.is_finite() || gamma <= 0.0 {
+        return Err(refused("the Hamiltonian"));
+    }
+    let ag = Mat::from_fn(n, n, |i, j| p.a_n[(i, j)] - if i == j { gamma } else { 0.0 });
+    let lu_a = ag.partial_piv_lu();
+    if !well_pivoted(lu_a.U()) {
+        return Err(refused("A_N - gamma I"));
+    }
+    let agi_g = lu_a.solve(&p.g); // A_g^-1 G
+    let v = &ag + agi_g.transpose() * &p.q_n; // G A_g^-T = (A_g^-1 G)'
+    let lu_v = v.partial_piv_lu();
+    if !well_pivoted(lu_v.U()) {
+        return Err(refused("the Cayley matrix V"));
+    }
+    let two_g = 2.0 * gamma;
+    let vi = lu_v.solve(Mat::<f64>::identity(n, n));
+    let e0 = Mat::from_fn(n, n, |i, j| two_g * vi[(i, j)] + if i == j { 1.0 } else { 0.0 });
+    let m = lu_v.solve(agi_g.transpose()); // V^-1 G A_g^-T = (A_g^-1 G V^-T)'
+    let g0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * m[(j, i)]).as_ref());
+    let qa = lu_a.solve_transpose(&p.q_n); // A_g^-T Q_N = (Q_N A_g^-1)'
+    let h0 = lu_v.solve_transpose(qa.transpose()); // V^-T Q_N A_g^-1
+    let h0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * h0[(i, j)]).as_ref());
+    doubling(e0.as_ref(), g0.as_ref(), h0.as_ref(), max_steps, DOUBLING_TOL)
+}
+
+/// `ln |det m|` by LU, `None` if `m` is numerically singular.
+fn log_abs_det(m: MatRef<'_, f64>) -> Option<f64> {
+    let lu = m.partial_piv_lu();
+    let u = lu.U();
+    if !well_pivoted(u) {
+        return None;
+    }
+    Some((0..u.nrows()).map(|i| u[(i, i)].abs().ln()).sum())
+}
+
+/// Whether the triangular LU factor `u` is far from singular.
+fn well_pivoted(u: MatRef<'_, f64>) -> bool {
+    let d = (0..u.nrows()).map(|i| u[(i, i)].abs());
+    let (lo, hi) = d.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
+    hi.is_finite() && lo > PIVOT_TOL * hi
 }

@@ -35,9 +35,10 @@
 
 use crate::error::{Error, Result};
 use crate::lti::check;
+use crate::lti::dense::fro;
 use crate::lti::lyap::dlyap;
 use crate::lti::riccati::{
-    eigenvalues, ratio, solve, Equation, Eval, Problem, RiccatiSolution, BOUNDARY_TOL,
+    eigenvalues, ratio, solve, Equation, Eval, Problem, RiccatiMethod, RiccatiSolution, BOUNDARY_TOL,
 };
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
@@ -65,11 +66,11 @@ pub fn dare(
         |l, s| (l.norm() - 1.0).abs() <= s1(s),
         "on the unit circle",
     )?;
-    let x0 = match doubling(ps.a_n.as_ref(), ps.g.as_ref(), ps.q_n.as_ref()) {
-        Ok(x) if stabilising(&ps, x.as_ref())? => x,
-        _ => hewer(&ps)?,
+    let (x0, method) = match doubling(ps.a_n.as_ref(), ps.g.as_ref(), ps.q_n.as_ref(), MAX_DOUBLING, DOUBLING_TOL) {
+        Ok(x) if stabilising(&ps, x.as_ref())? => (x, RiccatiMethod::Doubling),
+        _ => (hewer(&ps)?, RiccatiMethod::Hewer),
     };
-    solve(&Dare(p), &Dare(ps), x0)
+    solve(&Dare(p), &Dare(ps), x0, method)
 }
 
 struct Dare(Problem);
@@ -105,6 +106,10 @@ impl Equation for Dare {
         Ok(dlyap(acl.transpose(), rhs)?.x)
     }
 
+    fn poles(&self, _: &Self::Lin) -> Option<Vec<Complex64>> {
+        None
+    }
+
     fn condition_slope(&self, x_norm: f64) -> f64 {
         self.0.a_n.norm_l2().powi(2) * (1.0 + self.0.g.norm_l2() * x_norm)
     }
@@ -116,6 +121,8 @@ impl Equation for Dare {
 
 /// Most doubling steps (each squares the convergence factor).
 const MAX_DOUBLING: usize = 80;
+/// Relative change of `H` at which doubling stops.
+const DOUBLING_TOL: f64 = 1e-15;
 
 /// Whether `K(X)` of the reduced problem stabilises `A_N`.
 fn stabilising(p: &Problem, x: MatRef<'_, f64>) -> Result<bool> {
@@ -140,7 +147,7 @@ const MAX_HEWER: usize = 100;
 fn hewer(p: &Problem) -> Result<Mat<f64>> {
     let n = p.a.nrows();
     let shift = Mat::<f64>::identity(n, n) * faer::Scale(1.0 + p.q_n.norm_l2());
-    let x_start = doubling(p.a_n.as_ref(), p.g.as_ref(), (&p.q_n + shift).as_ref())?;
+    let x_start = doubling(p.a_n.as_ref(), p.g.as_ref(), (&p.q_n + shift).as_ref(), MAX_DOUBLING, DOUBLING_TOL)?;
     let mut k = reduced_gain(p, x_start.as_ref());
     let mut x = x_start;
     for _ in 0..MAX_HEWER {
@@ -157,25 +164,48 @@ fn hewer(p: &Problem) -> Result<Mat<f64>> {
     Ok(x)
 }
 
-/// SDA iteration from `(A, G, H)`; returns `X = lim H_k`.
-fn doubling(a: MatRef<'_, f64>, g: MatRef<'_, f64>, h: MatRef<'_, f64>) -> Result<Mat<f64>> {
+/// SDA iteration from `(A, G, H)`, at most `max_steps` doublings, stopped
+/// once the relative change of `H` is at most `tol` (convergence is
+/// quadratic: the error after a step is about the square of its change);
+/// returns `X = lim H_k` (also used by [`care`](crate::lti::care()) after
+/// its Cayley transform).
+pub(crate) fn doubling(
+    a: MatRef<'_, f64>,
+    g: MatRef<'_, f64>,
+    h: MatRef<'_, f64>,
+    max_steps: usize,
+    tol: f64,
+) -> Result<Mat<f64>> {
     let n = a.nrows();
     let (mut a, mut g, mut h) = (a.to_owned(), g.to_owned(), h.to_owned());
+    // work matrices, reused by every step (products into place)
+    let (mut w, mut t, mut dh, mut dg, mut a1) = (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
+    let mut ag = Mat::<f64>::zeros(n, 2 * n);
     let mut change = f64::INFINITY;
-    for _ in 0..MAX_DOUBLING {
-        let w = Mat::<f64>::identity(n, n) + &g * &h;
-        let lu = w.partial_piv_lu();
-        let wa = lu.solve(&a);
-        let wg = lu.solve(&g);
-        let h1 = check::symmetrize((&h + a.transpose() * &h * &wa).as_ref());
-        let g1 = check::symmetrize((&g + &a * &wg * a.transpose()).as_ref());
-        a = &a * &wa;
-        change = ratio((&h1 - &h).norm_l2(), h1.norm_l2());
-        (g, h) = (g1, h1);
+    for _ in 0..max_steps {
+        // W = I + G H; [W^-1 A, W^-1 G] by one solve
+        mul(w.as_mut(), g.as_ref(), h.as_ref());
+        for i in 0..n {
+            w[(i, i)] += 1.0;
+        }
+        ag.as_mut().submatrix_mut(0, 0, n, n).copy_from(&a);
+        ag.as_mut().submatrix_mut(0, n, n, n).copy_from(&g);
+        w.partial_piv_lu().solve_in_place(ag.as_mut());
+        let (wa, wg) = (ag.as_ref().submatrix(0, 0, n, n), ag.as_ref().submatrix(0, n, n, n));
+        // H+ = H + A' H W^-1 A, G+ = G + A W^-1 G A', A+ = A W^-1 A
+        mul(t.as_mut(), h.as_ref(), wa);
+        mul(dh.as_mut(), a.transpose(), t.as_ref());
+        mul(t.as_mut(), wg, a.transpose());
+        mul(dg.as_mut(), a.as_ref(), t.as_ref());
+        mul(a1.as_mut(), a.as_ref(), wa);
+        std::mem::swap(&mut a, &mut a1);
+        add_symmetrized(&mut h, &dh);
+        add_symmetrized(&mut g, &dg);
+        change = ratio(fro(dh.as_ref()), fro(h.as_ref()));
         if !change.is_finite() {
             break;
         }
-        if change <= 1e-15 || a.norm_l2() == 0.0 {
+        if change <= tol || fro(a.as_ref()) == 0.0 {
             return Ok(h);
         }
     }
@@ -186,4 +216,19 @@ fn doubling(a: MatRef<'_, f64>, g: MatRef<'_, f64>, h: MatRef<'_, f64>) -> Resul
         "structure-preserving doubling did not converge (last relative change {change:e}): \
          the symplectic pencil has eigenvalues on or near the unit circle"
     )))
+}
+
+/// `dst = lhs rhs` (sequential, into place).
+fn mul(dst: faer::MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
+    faer::linalg::matmul::matmul(dst, faer::Accum::Replace, lhs, rhs, 1.0, faer::Par::Seq);
+}
+
+/// `m += (d + d') / 2`.
+fn add_symmetrized(m: &mut Mat<f64>, d: &Mat<f64>) {
+    let n = m.nrows();
+    for j in 0..n {
+        for i in 0..n {
+            m[(i, j)] += 0.5 * (d[(i, j)] + d[(j, i)]);
+        }
+    }
 }

@@ -166,6 +166,12 @@ impl BalancedSchur {
         self.schur.eigenvalues()
     }
 
+    /// The eigenvalues with conjugate pairs made exact
+    /// ([`ComplexSchur::real_eigenvalues`]).
+    pub(crate) fn real_eigenvalues(&self) -> Vec<Complex64> {
+        self.schur.real_eigenvalues()
+    }
+
     /// Solves `A X + X A' + Q = 0` (`transposed = false`) or
     /// `A' X + X A + Q = 0` (`transposed = true`) for the `a` this form was
     /// computed from, `Q` symmetric (not re-checked), continuous kind only.

@@ -16,10 +16,10 @@ pub mod lyap;
 pub mod riccati;
 pub mod schur;
 
-pub use care::care;
+pub use care::{care, care_schur};
 pub use dare::dare;
 pub use lyap::{dlyap, lyap, sylvester, LyapSolution};
-pub use riccati::{RiccatiSolution, RiccatiStatus};
+pub use riccati::{RiccatiMethod, RiccatiSolution, RiccatiStatus};
 pub use schur::{complex_schur, complex_schur_cplx, ComplexSchur};
 pub use statespace::{balanced, StateSpace};
 mod balred;

@@ -34,6 +34,29 @@ pub enum RiccatiStatus {
     },
 }
 
+/// Which algorithm produced the initial solution (before Newton refinement).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RiccatiMethod {
+    /// Structure-preserving doubling (SDA): for CARE after a Cayley
+    /// transform of the Hamiltonian, for DARE directly.
+    Doubling,
+    /// Laub's Schur method on the Hamiltonian (CARE fallback).
+    Schur,
+    /// Hewer's iteration (DARE fallback when doubling is refused).
+    Hewer,
+}
+
+impl RiccatiMethod {
+    /// Lower-case name (`"doubling"`, `"schur"`, `"hewer"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RiccatiMethod::Doubling => "doubling",
+            RiccatiMethod::Schur => "schur",
+            RiccatiMethod::Hewer => "hewer",
+        }
+    }
+}
+
 /// The stabilising solution of an algebraic Riccati equation.
 #[derive(Debug, Clone)]
 pub struct RiccatiSolution {
@@ -53,6 +76,8 @@ pub struct RiccatiSolution {
     pub status: RiccatiStatus,
     /// Number of Newton refinement steps that were kept.
     pub refinement_steps: usize,
+    /// The algorithm that produced the solution before refinement.
+    pub method: RiccatiMethod,
 }
 
 /// Validated inputs plus the cross-term-free reduction.
@@ -267,6 +292,8 @@ pub(crate) trait Equation {
     /// `L(D) = Acl' D + D Acl` (CARE) resp. `Acl' D Acl - D` (DARE): the
     /// linearisation of the Riccati operator at the current `X`.
     fn closed_loop_lyap(&self, lin: &Self::Lin, rhs: MatRef<'_, f64>) -> Result<Mat<f64>>;
+    /// The eigenvalues of `Acl` from the prepared operator, if it has them.
+    fn poles(&self, lin: &Self::Lin) -> Option<Vec<Complex64>>;
     /// `s(||X||)` in `condition = ||H||_2 (||Q_N||_F / ||X||_F + s(||X||_F))`.
     fn condition_slope(&self, x_norm: f64) -> f64;
     /// Whether a closed-loop pole is strictly stable.
@@ -293,8 +320,13 @@ const REFINE_TOL: f64 = 2.0 * f64::EPSILON;
 /// result back to the coordinates of `original` and classifies it. The
 /// reported residual is that of the original equation; the status uses the
 /// worse of the original and the scaled residual, the condition estimate is
-/// that of the scaled problem.
-pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Result<RiccatiSolution> {
+/// that of the scaled problem; `method` is recorded in the result.
+pub(crate) fn solve<E: Equation>(
+    original: &E,
+    scaled: &E,
+    x0: Mat<f64>,
+    method: RiccatiMethod,
+) -> Result<RiccatiSolution> {
     let p = scaled.problem();
     let mut x = x0;
     let mut ev = scaled.evaluate(x.as_ref())?;
@@ -315,7 +347,10 @@ pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Resu
         acl = &p.a - &p.b * &ev.k;
         lin = scaled.prepare(acl.as_ref());
     }
-    let poles = fast_eigenvalues(acl.as_ref())?;
+    let poles = match lin.as_ref().ok().and_then(|l| scaled.poles(l)) {
+        Some(p) => p,
+        None => fast_eigenvalues(acl.as_ref())?,
+    };
     if let Some(l) = poles.iter().find(|l| !scaled.stable(**l)) {
         return Err(Error::NoSolution(format!(
             "no stabilising solution found: closed-loop pole {} is not stable \
@@ -341,12 +376,39 @@ pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Resu
     } else {
         RiccatiStatus::Solved
     };
-    Ok(RiccatiSolution { x, k, closed_loop_poles: poles, residual, condition, status, refinement_steps: steps })
+    Ok(RiccatiSolution { x, k, closed_loop_poles: poles, residual, condition, status, refinement_steps: steps, method })
 }
 
-/// Largest eigenvalue of a symmetric PSD matrix (its 2-norm).
+/// Largest eigenvalue of a symmetric PSD matrix (its 2-norm), by power
+/// iteration with the Rayleigh quotient (relative accuracy about 1e-6,
+/// always a lower bound; an estimate is all the condition number needs),
+/// the symmetric eigensolver if it does not settle.
 fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
-    let ev = check::symmetrize(h)
+    let h = check::symmetrize(h);
+    let n = h.nrows();
+    // start: the column of the largest diagonal entry (its Rayleigh
+    // quotient is already >= ||H||_2 / n for a PSD H)
+    let k = (0..n).fold(0, |k, i| if h[(i, i)] > h[(k, k)] { i } else { k });
+    let mut v: Vec<f64> = (0..n).map(|i| h[(i, k)]).collect();
+    let mut w = vec![0.0; n];
+    let mut lam = 0.0f64;
+    for _ in 0..200 {
+        let nv = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if !(nv > 0.0 && nv.is_finite()) {
+            break;
+        }
+        v.iter_mut().for_each(|x| *x /= nv);
+        for (i, wi) in w.iter_mut().enumerate() {
+            *wi = (0..n).map(|j| h[(i, j)] * v[j]).sum();
+        }
+        let l1: f64 = v.iter().zip(&w).map(|(a, b)| a * b).sum();
+        std::mem::swap(&mut v, &mut w);
+        if (l1 - lam).abs() <= 1e-7 * l1.abs() {
+            return Ok(l1.abs());
+        }
+        lam = l1;
+    }
+    let ev = h
         .self_adjoint_eigenvalues(Side::Lower)
         .map_err(|e| Error::Numerical(format!("eigenvalues: {e:?}")))?;
     Ok(ev.iter().fold(0.0f64, |m, v| m.max(v.abs())))

@@ -173,6 +173,28 @@ impl ComplexSchur {
         (0..self.t.nrows()).map(|i| self.t[(i, i)]).collect()
     }
 
+    /// [`eigenvalues`](Self::eigenvalues) of a form computed from a real
+    /// matrix, with each adjacent pair that is conjugate to rounding
+    /// (`|l1 - conj(l2)| <= 1e-10 |l1|`, as the 2x2 blocks of the real
+    /// Schur form leave them) made exactly conjugate, positive imaginary
+    /// part first, and the imaginary part of the other eigenvalues kept.
+    pub fn real_eigenvalues(&self) -> Vec<Complex64> {
+        let mut l = self.eigenvalues();
+        let mut k = 0;
+        while k + 1 < l.len() {
+            let (a, b) = (l[k], l[k + 1]);
+            if a.im != 0.0 && (a - b.conj()).norm() <= 1e-10 * a.norm() {
+                let (re, im) = (0.5 * (a.re + b.re), 0.5 * (a.im.abs() + b.im.abs()));
+                l[k] = Complex64::new(re, im);
+                l[k + 1] = Complex64::new(re, -im);
+                k += 2;
+            } else {
+                k += 1;
+            }
+        }
+        l
+    }
+
     /// Reorders the form so that the eigenvalues for which `select` is true
     /// come first (in their original relative order); returns how many were
     /// selected. `A = Z T Z^H` is preserved.
