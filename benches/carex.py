@@ -35,7 +35,7 @@ def fmt(v: float) -> str:
 
 def run_fullcar(A, B, Q, R, X_true):
     try:
-        X, _L, _G, _res, cond = _fullcar.care(A, B, Q, R, None)
+        X, _L, _G, _res, cond, _method = _fullcar.care(A, B, Q, R, None)
     except ValueError as e:
         return None, f"error: {str(e)[:60]}", ""
     return cond, fmt(residual(A, B, Q, R, X)), fmt(rel_error(X, X_true))

@@ -352,6 +352,69 @@ fn care_random_systems() {
     random_systems(false, 31);
 }
 
+/// The doubling fast path of `care` against the Schur method (`care_schur`,
+/// a second, independent algorithm) on random systems: same solution to
+/// the accuracy the condition estimate allows, both residuals (computed
+/// here) at rounding level.
+#[test]
+fn care_doubling_matches_schur_method() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let mut doubled = 0;
+    for n in 2..=24 {
+        let (a, b, q, r) = random_lq(&mut rng, n);
+        let fast = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap();
+        let schur = care_schur(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap();
+        assert_eq!(schur.method, RiccatiMethod::Schur);
+        doubled += usize::from(fast.method == RiccatiMethod::Doubling);
+        let d = rel(fast.x.as_ref(), schur.x.as_ref());
+        assert!(d <= 1e-13 * schur.condition.max(10.0), "n={n}: |X1 - X2| / |X2| = {d:e} (cond {:e})", schur.condition);
+        if schur.condition < 1e6 {
+            for s in [&fast, &schur] {
+                let res = care_residual(&a, &b, &q, &r, &zeros(n, b.ncols()), &s.x);
+                assert!(res < 1e-12, "n={n} {:?}: residual {res:e}", s.method);
+            }
+        }
+    }
+    assert!(doubled >= 18, "doubling used for only {doubled} of 23 systems");
+}
+
+/// Diagonal CARE: decoupled scalar equations, `x_i = (a + sqrt(a^2 + b^2 q / r)) r / b^2`.
+#[test]
+fn care_doubling_diagonal_analytic() {
+    let (av, bv, qv, rv) = ([-3.0, -0.5, 0.0, 0.7, 2.5, 40.0], [1.0, 0.3, 2.0, 1.5, 0.8, 3.0], [1.0, 4.0, 0.5, 2.0, 1e-3, 9.0], [1.0, 0.2, 3.0, 1.0, 0.5, 2.0]);
+    let n = av.len();
+    let diag = |v: &[f64]| Mat::from_fn(n, n, |i, j| if i == j { v[i] } else { 0.0 });
+    let s = care(diag(&av).as_ref(), diag(&bv).as_ref(), diag(&qv).as_ref(), diag(&rv).as_ref(), None).unwrap();
+    assert_eq!(s.method, RiccatiMethod::Doubling);
+    for i in 0..n {
+        let (a, b, q, r) = (av[i], bv[i], qv[i], rv[i]);
+        let x = (a + (a * a + b * b * q / r).sqrt()) * r / (b * b);
+        assert!((s.x[(i, i)] - x).abs() <= 1e-13 * x, "x_{i}: {} vs {x}", s.x[(i, i)]);
+    }
+    assert!(rel(s.x.as_ref(), Mat::from_fn(n, n, |i, j| if i == j { s.x[(i, i)] } else { 0.0 }).as_ref()) < 1e-14);
+}
+
+/// Doubling refused (singular Cayley matrix): `a = 5`, `q = 0` has the
+/// closed-loop pole `-5`, so the shift `|det H|^(1/2) = 5` makes `A - gamma I`
+/// zero; the Schur method then solves it (x = 2 a r / b^2 = 10). A closed
+/// loop on the imaginary axis to working precision is not accepted from
+/// doubling either: the Schur path gives its error, the same as `care_schur`.
+#[test]
+fn care_falls_back_to_schur_method() {
+    let s = care(mat![[5.0]].as_ref(), mat![[2.0]].as_ref(), mat![[0.0]].as_ref(), mat![[4.0]].as_ref(), None).unwrap();
+    assert_eq!(s.method, RiccatiMethod::Schur);
+    assert!((s.x[(0, 0)] - 10.0).abs() < 1e-12, "{}", s.x[(0, 0)]);
+    // lightly damped oscillator, Q = 0: X = 0 is a solution, but its closed
+    // loop has poles -1e-10 +- 1i (on the axis to the tolerance)
+    let a = mat![[0.0, 1.0], [-1.0, -2e-10]];
+    let b = mat![[0.0], [1.0]];
+    let e1 = care(a.as_ref(), b.as_ref(), zeros(2, 2).as_ref(), mat![[1.0]].as_ref(), None).unwrap_err();
+    let e2 = care_schur(a.as_ref(), b.as_ref(), zeros(2, 2).as_ref(), mat![[1.0]].as_ref(), None).unwrap_err();
+    assert_eq!(e1.to_string(), e2.to_string());
+    let m = no_solution(e1);
+    assert!(m.contains("undetectable") && m.contains("imaginary axis"), "{m}");
+}
+
 // ---------------------------------------------------------------- DARE
 
 #[test]

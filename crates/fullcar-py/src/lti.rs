@@ -22,7 +22,7 @@ fn ss_tuple<'py>(py: Python<'py>, s: &StateSpace) -> PyResult<Bound<'py, PyTuple
     PyTuple::new(py, [to_py(py, &s.a), to_py(py, &s.b), to_py(py, &s.c), to_py(py, &s.d)])
 }
 
-type RiccatiOut<'py> = (Out2<'py>, Bound<'py, PyArray1<Complex64>>, Out2<'py>, f64, f64);
+type RiccatiOut<'py> = (Out2<'py>, Bound<'py, PyArray1<Complex64>>, Out2<'py>, f64, f64, &'static str);
 type RiccatiFn = fn(
     fullcar_core::faer::MatRef<'_, f64>,
     fullcar_core::faer::MatRef<'_, f64>,
@@ -32,21 +32,22 @@ type RiccatiFn = fn(
 ) -> fullcar_core::Result<lti::RiccatiSolution>;
 
 /// Solves a Riccati equation with the GIL released; returns
-/// (X, closed-loop eigenvalues, G, residual, condition).
+/// (X, closed-loop eigenvalues, G, residual, condition, method), method
+/// one of "doubling", "schur", "hewer".
 fn riccati<'py>(py: Python<'py>, solve: RiccatiFn, a: A2<'py>, b: A2<'py>, q: A2<'py>, r: A2<'py>, s: Option<A2<'py>>) -> PyResult<RiccatiOut<'py>> {
     let (a, b, q, r, s) = (mat(&a), mat(&b), mat(&q), mat(&r), opt_mat(&s));
     let sol = detached(py, || solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s.as_ref().map(|m| m.as_ref())))?;
-    Ok((to_py(py, &sol.x), complex_to_py(py, &sol.closed_loop_poles), to_py(py, &sol.k), sol.residual, sol.condition))
+    Ok((to_py(py, &sol.x), complex_to_py(py, &sol.closed_loop_poles), to_py(py, &sol.k), sol.residual, sol.condition, sol.method.name()))
 }
 
-/// CARE: returns (X, closed-loop eigenvalues, G, residual, condition).
+/// CARE: returns (X, closed-loop eigenvalues, G, residual, condition, method).
 #[pyfunction]
 #[pyo3(signature = (a, b, q, r, s=None))]
 fn care<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, q: A2<'py>, r: A2<'py>, s: Option<A2<'py>>) -> PyResult<RiccatiOut<'py>> {
     riccati(py, lti::care, a, b, q, r, s)
 }
 
-/// DARE: returns (X, closed-loop eigenvalues, G, residual, condition).
+/// DARE: returns (X, closed-loop eigenvalues, G, residual, condition, method).
 #[pyfunction]
 #[pyo3(signature = (a, b, q, r, s=None))]
 fn dare<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, q: A2<'py>, r: A2<'py>, s: Option<A2<'py>>) -> PyResult<RiccatiOut<'py>> {

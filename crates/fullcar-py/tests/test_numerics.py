@@ -45,6 +45,25 @@ def test_care_with_cross_term_matches(rng):
     assert rel(X, Xc) < 1e-9 and rel(G, Gc) < 1e-9
 
 
+def test_care_reports_its_method_and_both_match_scipy(rng):
+    """The doubling fast path and the Schur fallback (doubling refused:
+    a = 5, q = 0 makes the Cayley matrix singular) against scipy."""
+    from fullcar import _fullcar
+
+    n, m = 14, 4
+    A = rng.standard_normal((n, n))
+    B = rng.standard_normal((n, m))
+    Q, R = np.eye(n), np.eye(m)
+    X, L, G, res, cond, method = _fullcar.care(A, B, Q, R, None)
+    assert method == "doubling"
+    assert rel(X, sla.solve_continuous_are(A, B, Q, R)) < 1e-9 and res < 1e-13
+    assert np.allclose(np.sort_complex(L), np.sort_complex(np.linalg.eigvals(A - B @ G)), rtol=1e-8)
+    one = lambda v: np.array([[v]])  # noqa: E731
+    X, _, _, _, _, method = _fullcar.care(one(5.0), one(2.0), one(0.0), one(4.0), None)
+    assert method == "schur"
+    assert abs(X[0, 0] - sla.solve_continuous_are(one(5.0), one(2.0), one(0.0), one(4.0))[0, 0]) < 1e-12
+
+
 @pytest.mark.parametrize("n,m", [(2, 1), (5, 2), (12, 3)])
 def test_dare_matches(rng, n, m):
     A = rng.standard_normal((n, n)) / np.sqrt(n)

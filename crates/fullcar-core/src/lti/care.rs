@@ -126,7 +126,8 @@ fn schur_path(original: &Care, scaled: &Care) -> Result<RiccatiSolution> {
 
 /// The fast path: doubling, refinement, and acceptance only of a clean
 /// result (status [`Solved`](crate::lti::RiccatiStatus::Solved), every
-/// closed-loop pole at least `BOUNDARY_TOL ||A||` left of the imaginary axis).
+/// closed-loop pole at least `BOUNDARY_TOL max(||A||, ||H||)` left of the
+/// imaginary axis).
 /// A stabilising solution with that margin proves what the PBH tests of the
 /// Schur path check ((A, B) stabilisable, no undetectable mode on the axis:
 /// such a mode would stay an eigenvalue of `A - B K`), so they are skipped.
@@ -135,7 +136,12 @@ fn doubling_path(original: &Care, scaled: &Care) -> Option<RiccatiSolution> {
     let p = &scaled.0;
     let x0 = cayley_doubling(p, MAX_DOUBLING).ok()?;
     let s = solve(original, scaled, x0, RiccatiMethod::Doubling).ok()?;
-    let margin = BOUNDARY_TOL * fro(p.a.as_ref()).max(fro(p.a_n.as_ref()));
+    // the largest of the scales the Schur path's boundary tests use (PBH:
+    // ||A||, ||A_N||; Hamiltonian eigenvalues: ||H||), so that no problem
+    // that path rejects as on the axis is accepted here
+    let (na, nan) = (fro(p.a.as_ref()), fro(p.a_n.as_ref()));
+    let nh = (2.0 * nan * nan + fro(p.g.as_ref()).powi(2) + fro(p.q_n.as_ref()).powi(2)).sqrt();
+    let margin = BOUNDARY_TOL * na.max(nh);
     let clean = s.status == RiccatiStatus::Solved && s.closed_loop_poles.iter().all(|l| l.re < -margin);
     clean.then_some(s)
 }
@@ -154,8 +160,10 @@ impl Equation for Care {
         let quad = &xbn * &k;
         let at_x = p.a.transpose() * x;
         let res = check::symmetrize((&at_x + at_x.transpose() - &quad + &p.q).as_ref());
-        let den = fro(p.q.as_ref()) + 2.0 * fro(p.a.as_ref()) * fro(x) + fro(quad.as_ref());
-        Ok(Eval { rel: ratio(fro(res.as_ref()), den), k, res })
+        let (nq, nquad, nr) = (fro(p.q.as_ref()), fro(quad.as_ref()), fro(res.as_ref()));
+        let den = nq + 2.0 * fro(p.a.as_ref()) * fro(x) + nquad;
+        let sharp = ratio(nr, nq + 2.0 * fro(at_x.as_ref()) + nquad);
+        Ok(Eval { rel: ratio(nr, den), sharp, k, res })
     }
 
     /// `Acl` and its balanced Schur form (shared by the refinement step and
@@ -291,4 +299,26 @@ fn well_pivoted(u: MatRef<'_, f64>) -> bool {
     let d = (0..u.nrows()).map(|i| u[(i, i)].abs());
     let (lo, hi) = d.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
     hi.is_finite() && lo > PIVOT_TOL * hi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    /// An iteration cap too small for convergence refuses; the default cap
+    /// reaches the Schur-method solution (lightly damped oscillator: the
+    /// closed-loop poles are close to the axis relative to the shift).
+    #[test]
+    fn doubling_iteration_cap_and_agreement_with_schur() {
+        let a = mat![[0.0, 1.0], [-100.0, -0.01]];
+        let b = mat![[0.0], [1.0]];
+        let q = Mat::<f64>::identity(2, 2);
+        let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None).unwrap();
+        let p = p.scaled().unwrap();
+        assert!(cayley_doubling(&p, 2).is_err());
+        let x = cayley_doubling(&p, MAX_DOUBLING).unwrap();
+        let xs = schur_method(&p).unwrap();
+        assert!((&x - &xs).norm_l2() <= 1e-10 * xs.norm_l2(), "{x:?} vs {xs:?}");
+    }
 }

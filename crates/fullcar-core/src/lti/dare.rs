@@ -93,7 +93,8 @@ impl Equation for Dare {
         if !res.norm_l2().is_finite() {
             return Err(Error::Numerical("DARE residual is not finite".into()));
         }
-        Ok(Eval { rel: ratio(res.norm_l2(), den), k, res })
+        let rel = ratio(res.norm_l2(), den);
+        Ok(Eval { rel, sharp: rel, k, res })
     }
 
     type Lin = Mat<f64>;

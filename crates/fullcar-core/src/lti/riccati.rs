@@ -275,6 +275,10 @@ pub(crate) struct Eval {
     pub res: Mat<f64>,
     /// The relative residual.
     pub rel: f64,
+    /// The relative residual with the actual products in the denominator
+    /// (`||A'X||` in place of `||A|| ||X||`; `>= rel`): sharper on badly
+    /// scaled problems; the refinement runs on it.
+    pub sharp: f64,
 }
 
 /// What distinguishes CARE from DARE in the refinement loop.
@@ -316,7 +320,7 @@ const MAX_REFINE: usize = 4;
 const REFINE_TOL: f64 = 2.0 * f64::EPSILON;
 
 /// Refines `x0` (a solution of the `scaled` problem) by Newton steps kept
-/// while the residual decreases, checks closed-loop stability, maps the
+/// while the (sharp, see [`Eval`]) residual decreases, checks closed-loop stability, maps the
 /// result back to the coordinates of `original` and classifies it. The
 /// reported residual is that of the original equation; the status uses the
 /// worse of the original and the scaled residual, the condition estimate is
@@ -335,12 +339,12 @@ pub(crate) fn solve<E: Equation>(
     // the operator at the current X: used by the next step or, at the end,
     // by the condition estimate (so the last rejected step costs nothing more)
     let mut lin = scaled.prepare(acl.as_ref());
-    while steps < MAX_REFINE && ev.rel > REFINE_TOL {
+    while steps < MAX_REFINE && ev.sharp > REFINE_TOL {
         let Ok(l) = &lin else { break };
         let Ok(d) = scaled.closed_loop_lyap(l, ev.res.as_ref()) else { break };
         let x1 = check::symmetrize((&x + &d).as_ref());
         let ev1 = scaled.evaluate(x1.as_ref())?;
-        if ev1.rel.is_nan() || ev1.rel >= ev.rel {
+        if ev1.sharp.is_nan() || ev1.sharp >= ev.sharp {
             break;
         }
         (x, ev, steps) = (x1, ev1, steps + 1);

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._fullcar import FullcarError
@@ -13,6 +15,25 @@ def mat(x, name: str, rows: int | None = None, cols: int | None = None) -> np.nd
     Raises TypeError for non-numeric or complex data, ValueError for a wrong
     number of dimensions, a wrong shape or non-finite entries.
     """
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous:
+        a = x  # already what is wanted: skip the conversions (hot path)
+    else:
+        a = _as_float_array(x, name)
+    if a.ndim == 0:
+        a = a.reshape(1, 1)
+    if a.ndim != 2:
+        raise ValueError(f"{name} must be 2-D, got {a.ndim}-D with shape {a.shape}")
+    if rows is not None and a.shape[0] != rows:
+        raise ValueError(f"{name} must have {rows} rows, got shape {a.shape}")
+    if cols is not None and a.shape[1] != cols:
+        raise ValueError(f"{name} must have {cols} columns, got shape {a.shape}")
+    if not _all_finite(a):
+        raise ValueError(f"{name} contains NaN or infinity")
+    return a
+
+
+def _as_float_array(x, name: str) -> np.ndarray:
+    """``x`` as a C-contiguous float64 array of any dimension (type checks of :func:`mat`)."""
     if x is None:
         raise TypeError(f"{name} must be an array, got None")
     try:
@@ -23,18 +44,14 @@ def mat(x, name: str, rows: int | None = None, cols: int | None = None) -> np.nd
         raise TypeError(f"{name} must be numeric, got dtype {raw.dtype}")
     if np.iscomplexobj(raw):
         raise TypeError(f"{name} must be real, got a complex array")
-    a = np.ascontiguousarray(raw, dtype=np.float64)
-    if a.ndim == 0:
-        a = a.reshape(1, 1)
-    if a.ndim != 2:
-        raise ValueError(f"{name} must be 2-D, got {a.ndim}-D with shape {a.shape}")
-    if rows is not None and a.shape[0] != rows:
-        raise ValueError(f"{name} must have {rows} rows, got shape {a.shape}")
-    if cols is not None and a.shape[1] != cols:
-        raise ValueError(f"{name} must have {cols} columns, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains NaN or infinity")
-    return a
+    return np.ascontiguousarray(raw, dtype=np.float64)
+
+
+def _all_finite(a: np.ndarray) -> bool:
+    """Whether every entry is finite: the sum is (one reduction, no
+    temporary) unless an entry is NaN/inf or finite entries overflow it,
+    which the element-wise test then tells apart."""
+    return math.isfinite(a.sum()) or bool(np.all(np.isfinite(a)))
 
 
 def vec(x, name: str) -> np.ndarray:
@@ -49,7 +66,7 @@ def vec(x, name: str) -> np.ndarray:
     a = np.ascontiguousarray(raw, dtype=np.float64).reshape(-1) if raw.ndim <= 1 else None
     if a is None:
         raise ValueError(f"{name} must be 1-D, got shape {raw.shape}")
-    if not np.all(np.isfinite(a)):
+    if not _all_finite(a):
         raise ValueError(f"{name} contains NaN or infinity")
     return a
 

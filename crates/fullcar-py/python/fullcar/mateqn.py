@@ -16,7 +16,7 @@ def _riccati(fn, A, B, Q, R, S):
     Q = mat(Q, "Q", rows=n, cols=n)
     R = np.eye(m) if R is None else mat(R, "R", rows=m, cols=m)
     S = None if S is None else mat(S, "S", rows=n, cols=m)
-    X, L, G, _res, _cond = fn(A, B, Q, R, S)
+    X, L, G, _res, _cond, _method = fn(A, B, Q, R, S)
     return X, L, G
 
 
@@ -25,8 +25,11 @@ def care(A, B, Q, R=None, S=None):
 
     .. math:: A^T X + X A - (X B + S) R^{-1} (B^T X + S^T) + Q = 0
 
-    Solved by the Schur method on the balanced Hamiltonian with
-    Newton-Kleinman refinement.
+    Solved by structure-preserving doubling after a Cayley transform of the
+    balanced Hamiltonian, with Newton-Kleinman refinement; where doubling is
+    refused, does not converge or its result is not clean, by the Schur
+    method (the raw ``fullcar._fullcar.care`` also returns the residual, the
+    condition estimate and the method used).
 
     Parameters
     ----------
