@@ -318,6 +318,9 @@ fn condition<E: Equation>(eq: &E, lin: &E::Lin, x: MatRef<'_, f64>) -> Result<f6
 const MAX_REFINE: usize = 4;
 /// Relative residual at which refinement stops (rounding level).
 const REFINE_TOL: f64 = 2.0 * f64::EPSILON;
+/// The same for the sharp residual ([`Eval::sharp`]), whose rounding level
+/// is a few ulps higher (its denominator has no triangle-inequality slack).
+const SHARP_TOL: f64 = 8.0 * f64::EPSILON;
 
 /// Refines `x0` (a solution of the `scaled` problem) by Newton steps kept
 /// while the (sharp, see [`Eval`]) residual decreases, checks closed-loop stability, maps the
@@ -339,7 +342,7 @@ pub(crate) fn solve<E: Equation>(
     // the operator at the current X: used by the next step or, at the end,
     // by the condition estimate (so the last rejected step costs nothing more)
     let mut lin = scaled.prepare(acl.as_ref());
-    while steps < MAX_REFINE && ev.sharp > REFINE_TOL {
+    while steps < MAX_REFINE && (ev.rel > REFINE_TOL || ev.sharp > SHARP_TOL) {
         let Ok(l) = &lin else { break };
         let Ok(d) = scaled.closed_loop_lyap(l, ev.res.as_ref()) else { break };
         let x1 = check::symmetrize((&x + &d).as_ref());
