@@ -10,7 +10,8 @@
 //!   of one dependent matrix-vector chain;
 //! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
 //!   and every metric);
-//! - a 1,000-run sweep one by one, in parallel, and batched.
+//! - a 1,000-run sweep one by one (every output recorded, and only the two
+//!   the sweep asks about), in parallel, and batched.
 //!
 //! `cargo bench --bench core`; speed claims are ratios measured in one run
 //! (see BENCHMARKS.md). `benches/compare.py` compares with python-control.
@@ -216,6 +217,19 @@ fn sweep(c: &mut Criterion) {
     // Python sweep sends them (all 1,000 series at once would be 460 MB).
     let summary = |o: fullcar::scenario::RunOutput| o.summary;
     g.bench_function("one by one, 1 core", |b| b.iter(|| runs.iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()));
+    // The same sweep recording only what its question needs (`sim.outputs`):
+    // comfort and travel.
+    let lean: Vec<Scenario> = runs
+        .iter()
+        .map(|s| {
+            let mut s = s.clone();
+            s.sim.outputs = Some(vec!["heave_accel".into(), "susp_defl_*".into()]);
+            s
+        })
+        .collect();
+    g.bench_function("one by one, 1 core, heave_accel + susp_defl_* recorded", |b| {
+        b.iter(|| lean.iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len())
+    });
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
         g.bench_function(format!("batched, {threads} thread(s)"), |b| {
