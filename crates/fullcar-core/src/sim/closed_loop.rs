@@ -105,8 +105,9 @@ impl<'a> ClosedLoop<'a> {
     /// rounding.
     ///
     /// Errors: invalid limits or `dt_s`, an initial state of the wrong
-    /// length, a static gain of the wrong shape, an unstable RK4 step (naming the largest stable one), a
-    /// failed discretisation.
+    /// length, a static gain of the wrong shape, measured output rows the
+    /// plant does not have, an unstable RK4 step (naming the largest
+    /// stable one), a failed discretisation.
     pub fn new(
         plant: &'a Plant,
         controller: &'a mut dyn Controller,
