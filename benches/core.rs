@@ -10,7 +10,8 @@
 //!   of one dependent matrix-vector chain;
 //! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
 //!   and every metric);
-//! - a 1,000-run sweep one by one, in parallel, and batched.
+//! - a 1,000-run sweep one by one (every output recorded, and only the two
+//!   the sweep asks about), in parallel, and batched.
 //!
 //! `cargo bench --bench core`; speed claims are ratios measured in one run
 //! (see BENCHMARKS.md). `benches/compare.py` compares with python-control.
@@ -80,7 +81,7 @@ fn step_loop(c: &mut Criterion) {
     g.throughput(Throughput::Elements(STEPS as u64));
     for (kind, integrator) in [("lqr", Integrator::Zoh), ("lqg", Integrator::Zoh), ("passive", Integrator::Rk4)] {
         let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("controller");
-        let settings = SimSettings { duration_s: STEPS as f64 * 1e-3, dt_s: 1e-3, integrator, log_rate_hz: 100.0 };
+        let settings = SimSettings { duration_s: STEPS as f64 * 1e-3, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None };
         // Starts at the bump (t = 4 s) so the road is not flat.
         let road = Shifted { road: &s.road, t0_s: 3.9 };
         g.bench_function(BenchmarkId::new(format!("{kind} {integrator:?}"), STEPS), |b| {
@@ -167,10 +168,16 @@ fn yardstick(c: &mut Criterion) {
             black_box(&xs);
         })
     });
-    let settings = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0 };
+    let settings = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None };
     let mut lqr = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("lqr");
     c.bench_function("engine: simulate LQR closed loop 10 s at 1 kHz (49 outputs logged)", |b| {
         b.iter(|| simulate(&plant, lqr.controller.as_mut(), &s.road, &s.limits, &settings, None).expect("sim"))
+    });
+    // The same run recording one output (`sim.outputs`); commands and road
+    // heights are still logged and the road model is evaluated every step.
+    let one = SimSettings { outputs: Some(vec!["heave_accel".into()]), ..settings.clone() };
+    c.bench_function("engine: simulate LQR closed loop 10 s at 1 kHz (heave_accel logged)", |b| {
+        b.iter(|| simulate(&plant, lqr.controller.as_mut(), &s.road, &s.limits, &one, None).expect("sim"))
     });
 }
 
@@ -210,6 +217,19 @@ fn sweep(c: &mut Criterion) {
     // Python sweep sends them (all 1,000 series at once would be 460 MB).
     let summary = |o: fullcar::scenario::RunOutput| o.summary;
     g.bench_function("one by one, 1 core", |b| b.iter(|| runs.iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()));
+    // The same sweep recording only what its question needs (`sim.outputs`):
+    // comfort and travel.
+    let lean: Vec<Scenario> = runs
+        .iter()
+        .map(|s| {
+            let mut s = s.clone();
+            s.sim.outputs = Some(vec!["heave_accel".into(), "susp_defl_*".into()]);
+            s
+        })
+        .collect();
+    g.bench_function("one by one, 1 core, heave_accel + susp_defl_* recorded", |b| {
+        b.iter(|| lean.iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len())
+    });
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
         g.bench_function(format!("batched, {threads} thread(s)"), |b| {
@@ -237,7 +257,7 @@ fn sweep(c: &mut Criterion) {
             (plant, k)
         })
         .collect();
-    let settings = runs[0].sim;
+    let settings = runs[0].sim.clone();
     g.bench_function("engine only, one by one", |b| {
         b.iter(|| {
             built

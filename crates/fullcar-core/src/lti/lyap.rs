@@ -224,6 +224,16 @@ impl BalancedSchur {
         }
     }
 
+    /// The eigenvalues with conjugate pairs exactly conjugate, positive
+    /// imaginary part first (the 2x2 blocks of the real form give them so;
+    /// the complex fallback form: [`ComplexSchur::real_eigenvalues`]).
+    pub(crate) fn real_eigenvalues(&self) -> Vec<Complex64> {
+        match &self.form {
+            Form::Real { r, .. } => francis_qr::quasi_eigenvalues(self.d.len(), r),
+            Form::Complex(s) => s.real_eigenvalues(),
+        }
+    }
+
     /// Solves `A X + X A' + Q = 0` (`transposed = false`) or
     /// `A' X + X A + Q = 0` (`transposed = true`) for the `a` this form was
     /// computed from, `Q` symmetric (not re-checked).

@@ -34,6 +34,29 @@ pub enum RiccatiStatus {
     },
 }
 
+/// Which algorithm produced the initial solution (before Newton refinement).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RiccatiMethod {
+    /// Structure-preserving doubling (SDA): for CARE after a Cayley
+    /// transform of the Hamiltonian, for DARE directly.
+    Doubling,
+    /// Laub's Schur method on the Hamiltonian (CARE fallback).
+    Schur,
+    /// Hewer's iteration (DARE fallback when doubling is refused).
+    Hewer,
+}
+
+impl RiccatiMethod {
+    /// Lower-case name (`"doubling"`, `"schur"`, `"hewer"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RiccatiMethod::Doubling => "doubling",
+            RiccatiMethod::Schur => "schur",
+            RiccatiMethod::Hewer => "hewer",
+        }
+    }
+}
+
 /// The stabilising solution of an algebraic Riccati equation.
 #[derive(Debug, Clone)]
 pub struct RiccatiSolution {
@@ -53,6 +76,8 @@ pub struct RiccatiSolution {
     pub status: RiccatiStatus,
     /// Number of Newton refinement steps that were kept.
     pub refinement_steps: usize,
+    /// The algorithm that produced the solution before refinement.
+    pub method: RiccatiMethod,
 }
 
 /// Validated inputs plus the cross-term-free reduction.
@@ -250,6 +275,10 @@ pub(crate) struct Eval {
     pub res: Mat<f64>,
     /// The relative residual.
     pub rel: f64,
+    /// The relative residual with the actual products in the denominator
+    /// (`||A'X||` in place of `||A|| ||X||`; `>= rel`): sharper on badly
+    /// scaled problems; the refinement runs on it.
+    pub sharp: f64,
 }
 
 /// What distinguishes CARE from DARE in the refinement loop.
@@ -267,6 +296,8 @@ pub(crate) trait Equation {
     /// `L(D) = Acl' D + D Acl` (CARE) resp. `Acl' D Acl - D` (DARE): the
     /// linearisation of the Riccati operator at the current `X`.
     fn closed_loop_lyap(&self, lin: &Self::Lin, rhs: MatRef<'_, f64>) -> Result<Mat<f64>>;
+    /// The eigenvalues of `Acl` from the prepared operator, if it has them.
+    fn poles(&self, lin: &Self::Lin) -> Option<Vec<Complex64>>;
     /// `s(||X||)` in `condition = ||H||_2 (||Q_N||_F / ||X||_F + s(||X||_F))`.
     fn condition_slope(&self, x_norm: f64) -> f64;
     /// Whether a closed-loop pole is strictly stable.
@@ -287,14 +318,22 @@ fn condition<E: Equation>(eq: &E, lin: &E::Lin, x: MatRef<'_, f64>) -> Result<f6
 const MAX_REFINE: usize = 4;
 /// Relative residual at which refinement stops (rounding level).
 const REFINE_TOL: f64 = 2.0 * f64::EPSILON;
+/// The same for the sharp residual ([`Eval::sharp`]), whose rounding level
+/// is a few ulps higher (its denominator has no triangle-inequality slack).
+const SHARP_TOL: f64 = 8.0 * f64::EPSILON;
 
 /// Refines `x0` (a solution of the `scaled` problem) by Newton steps kept
-/// while the residual decreases, checks closed-loop stability, maps the
+/// while the (sharp, see [`Eval`]) residual decreases, checks closed-loop stability, maps the
 /// result back to the coordinates of `original` and classifies it. The
 /// reported residual is that of the original equation; the status uses the
 /// worse of the original and the scaled residual, the condition estimate is
-/// that of the scaled problem.
-pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Result<RiccatiSolution> {
+/// that of the scaled problem; `method` is recorded in the result.
+pub(crate) fn solve<E: Equation>(
+    original: &E,
+    scaled: &E,
+    x0: Mat<f64>,
+    method: RiccatiMethod,
+) -> Result<RiccatiSolution> {
     let p = scaled.problem();
     let mut x = x0;
     let mut ev = scaled.evaluate(x.as_ref())?;
@@ -303,19 +342,22 @@ pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Resu
     // the operator at the current X: used by the next step or, at the end,
     // by the condition estimate (so the last rejected step costs nothing more)
     let mut lin = scaled.prepare(acl.as_ref());
-    while steps < MAX_REFINE && ev.rel > REFINE_TOL {
+    while steps < MAX_REFINE && (ev.rel > REFINE_TOL || ev.sharp > SHARP_TOL) {
         let Ok(l) = &lin else { break };
         let Ok(d) = scaled.closed_loop_lyap(l, ev.res.as_ref()) else { break };
         let x1 = check::symmetrize((&x + &d).as_ref());
         let ev1 = scaled.evaluate(x1.as_ref())?;
-        if ev1.rel.is_nan() || ev1.rel >= ev.rel {
+        if ev1.sharp.is_nan() || ev1.sharp >= ev.sharp {
             break;
         }
         (x, ev, steps) = (x1, ev1, steps + 1);
         acl = &p.a - &p.b * &ev.k;
         lin = scaled.prepare(acl.as_ref());
     }
-    let poles = fast_eigenvalues(acl.as_ref())?;
+    let poles = match lin.as_ref().ok().and_then(|l| scaled.poles(l)) {
+        Some(p) => p,
+        None => fast_eigenvalues(acl.as_ref())?,
+    };
     if let Some(l) = poles.iter().find(|l| !scaled.stable(**l)) {
         return Err(Error::NoSolution(format!(
             "no stabilising solution found: closed-loop pole {} is not stable \
@@ -341,12 +383,39 @@ pub(crate) fn solve<E: Equation>(original: &E, scaled: &E, x0: Mat<f64>) -> Resu
     } else {
         RiccatiStatus::Solved
     };
-    Ok(RiccatiSolution { x, k, closed_loop_poles: poles, residual, condition, status, refinement_steps: steps })
+    Ok(RiccatiSolution { x, k, closed_loop_poles: poles, residual, condition, status, refinement_steps: steps, method })
 }
 
-/// Largest eigenvalue of a symmetric PSD matrix (its 2-norm).
+/// Largest eigenvalue of a symmetric PSD matrix (its 2-norm), by power
+/// iteration with the Rayleigh quotient (relative accuracy about 1e-6,
+/// always a lower bound; an estimate is all the condition number needs),
+/// the symmetric eigensolver if it does not settle.
 fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
-    let ev = check::symmetrize(h)
+    let h = check::symmetrize(h);
+    let n = h.nrows();
+    // start: the column of the largest diagonal entry (its Rayleigh
+    // quotient is already >= ||H||_2 / n for a PSD H)
+    let k = (0..n).fold(0, |k, i| if h[(i, i)] > h[(k, k)] { i } else { k });
+    let mut v: Vec<f64> = (0..n).map(|i| h[(i, k)]).collect();
+    let mut w = vec![0.0; n];
+    let mut lam = 0.0f64;
+    for _ in 0..200 {
+        let nv = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if !(nv > 0.0 && nv.is_finite()) {
+            break;
+        }
+        v.iter_mut().for_each(|x| *x /= nv);
+        for (i, wi) in w.iter_mut().enumerate() {
+            *wi = (0..n).map(|j| h[(i, j)] * v[j]).sum();
+        }
+        let l1: f64 = v.iter().zip(&w).map(|(a, b)| a * b).sum();
+        std::mem::swap(&mut v, &mut w);
+        if (l1 - lam).abs() <= 1e-7 * l1.abs() {
+            return Ok(l1.abs());
+        }
+        lam = l1;
+    }
+    let ev = h
         .self_adjoint_eigenvalues(Side::Lower)
         .map_err(|e| Error::Numerical(format!("eigenvalues: {e:?}")))?;
     Ok(ev.iter().fold(0.0f64, |m, v| m.max(v.abs())))

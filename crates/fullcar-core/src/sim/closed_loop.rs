@@ -7,7 +7,8 @@
 //!
 //! 1. [`ClosedLoop::control`] at `t_k` with the road under the wheels: the
 //!    controller reads `x_k` (and `y_k = C x_k + D [u_{k-1}; w(t_k)]` if it
-//!    uses outputs), the limits act, the command `u_k` is applied;
+//!    uses outputs: the rows it names in `Controller::measured_outputs`, or
+//!    all of them), the limits act, the command `u_k` is applied;
 //! 2. [`ClosedLoop::advance`] to `t_{k+1}` with `u_k` held: exact ZOH with
 //!    the road at the step's midpoint, or RK4 with the road at `t_k`,
 //!    `t_k + dt/2`, `t_k + dt`.
@@ -46,6 +47,12 @@ use crate::lti::{c2d, ColMajor, StateSpace};
 
 enum Stepper {
     Zoh { ad: ColMajor, bd: ColMajor },
+    /// ZOH under a static gain `u = -K x`, folded into the state matrix:
+    /// `x+ = (Ad - Bd_u K) x + Bd w_road + Bd_u (u - u_law)`. The road term
+    /// does not depend on `x` and the last term is nonzero only on steps
+    /// where the limits changed the law's command, so the dependent chain
+    /// of a step is one `n x n` product (see [`ClosedLoop::new`]).
+    Folded { acl: ColMajor, bd: ColMajor, bu: ColMajor },
     Rk4 { a: ColMajor, b: ColMajor },
 }
 
@@ -57,11 +64,21 @@ pub struct ClosedLoop<'a> {
     limits: ActuatorLimits,
     dt_s: f64,
     stepper: Stepper,
+    /// The rows of `C` and `D` the controller reads (all, or its
+    /// `measured_outputs`), formed into `ys` and scattered into `y`.
     c: ColMajor,
     d: ColMajor,
+    measured: Vec<usize>,
+    ys: Vec<f64>,
     reads_outputs: bool,
     x: Vec<f64>,
     u: Vec<f64>,
+    /// The law's command before the limits acted.
+    u_law: Vec<f64>,
+    /// Whether the limits changed `u_law` at this step.
+    limited: bool,
+    /// Zero commands (the folded step's road-only input vector).
+    u_zero: Vec<f64>,
     u_prev: Vec<f64>,
     /// Inputs at `t_k` with `u_k` applied (what the log records).
     w: Vec<f64>,
@@ -79,9 +96,18 @@ impl<'a> ClosedLoop<'a> {
     /// has one, else the plant's), resets the controller and starts from
     /// `x0` (zero if `None`).
     ///
+    /// Under ZOH, a law with a static gain (`Controller::static_gain`: state
+    /// feedback, passive) is folded into the step: `Ad - Bd_u K` is formed
+    /// once, the law still computes its command every step (for the log and
+    /// the limits) and a step the limits changed adds `Bd_u (u - u_law)`.
+    /// That is the same recursion in exact arithmetic with a shorter
+    /// dependent chain per step; results agree with the unfolded step to
+    /// rounding.
+    ///
     /// Errors: invalid limits or `dt_s`, an initial state of the wrong
-    /// length, a static gain of the wrong shape, an unstable RK4 step (naming the largest stable one), a
-    /// failed discretisation.
+    /// length, a static gain of the wrong shape, measured output rows the
+    /// plant does not have, an unstable RK4 step (naming the largest
+    /// stable one), a failed discretisation.
     pub fn new(
         plant: &'a Plant,
         controller: &'a mut dyn Controller,
@@ -94,7 +120,8 @@ impl<'a> ClosedLoop<'a> {
         crate::params::Rule::Positive.check("sim.dt_s", dt_s)?;
         let sys = &plant.sys;
         let (nx, nw, ny, nc) = (sys.nx(), sys.nu(), sys.ny(), plant.n_commands());
-        if let Some(k) = controller.static_gain(plant) {
+        let gain = controller.static_gain(plant);
+        if let Some(k) = &gain {
             if (k.nrows(), k.ncols()) != (nc, nx) {
                 return Err(Error::Dimension(format!(
                     "the controller's gain is {}x{}, the plant needs {nc}x{nx} (commands x states)",
@@ -103,12 +130,22 @@ impl<'a> ClosedLoop<'a> {
                 )));
             }
         }
-        let stepper = match integrator {
-            Integrator::Zoh => {
+        let stepper = match (integrator, gain) {
+            (Integrator::Zoh, Some(k)) => {
+                let d = c2d(sys, dt_s)?;
+                let bu = faer::Mat::from_fn(nx, nc, |i, j| d.b[(i, plant.command_inputs[j])]);
+                let acl = &d.a - &bu * &k;
+                Stepper::Folded {
+                    acl: ColMajor::from_faer(acl.as_ref()),
+                    bd: ColMajor::from_faer(d.b.as_ref()),
+                    bu: ColMajor::from_faer(bu.as_ref()),
+                }
+            }
+            (Integrator::Zoh, None) => {
                 let d = c2d(sys, dt_s)?;
                 Stepper::Zoh { ad: ColMajor::from_faer(d.a.as_ref()), bd: ColMajor::from_faer(d.b.as_ref()) }
             }
-            Integrator::Rk4 => {
+            (Integrator::Rk4, _) => {
                 check_rk4_step(plant, &*controller, dt_s)?;
                 Stepper::Rk4 { a: ColMajor::from_faer(sys.a.as_ref()), b: ColMajor::from_faer(sys.b.as_ref()) }
             }
@@ -122,17 +159,33 @@ impl<'a> ClosedLoop<'a> {
         };
         controller.reset();
         let reads_outputs = controller.reads_outputs();
+        let measured: Vec<usize> = match controller.measured_outputs() {
+            Some(rows) if reads_outputs => {
+                if let Some(&bad) = rows.iter().find(|&&r| r >= ny) {
+                    return Err(Error::Dimension(format!("the controller reads output row {bad}, the plant has {ny} outputs")));
+                }
+                rows.to_vec()
+            }
+            _ => (0..ny).collect(),
+        };
+        let pick = |m: &faer::Mat<f64>| faer::Mat::from_fn(measured.len(), m.ncols(), |i, j| m[(measured[i], j)]);
+        let (c, d) = (pick(&sys.c), pick(&sys.d));
         Ok(Self {
             plant,
             controller,
             limits,
             dt_s,
             stepper,
-            c: ColMajor::from_faer(sys.c.as_ref()),
-            d: ColMajor::from_faer(sys.d.as_ref()),
+            c: ColMajor::from_faer(c.as_ref()),
+            d: ColMajor::from_faer(d.as_ref()),
+            ys: vec![0.0; measured.len()],
+            measured,
             reads_outputs,
             x,
             u: vec![0.0; nc],
+            u_law: vec![0.0; nc],
+            limited: false,
+            u_zero: vec![0.0; nc],
             u_prev: vec![0.0; nc],
             w: vec![0.0; nw],
             w_step: vec![0.0; nw],
@@ -151,11 +204,17 @@ impl<'a> ClosedLoop<'a> {
         if self.reads_outputs {
             // Sensors read with the previous command still acting.
             p.assemble_input(&self.u_prev, heights, rates, &mut self.w);
-            self.c.mul_to(&self.x, &mut self.y);
-            self.d.mul_add(&self.w, &mut self.y);
+            self.c.mul_to(&self.x, &mut self.ys);
+            self.d.mul_add(&self.w, &mut self.ys);
+            for (&row, &v) in self.measured.iter().zip(&self.ys) {
+                self.y[row] = v;
+            }
         }
         self.controller.update(t_s, &self.x, &self.y, &mut self.u);
-        self.clipped += self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
+        self.u_law.copy_from_slice(&self.u);
+        let clipped = self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
+        self.limited = clipped > 0;
+        self.clipped += clipped;
         self.controller.applied(&self.u);
         p.assemble_input(&self.u, heights, rates, &mut self.w);
         &self.u
@@ -176,6 +235,20 @@ impl<'a> ClosedLoop<'a> {
                 p.assemble_input(&self.u, &h, &r, &mut self.w_step);
                 ad.mul_to(&self.x, &mut self.xt);
                 bd.mul_add(&self.w_step, &mut self.xt);
+                std::mem::swap(&mut self.x, &mut self.xt);
+            }
+            Stepper::Folded { acl, bd, bu } => {
+                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
+                p.assemble_input(&self.u_zero, &h, &r, &mut self.w_step);
+                acl.mul_to(&self.x, &mut self.xt);
+                bd.mul_add(&self.w_step, &mut self.xt);
+                if self.limited {
+                    for (d, (u, l)) in self.u_zero.iter_mut().zip(self.u.iter().zip(&self.u_law)) {
+                        *d = u - l;
+                    }
+                    bu.mul_add(&self.u_zero, &mut self.xt);
+                    self.u_zero.fill(0.0);
+                }
                 std::mem::swap(&mut self.x, &mut self.xt);
             }
             Stepper::Rk4 { a, b } => {
