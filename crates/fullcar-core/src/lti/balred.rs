@@ -1,7 +1,7 @@
 //! Balanced truncation / singular-perturbation reduction (square-root
 //! method), with the unstable part split off and kept exactly.
 
-use super::dense::{blockdiag, continuous, hcat, validate, vcat};
+use super::dense::{blockdiag, continuous, hcat, singular_values, validate, vcat};
 use super::gram::{gram_with, sqrt_factor, stable_schur, GramKind};
 use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
@@ -202,24 +202,16 @@ fn balancing(s: Abc<'_>, schur: Option<BalancedSchur>, vectors: bool) -> Result<
 }
 
 /// `M = U diag(s) V'` of the square `m` (`n >= 1`), `s` descending; `U`,
-/// `V` only with `vectors`. nalgebra's Golub-Kahan SVD (bidiagonalisation
-/// and implicit-shift QR) is about twice as fast as faer's at this size.
+/// `V` only with `vectors`. faer's SVD, as every dense decomposition here
+/// (nalgebra's Golub-Kahan SVD measured about 8 us faster at 14 x 14; the
+/// dependency roles keep nalgebra to the fixed-size hot loops).
 fn svd(m: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<(Mat<f64>, Mat<f64>)>)> {
-    let n = m.nrows();
-    let dm = nalgebra::DMatrix::from_fn(n, n, |i, j| m[(i, j)]);
-    let svd = dm
-        .try_svd(vectors, vectors, f64::EPSILON, 100 * n.max(10))
-        .ok_or_else(|| Error::Numerical("SVD of Lo' Lc did not converge".into()))?;
-    let s: Vec<f64> = svd.singular_values.iter().copied().collect();
-    if s.iter().any(|x| !x.is_finite()) || s.windows(2).any(|w| w[0] < w[1]) {
-        return Err(Error::Numerical("SVD of Lo' Lc: non-finite or unsorted singular values".into()));
+    if !vectors {
+        return Ok((singular_values("Lo' Lc", m)?, None));
     }
-    let uv = match (vectors, svd.u, svd.v_t) {
-        (true, Some(u), Some(vt)) => Some((Mat::from_fn(n, n, |i, j| u[(i, j)]), Mat::from_fn(n, n, |i, j| vt[(j, i)]))),
-        (true, _, _) => return Err(Error::Numerical("SVD of Lo' Lc: no singular vectors".into())),
-        (false, _, _) => None,
-    };
-    Ok((s, uv))
+    let svd = m.svd().map_err(|e| Error::Numerical(format!("SVD of Lo' Lc: {e:?}")))?;
+    let s: Vec<f64> = (0..m.nrows()).map(|i| svd.S()[i]).collect();
+    Ok((s, Some((svd.U().to_owned(), svd.V().to_owned()))))
 }
 
 /// The Hankel singular values of the stable part, descending.
