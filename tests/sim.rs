@@ -319,3 +319,42 @@ fn laws_that_read_some_outputs_run_as_if_every_output_were_formed() {
         assert!(peak > 1.0, "{kind} must act on the bumps (peak force {peak} N)");
     }
 }
+
+#[test]
+fn a_command_held_over_several_steps_is_held_by_the_folded_step_too() {
+    // Control at 100 Hz on a 1 kHz plant (the caller owns the loop), and an
+    // `advance` before the first `control`: the folded static-gain step
+    // must hold the command like the plain ZOH step does.
+    use fullcar::sim::ClosedLoop;
+    let p = plant(Actuator::Ideal);
+    let mut k = Mat::zeros(4, 14);
+    for i in 0..4 {
+        k[(i, 7)] = 3e4;
+        k[(i, 0)] = 2e4;
+    }
+    let limits = ActuatorLimits { force_limit_n: Some(500.0), rate_limit_n_per_s: None };
+    let mut folded = StateFeedback::new("k", k.clone());
+    let mut plain = Opaque(StateFeedback::new("k", k.clone()));
+    let mut a = ClosedLoop::new(&p, &mut folded, limits, Integrator::Zoh, 1e-3, None).unwrap();
+    let mut b = ClosedLoop::new(&p, &mut plain, limits, Integrator::Zoh, 1e-3, None).unwrap();
+    let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+    let mut worst = 0.0f64;
+    let mut peak = 0.0f64;
+    for step in 0..2000 {
+        let t = step as f64 * 1e-3;
+        if step % 10 == 5 {
+            TestBump.sample(t, &mut h, &mut r);
+            a.control(t, &h, &r);
+            b.control(t, &h, &r);
+        }
+        a.advance(t, &TestBump).unwrap();
+        b.advance(t, &TestBump).unwrap();
+        for (x, y) in a.state().iter().zip(b.state()) {
+            worst = worst.max((x - y).abs());
+            peak = peak.max(y.abs());
+        }
+    }
+    assert!(a.clipped_commands() > 0, "the limit must act");
+    assert!(peak > 1e-3, "the bump must move the car: {peak}");
+    assert!(worst < 1e-11 * peak, "held commands: folded vs plain differ by {worst:e} (peak {peak:e})");
+}

@@ -129,7 +129,7 @@ def test_lyapunov_check_agrees_with_scipy(report):
             assert stable == bool(np.linalg.eigvalsh((P + P.T) / 2).min() > 0)
             row = next(r for r in _table_after(s3, "### Closed-loop stability")
                        if r[0] == act and r[1] == ("with" if inc else "without"))
-            assert (row[-1] == "**yes**") == stable
+            assert row[-1].startswith("**yes**") == stable
 
 
 def test_lqr_design_gain_matches_python_control():

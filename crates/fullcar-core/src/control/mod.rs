@@ -85,8 +85,11 @@ pub trait Controller: Send {
 
     /// The gain `K` (commands x plant states) if the law is the static
     /// state feedback `u = -K x` (zeros for the passive car); such laws run
-    /// on a shared design in [`run_batch`](crate::scenario::run_batch) and
-    /// can be stepped in lockstep by [`sim::batch`](crate::sim::batch).
+    /// on a shared design in [`run_batch`](crate::scenario::run_batch), can
+    /// be stepped in lockstep by [`sim::batch`](crate::sim::batch), and
+    /// under ZOH the loop steps with `Ad - Bd_u K` itself (see
+    /// [`ClosedLoop::new`](crate::sim::ClosedLoop::new)): `update` must then
+    /// compute exactly `u = -K x`.
     fn static_gain(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
         None

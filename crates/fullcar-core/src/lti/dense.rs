@@ -110,3 +110,8 @@ pub(crate) fn continuous(sys: &super::StateSpace) -> Result<()> {
         None => Ok(()),
     }
 }
+
+/// The rows `rows` of `m`, in that order.
+pub(crate) fn select_rows(m: MatRef<'_, f64>, rows: &[usize]) -> Mat<f64> {
+    Mat::from_fn(rows.len(), m.ncols(), |i, j| m[(rows[i], j)])
+}

@@ -96,7 +96,12 @@ fn leading(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, k: usize) -> (Mat<f64>, Mat
 /// staircase on `(A', C', B')` removes the unobservable part.
 ///
 /// `tol` is an absolute threshold on those singular values; the default is
-/// `100 n eps max(||A||_F, ||B||_F, ||C||_F)`. The removed modes are the
+/// `100 n eps max(||A||_F, ||B||_F, ||C||_F)`. The decisions are made step
+/// by step, and a weakly controllable step (a small singular value `sigma`)
+/// amplifies rounding in the later steps by about `||A|| / sigma`: for a
+/// system whose minimal part is itself nearly non-minimal the default may
+/// then remove nothing (the result is still a correct realisation, not a
+/// minimal one); a larger `tol` (e.g. `1e-9 ||A||`) decides such cases. The removed modes are the
 /// eigenvalues of the discarded diagonal blocks. When nothing is removed the
 /// input system is returned unchanged (names included); otherwise the
 /// states are new orthogonal coordinates named `x0..` (inputs, outputs,

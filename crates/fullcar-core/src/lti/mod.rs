@@ -27,6 +27,7 @@ mod balred;
 mod c2d;
 mod colmajor;
 pub(crate) use colmajor::ColMajor;
+pub(crate) use dense::select_rows;
 mod ctrb;
 mod dense;
 mod freqresp;

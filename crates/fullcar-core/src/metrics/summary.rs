@@ -20,7 +20,10 @@
 //! taken from was recorded (`susp_travel_peak` needs a `susp_defl_*`,
 //! `tyre_load_ratio_peak` a `tyre_force_*`, `actuator_force_peak` an
 //! `actuator_force_*`, `actuator_power_mean_abs_w` an `actuator_force_*`
-//! with its `susp_vel_*`, `comfort_wk_rms` `heave_accel`), never given as 0.
+//! with its `susp_vel_*`, `comfort_wk_rms` `heave_accel`), never given as 0,
+//! and is taken over the recorded corners otherwise (with only
+//! `susp_defl_fl` recorded, `susp_travel_peak` is that corner's peak; record
+//! `susp_defl_*` for the car's).
 
 use super::{peak_abs, rise_time_s, rms, settling_time_s, vdv, weighted_rms, Weighting};
 use crate::error::Result;

@@ -43,7 +43,7 @@ use super::run::RoadSource;
 use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
-use crate::lti::{c2d, ColMajor, StateSpace};
+use crate::lti::{c2d, select_rows, ColMajor, StateSpace};
 
 enum Stepper {
     Zoh { ad: ColMajor, bd: ColMajor },
@@ -51,8 +51,10 @@ enum Stepper {
     /// `x+ = (Ad - Bd_u K) x + Bd w_road + Bd_u (u - u_law)`. The road term
     /// does not depend on `x` and the last term is nonzero only on steps
     /// where the limits changed the law's command, so the dependent chain
-    /// of a step is one `n x n` product (see [`ClosedLoop::new`]).
-    Folded { acl: ColMajor, bd: ColMajor, bu: ColMajor },
+    /// of a step is one `n x n` product (see [`ClosedLoop::new`]). Valid
+    /// only for the step right after [`ClosedLoop::control`]; a further
+    /// `advance` with the command held takes the plain step on `ad`.
+    Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor },
     Rk4 { a: ColMajor, b: ColMajor },
 }
 
@@ -77,6 +79,9 @@ pub struct ClosedLoop<'a> {
     u_law: Vec<f64>,
     /// Whether the limits changed `u_law` at this step.
     limited: bool,
+    /// Whether `u` is the law's command for the current `x` (a `control`
+    /// since the last `advance`): the folded step holds only then.
+    fresh: bool,
     /// Zero commands (the folded step's road-only input vector).
     u_zero: Vec<f64>,
     u_prev: Vec<f64>,
@@ -137,6 +142,7 @@ impl<'a> ClosedLoop<'a> {
                 let acl = &d.a - &bu * &k;
                 Stepper::Folded {
                     acl: ColMajor::from_faer(acl.as_ref()),
+                    ad: ColMajor::from_faer(d.a.as_ref()),
                     bd: ColMajor::from_faer(d.b.as_ref()),
                     bu: ColMajor::from_faer(bu.as_ref()),
                 }
@@ -168,8 +174,7 @@ impl<'a> ClosedLoop<'a> {
             }
             _ => (0..ny).collect(),
         };
-        let pick = |m: &faer::Mat<f64>| faer::Mat::from_fn(measured.len(), m.ncols(), |i, j| m[(measured[i], j)]);
-        let (c, d) = (pick(&sys.c), pick(&sys.d));
+        let (c, d) = (select_rows(sys.c.as_ref(), &measured), select_rows(sys.d.as_ref(), &measured));
         Ok(Self {
             plant,
             controller,
@@ -185,6 +190,7 @@ impl<'a> ClosedLoop<'a> {
             u: vec![0.0; nc],
             u_law: vec![0.0; nc],
             limited: false,
+            fresh: false,
             u_zero: vec![0.0; nc],
             u_prev: vec![0.0; nc],
             w: vec![0.0; nw],
@@ -214,6 +220,7 @@ impl<'a> ClosedLoop<'a> {
         self.u_law.copy_from_slice(&self.u);
         let clipped = self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
         self.limited = clipped > 0;
+        self.fresh = true;
         self.clipped += clipped;
         self.controller.applied(&self.u);
         p.assemble_input(&self.u, heights, rates, &mut self.w);
@@ -237,7 +244,16 @@ impl<'a> ClosedLoop<'a> {
                 bd.mul_add(&self.w_step, &mut self.xt);
                 std::mem::swap(&mut self.x, &mut self.xt);
             }
-            Stepper::Folded { acl, bd, bu } => {
+            Stepper::Folded { ad, bd, .. } if !self.fresh => {
+                // The command is held over a second step (or none was
+                // computed yet): `u` no longer equals -K x.
+                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
+                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
+                ad.mul_to(&self.x, &mut self.xt);
+                bd.mul_add(&self.w_step, &mut self.xt);
+                std::mem::swap(&mut self.x, &mut self.xt);
+            }
+            Stepper::Folded { acl, bd, bu, .. } => {
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
                 p.assemble_input(&self.u_zero, &h, &r, &mut self.w_step);
                 acl.mul_to(&self.x, &mut self.xt);
@@ -281,6 +297,7 @@ impl<'a> ClosedLoop<'a> {
             }
         }
         self.u_prev.copy_from_slice(&self.u);
+        self.fresh = false;
         if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
             return Err(Error::Numerical(format!(
                 "simulation diverged at t = {:.4} s: state {} = {}",

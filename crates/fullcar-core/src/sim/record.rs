@@ -4,7 +4,7 @@
 //! states).
 
 use super::result::SimResult;
-use crate::lti::{OutputBlocks, StateSpace};
+use crate::lti::{select_rows, OutputBlocks, StateSpace};
 
 /// Collects one run's log.
 pub(crate) struct Recorder {
@@ -22,12 +22,7 @@ impl Recorder {
     /// with `n_commands` commands.
     pub fn new(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize) -> Self {
         let series = |count: usize| -> Vec<Vec<f64>> { (0..count).map(|_| Vec::with_capacity(samples)).collect() };
-        let (c, d) = if rows.len() == sys.ny() {
-            (sys.c.clone(), sys.d.clone())
-        } else {
-            let pick = |m: &faer::Mat<f64>| faer::Mat::from_fn(rows.len(), m.ncols(), |i, j| m[(rows[i], j)]);
-            (pick(&sys.c), pick(&sys.d))
-        };
+        let (c, d) = (select_rows(sys.c.as_ref(), rows), select_rows(sys.d.as_ref(), rows));
         Self {
             blocks: OutputBlocks::new(c.as_ref(), d.as_ref()),
             output_names: rows.iter().map(|&i| sys.output_names[i].clone()).collect(),

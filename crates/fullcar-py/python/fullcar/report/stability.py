@@ -12,6 +12,17 @@ from .common import Context, builtin_scenario, improvement_pct, num, pct, table
 SENSORS = ["susp_defl_fl", "susp_defl_fr", "susp_defl_rl", "susp_defl_rr", "heave_accel", "pitch_accel", "roll_accel"]
 
 
+
+def lyapunov_verdict(p_min: float, lhs_max: float, rounding: float) -> str:
+    """The Lyapunov check's verdict: ``P > 0`` and ``A'P + PA < 0``; the second
+    test is undecidable in double precision below ``rounding`` (the error of
+    forming ``A'P + PA``), which the verdict then says."""
+    if p_min > 0 and lhs_max < 0:
+        return "**yes**"
+    if p_min > 0 and lhs_max < rounding:
+        return "**yes** (P > 0; A'P+PA < 0 only to rounding)"
+    return "no"
+
 def design_scenario(actuator: str, include_actuator_dynamics: bool, base: str = "single-bump-up") -> dict:
     """A built-in bump scenario on a plant with ``actuator``, LQR designed with or without its dynamics."""
     sc = builtin_scenario(base)
@@ -115,12 +126,13 @@ def section(ctx: Context, actuators: list[str]) -> str:
             zeta = [-z.real / abs(z) for z in poles if abs(z) > 0]
             rows.append((act, "with" if inc else "without", num(poles.real.max(), 4), num(slow, 4), num(min(zeta), 3),
                          num(peig.min()), num(leig.max(), 4), num(resid, 2),
-                         "**yes**" if peig.min() > 0 and leig.max() < rounding else "no"))
+                         lyapunov_verdict(peig.min(), leig.max(), rounding)))
             figdata.append((act, inc, d.plant.poles(), poles))
     out.append(table(["plant actuator", "LQR designed ... actuator dynamics", "max Re(pole) [1/s]",
                       "slowest pole", "min damping ratio", "min eig P", "max eig(A'P+PA)", "residual", "Lyapunov stable"],
                      rows))
-    out.append("\nWith `Q = I` the second condition holds by construction (to the residual shown); the content of "
+    out.append("\nWith `Q = I` the second condition holds by construction (to the residual shown, and where "
+               "`n eps ||A_cl|| ||P||` exceeds 1 only to rounding: such rows say so); the content of "
                "the check is `P > 0`, which a Lyapunov solution has only for a stable `A_cl`. A certificate that is "
                "not built in is the LQR's own: its Riccati solution `P` on the design model, with "
                "`A_d = A - B K` of that model, must give `P > 0` and `A_d^T P + P A_d <= 0`:\n\n")
