@@ -156,7 +156,12 @@ fn small_sylvester(a: &[f64; 4], p: usize, s: &[f64; 4], q: usize, f: [f64; 4], 
             let rhs = add(mul(a, &f), mul(&f, &tb));
             let det = m[0] * m[3] - m[1] * m[2];
             let big = m.iter().fold(0.0f64, |x, v| x.max(v.abs()));
-            if det.abs() > 1e-3 * big * big {
+            // det M is the product of the four sums lambda(A) + lambda(S),
+            // each at most kb in modulus: the smallest is > tol when
+            // |det M| > tol kb^3 (the 4x4 elimination's pivot threshold).
+            let max_abs = |x: &[f64; 4]| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let kb = 2.0 * (max_abs(a) + max_abs(s));
+            if det.abs() > 1e-3 * big * big && det.abs() > tol * kb * kb * kb {
                 let inv = 1.0 / det;
                 let z0 = [(m[3] * rhs[0] - m[2] * rhs[1]) * inv, (m[0] * rhs[1] - m[1] * rhs[0]) * inv];
                 let z1 = [(m[3] * rhs[2] - m[2] * rhs[3]) * inv, (m[0] * rhs[3] - m[1] * rhs[2]) * inv];
@@ -193,7 +198,9 @@ fn add(x: [f64; 4], y: [f64; 4]) -> [f64; 4] {
 fn solve2(k: [f64; 4], f: [f64; 2], tol: f64) -> Option<[f64; 2]> {
     let det = k[0] * k[3] - k[1] * k[2];
     let big = k.iter().fold(0.0f64, |x, v| x.max(v.abs()));
-    if det.abs() > 1e-3 * big * big {
+    // sigma_min(K) >= |det| / sigma_max >= |det| / (2 big): above tol, as
+    // `gauss` would require of its pivots.
+    if det.abs() > 1e-3 * big * big && det.abs() > 2.0 * tol * big {
         let inv = 1.0 / det;
         return Some([(k[3] * f[0] - k[2] * f[1]) * inv, (k[0] * f[1] - k[1] * f[0]) * inv]);
     }
@@ -349,6 +356,18 @@ mod tests {
         assert!((li + lj).norm() < 1e-14 && (li.im.abs() - 2.0).abs() < 1e-14, "{li} {lj}");
         let (li, lj) = solve(1, &[0.0], &[(0, 1)], &[1.0], 1e-13).unwrap_err();
         assert_eq!((li, lj), (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0)));
+    }
+
+    #[test]
+    fn a_tiny_block_whose_eigenvalue_sums_are_below_tol_is_singular() {
+        // eigenvalues -1e-14 +- 1e-13 i: every sum lambda_i + lambda_j is
+        // below tol = 1e-12, yet the 2x2 blocks are well conditioned
+        // relative to their own size (the closed forms must not decide).
+        let r = [-1e-14, -1e-13, 1e-13, -1e-14];
+        assert!(solve(2, &r, &[(0, 2)], &[1.0, 0.0, 0.0, 1.0], 1e-12).is_err());
+        // the same block scaled up is solved
+        let r: Vec<f64> = r.iter().map(|v| v * 1e14).collect();
+        assert!(solve(2, &r, &[(0, 2)], &[1.0, 0.0, 0.0, 1.0], 1e-12).is_ok());
     }
 
     #[test]
