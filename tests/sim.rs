@@ -301,7 +301,7 @@ impl fullcar::control::Controller for ReadsAll {
 
 #[test]
 fn laws_that_read_some_outputs_run_as_if_every_output_were_formed() {
-    use fullcar::control::{Controller, ControllerSpec};
+    use fullcar::control::ControllerSpec;
     let s = fullcar::scenario::Scenario::load("double-bump-up").unwrap();
     let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let sim = SimSettings { duration_s: 3.0, ..Default::default() };

@@ -40,25 +40,25 @@ impl ColMajor {
     /// `y = M x` (overwrites `y`).
     #[inline]
     pub fn mul_to(&self, x: &[f64], y: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.wide {
-            // SAFETY: `wide` is set only when the CPU reports AVX.
-            unsafe { mul_to_avx(self, x, y) };
-            return;
-        }
-        dispatch::<false>(self, x, y);
+        self.mul::<false>(x, y);
     }
 
     /// `y += M x`.
     #[inline]
     pub fn mul_add(&self, x: &[f64], y: &mut [f64]) {
+        self.mul::<true>(x, y);
+    }
+
+    /// `y += M x` (`ADD`) or `y = M x`, on AVX when the CPU has it.
+    #[inline]
+    fn mul<const ADD: bool>(&self, x: &[f64], y: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if self.wide {
             // SAFETY: `wide` is set only when the CPU reports AVX.
-            unsafe { mul_add_avx(self, x, y) };
+            unsafe { mul_avx::<ADD>(self, x, y) };
             return;
         }
-        dispatch::<true>(self, x, y);
+        dispatch::<ADD>(self, x, y);
     }
 }
 
@@ -75,14 +75,8 @@ fn has_avx() -> bool {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-fn mul_add_avx(m: &ColMajor, x: &[f64], y: &mut [f64]) {
-    dispatch::<true>(m, x, y);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-fn mul_to_avx(m: &ColMajor, x: &[f64], y: &mut [f64]) {
-    dispatch::<false>(m, x, y);
+fn mul_avx<const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    dispatch::<ADD>(m, x, y);
 }
 
 /// `y += M x` (`ADD`) or `y = M x`.

@@ -338,9 +338,7 @@ fn hermitian_solve(
         }
         for i in (0..=j).rev() {
             let pivot = tv[i + i * n] + d;
-            let p2 = pivot.norm_sqr();
-            let small = if (1e-280..=1e280).contains(&p2) { p2 <= tol * tol } else { !(pivot.norm() > tol) };
-            if small {
+            if pivot_too_small(pivot, tol) {
                 return Err((tv[i + i * n], d));
             }
             let yi = r[i] / pivot;
@@ -398,9 +396,7 @@ fn triangular_solve(
         }
         for i in (0..m).rev() {
             let pivot = alpha * t1v[i + i * m] + beta;
-            let p2 = pivot.norm_sqr();
-            let small = if (1e-280..=1e280).contains(&p2) { p2 <= tol * tol } else { !(pivot.norm() > tol) };
-            if small {
+            if pivot_too_small(pivot, tol) {
                 return Err((t1v[i + i * m], d));
             }
             let yi = r[i] / pivot;
@@ -410,6 +406,18 @@ fn triangular_solve(
         }
     }
     Ok(Mat::from_fn(m, n, |i, j| y[i + j * m]))
+}
+
+/// Whether `|pivot| <= tol` (or `pivot` is NaN): by the squared modulus
+/// where that cannot under- or overflow, else by the modulus itself.
+#[inline(always)]
+fn pivot_too_small(pivot: Complex64, tol: f64) -> bool {
+    let p2 = pivot.norm_sqr();
+    if (1e-280..=1e280).contains(&p2) {
+        p2 <= tol * tol
+    } else {
+        !(pivot.norm() > tol)
+    }
 }
 
 fn singular(li: Complex64, lj: Complex64, kind: Kind) -> Error {

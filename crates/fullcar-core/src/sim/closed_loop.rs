@@ -237,23 +237,7 @@ impl<'a> ClosedLoop<'a> {
         let (p, dt) = (self.plant, self.dt_s);
         let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
         match &self.stepper {
-            Stepper::Zoh { ad, bd } => {
-                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
-                ad.mul_to(&self.x, &mut self.xt);
-                bd.mul_add(&self.w_step, &mut self.xt);
-                std::mem::swap(&mut self.x, &mut self.xt);
-            }
-            Stepper::Folded { ad, bd, .. } if !self.fresh => {
-                // The command is held over a second step (or none was
-                // computed yet): `u` no longer equals -K x.
-                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
-                ad.mul_to(&self.x, &mut self.xt);
-                bd.mul_add(&self.w_step, &mut self.xt);
-                std::mem::swap(&mut self.x, &mut self.xt);
-            }
-            Stepper::Folded { acl, bd, bu, .. } => {
+            Stepper::Folded { acl, bd, bu, .. } if self.fresh => {
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
                 p.assemble_input(&self.u_zero, &h, &r, &mut self.w_step);
                 acl.mul_to(&self.x, &mut self.xt);
@@ -265,6 +249,16 @@ impl<'a> ClosedLoop<'a> {
                     bu.mul_add(&self.u_zero, &mut self.xt);
                     self.u_zero.fill(0.0);
                 }
+                std::mem::swap(&mut self.x, &mut self.xt);
+            }
+            // The plain step; a folded law takes it too when its command is
+            // held over a further step (or none was computed yet): `u` then
+            // no longer equals -K x.
+            Stepper::Zoh { ad, bd } | Stepper::Folded { ad, bd, .. } => {
+                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
+                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
+                ad.mul_to(&self.x, &mut self.xt);
+                bd.mul_add(&self.w_step, &mut self.xt);
                 std::mem::swap(&mut self.x, &mut self.xt);
             }
             Stepper::Rk4 { a, b } => {
