@@ -73,10 +73,84 @@ fn has_avx() -> bool {
     }
 }
 
+/// The AVX path: the fixed strides by explicit 4-lane intrinsics (the
+/// same multiplies and adds in the same order as [`fixed`], so the same
+/// bits; written out because the compiler shuffles and spills `fixed`'s
+/// array accumulators instead of keeping them in registers), the rest as
+/// the portable code compiled for AVX.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn mul_avx<const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
-    dispatch::<ADD>(m, x, y);
+    match m.stride {
+        4 => avx::fixed::<1, ADD>(m, x, y),
+        8 => avx::fixed::<2, ADD>(m, x, y),
+        12 => avx::fixed::<3, ADD>(m, x, y),
+        16 => avx::fixed::<4, ADD>(m, x, y),
+        24 => avx::fixed::<6, ADD>(m, x, y),
+        32 => avx::fixed::<8, ADD>(m, x, y),
+        _ => dispatch::<ADD>(m, x, y),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::ColMajor;
+    use std::arch::x86_64::*;
+
+    /// [`super::fixed`] for stride `4 V` with `V` AVX registers per
+    /// accumulator.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    pub(super) fn fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+        let s = 4 * V;
+        let x = &x[..m.cols];
+        let data = &m.data[..m.cols * s];
+        let (mut even, mut odd) = ([_mm256_setzero_pd(); V], [_mm256_setzero_pd(); V]);
+        let mut pairs = data.chunks_exact(2 * s).zip(x.chunks_exact(2));
+        for (c, xj) in &mut pairs {
+            let (x0, x1) = (_mm256_set1_pd(xj[0]), _mm256_set1_pd(xj[1]));
+            for v in 0..V {
+                // SAFETY: `c` holds 2 s = 8 V entries, so 4 v + 3 and s + 4 v + 3 are in bounds.
+                let (a0, a1) = unsafe { (_mm256_loadu_pd(c.as_ptr().add(4 * v)), _mm256_loadu_pd(c.as_ptr().add(s + 4 * v))) };
+                even[v] = _mm256_add_pd(even[v], _mm256_mul_pd(a0, x0));
+                odd[v] = _mm256_add_pd(odd[v], _mm256_mul_pd(a1, x1));
+            }
+        }
+        if m.cols % 2 == 1 {
+            let (c, x0) = (&data[(m.cols - 1) * s..], _mm256_set1_pd(x[m.cols - 1]));
+            for v in 0..V {
+                // SAFETY: the last column holds s = 4 V entries.
+                let a0 = unsafe { _mm256_loadu_pd(c.as_ptr().add(4 * v)) };
+                even[v] = _mm256_add_pd(even[v], _mm256_mul_pd(a0, x0));
+            }
+        }
+        // `y` by whole registers where 4 rows fit, the last rows through a
+        // scratch register's worth.
+        let y = &mut y[..m.rows];
+        for v in 0..V {
+            let sum = _mm256_add_pd(even[v], odd[v]);
+            let at = 4 * v;
+            if at + 4 <= y.len() {
+                let p = y[at..at + 4].as_mut_ptr();
+                // SAFETY: `p` points at 4 entries of `y`.
+                unsafe {
+                    let out = if ADD { _mm256_add_pd(_mm256_loadu_pd(p), sum) } else { sum };
+                    _mm256_storeu_pd(p, out);
+                }
+            } else if at < y.len() {
+                let mut tail = [0.0; 4];
+                // SAFETY: `tail` holds 4 entries.
+                unsafe { _mm256_storeu_pd(tail.as_mut_ptr(), sum) };
+                for (yi, si) in y[at..].iter_mut().zip(&tail) {
+                    if ADD {
+                        *yi += si;
+                    } else {
+                        *yi = *si;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// `y += M x` (`ADD`) or `y = M x`.

@@ -58,10 +58,14 @@ impl OutputSink for Cols<'_> {
 
 /// The block buffer of sources (states then inputs) and the output terms.
 pub(crate) struct OutputBlocks {
-    /// Per output, its terms `(source, coefficient)`; source `j < nx` is
-    /// state `j`, `nx + j` input `j`.
+    /// Per output, its terms `(slot, coefficient)`: the slot of a used
+    /// source in `sources`.
     terms: Vec<Vec<(usize, f64)>>,
-    /// Sources of the current block, `sources[s * BLOCK + k]`.
+    /// The states some term uses, ascending (slots `0..`).
+    used_states: Vec<usize>,
+    /// The inputs some term uses, ascending (the slots after the states).
+    used_inputs: Vec<usize>,
+    /// Used sources of the current block, `sources[slot * BLOCK + k]`.
     sources: Vec<f64>,
     fill: usize,
     flushed: usize,
@@ -73,23 +77,42 @@ impl OutputBlocks {
     /// Blocks for `y = C x + D w`.
     pub fn new(c: MatRef<'_, f64>, d: MatRef<'_, f64>) -> Self {
         let (nx, nw) = (c.ncols(), d.ncols());
-        let terms = (0..c.nrows())
+        // Source `j < nx` is state `j`, `nx + j` input `j`.
+        let terms: Vec<Vec<(usize, f64)>> = (0..c.nrows())
             .map(|i| {
                 let states = (0..nx).map(|j| (j, c[(i, j)]));
                 let inputs = (0..nw).map(|j| (nx + j, d[(i, j)]));
                 states.chain(inputs).filter(|&(_, a)| a != 0.0).collect()
             })
             .collect();
-        Self { terms, sources: vec![0.0; (nx + nw) * BLOCK], fill: 0, flushed: 0, acc: vec![0.0; BLOCK] }
+        let mut used = vec![false; nx + nw];
+        for &(j, _) in terms.iter().flatten() {
+            used[j] = true;
+        }
+        let used_states: Vec<usize> = (0..nx).filter(|&j| used[j]).collect();
+        let used_inputs: Vec<usize> = (0..nw).filter(|&j| used[nx + j]).collect();
+        let slot_of = |j: usize| -> usize {
+            let (list, at) = if j < nx { (&used_states, j) } else { (&used_inputs, j - nx) };
+            let pos = list.partition_point(|&u| u < at);
+            if j < nx { pos } else { used_states.len() + pos }
+        };
+        let terms = terms.into_iter().map(|t| t.into_iter().map(|(j, a)| (slot_of(j), a)).collect()).collect();
+        let slots = used_states.len() + used_inputs.len();
+        Self { terms, used_states, used_inputs, sources: vec![0.0; slots * BLOCK], fill: 0, flushed: 0, acc: vec![0.0; BLOCK] }
     }
 
-    /// Adds the sample with state `x` and input `w`; a full block is
-    /// written to `sink`.
+    /// Adds the sample with state `x` (entry `j` is `x(j)`) and input `w`;
+    /// a full block is written to `sink`. Only the sources some output
+    /// uses are kept.
     #[inline(always)]
-    pub fn push(&mut self, x: impl Iterator<Item = f64>, w: &[f64], sink: &mut impl OutputSink) {
+    pub fn push(&mut self, x: impl Fn(usize) -> f64, w: &[f64], sink: &mut impl OutputSink) {
         let k = self.fill;
-        for (j, v) in x.chain(w.iter().copied()).enumerate() {
-            self.sources[j * BLOCK + k] = v;
+        let (states, inputs) = self.sources.split_at_mut(self.used_states.len() * BLOCK);
+        for (slot, &j) in states.chunks_exact_mut(BLOCK).zip(&self.used_states) {
+            slot[k] = x(j);
+        }
+        for (slot, &j) in inputs.chunks_exact_mut(BLOCK).zip(&self.used_inputs) {
+            slot[k] = w[j];
         }
         self.fill += 1;
         if self.fill == BLOCK {
@@ -148,6 +171,37 @@ mod tests {
     use faer::Mat;
 
     #[test]
+    fn unused_sources_are_not_kept_and_the_rest_stay_in_place() {
+        // State 1 and input 0 appear in no output; state 3 and input 2 only in the last one.
+        let c = Mat::from_fn(3, 4, |i, j| match (i, j) {
+            (_, 1) => 0.0,
+            (2, 3) => -4.0,
+            (_, 3) => 0.0,
+            _ => 1.0 + (i * 4 + j) as f64,
+        });
+        let d = Mat::from_fn(3, 3, |i, j| if j == 1 || (i, j) == (2, 2) { 0.5 + i as f64 } else { 0.0 });
+        let mut blocks = OutputBlocks::new(c.as_ref(), d.as_ref());
+        assert_eq!((blocks.used_states.clone(), blocks.used_inputs.clone()), (vec![0, 2, 3], vec![1, 2]));
+        assert_eq!(blocks.sources.len(), 5 * BLOCK);
+        let samples = BLOCK + 3;
+        let x = |k: usize, j: usize| (k * 10 + j) as f64 * 0.1 - 3.0;
+        let w = |k: usize| [f64::NAN, (k as f64).cos(), k as f64 * 0.01];
+        let mut series = vec![Vec::new(); 3];
+        for k in 0..samples {
+            blocks.push(|j| if j == 1 { f64::NAN } else { x(k, j) }, &w(k), &mut series);
+        }
+        blocks.flush(&mut series);
+        for (i, s) in series.iter().enumerate() {
+            assert_eq!(s.len(), samples);
+            for (k, &got) in s.iter().enumerate() {
+                let want = (0..4).map(|j| if c[(i, j)] != 0.0 { c[(i, j)] * x(k, j) } else { 0.0 }).sum::<f64>()
+                    + (1..3).map(|j| d[(i, j)] * w(k)[j]).sum::<f64>();
+                assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "y{i}[{k}] = {got} want {want}");
+            }
+        }
+    }
+
+    #[test]
     fn every_sink_gets_c_x_plus_d_w_across_blocks() {
         let (nx, nw, ny) = (3, 2, 4);
         let c = Mat::from_fn(ny, nx, |i, j| if (i + j) % 2 == 0 { (i as f64) - 0.5 * j as f64 } else { 0.0 });
@@ -162,9 +216,9 @@ mod tests {
         let mut rows = Rows { data: &mut data, cols: samples };
         let mut cols = Cols(mat.as_mut());
         for k in 0..samples {
-            a.push(xs[k].iter().copied(), &ws[k], &mut series);
-            b.push(xs[k].iter().copied(), &ws[k], &mut rows);
-            m.push(xs[k].iter().copied(), &ws[k], &mut cols);
+            a.push(|j| xs[k][j], &ws[k], &mut series);
+            b.push(|j| xs[k][j], &ws[k], &mut rows);
+            m.push(|j| xs[k][j], &ws[k], &mut cols);
         }
         a.flush(&mut series);
         b.flush(&mut rows);

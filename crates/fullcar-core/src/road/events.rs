@@ -100,16 +100,92 @@ impl Shape {
 }
 
 /// Sum of the events over the wheels whose times are in `t_wheel`.
+///
+/// The per-step hot path of a simulation: each event first tests, for all
+/// four wheels at once, whether any wheel is inside it (outside, an event
+/// adds nothing), and only then evaluates [`Shape::eval`] on those wheels.
 pub(crate) fn eval_events(events: &[Event], t_wheel: &[f64; 4], heights: &mut [f64; 4], rates: &mut [f64; 4]) {
     *heights = [0.0; 4];
     *rates = [0.0; 4];
     for ev in events {
+        let active = ev.shape.active(t_wheel, ev.wheels);
+        if active == [false; 4] {
+            continue;
+        }
         for w in 0..4 {
-            if ev.wheels[w] {
+            if active[w] {
                 let (z, v) = ev.shape.eval(t_wheel[w]);
                 heights[w] += z;
                 rates[w] += v;
             }
         }
+    }
+}
+
+impl Shape {
+    /// The wheels of `wheels` whose time in `t_wheel` is where the shape is
+    /// nonzero or has a nonzero rate (outside, [`eval`](Self::eval) gives
+    /// `(0, 0)`).
+    #[inline]
+    fn active(&self, t_wheel: &[f64; 4], wheels: [bool; 4]) -> [bool; 4] {
+        match *self {
+            Shape::Bump { start_s, width_s, .. } => mask(wheels, t_wheel, |t| (0.0..=width_s).contains(&(t - start_s))),
+            Shape::Step { start_s, .. } => mask(wheels, t_wheel, |t| t >= start_s),
+            Shape::Sine { start_s, .. } => mask(wheels, t_wheel, |t| !(t < start_s)),
+        }
+    }
+}
+
+#[inline(always)]
+fn mask(wheels: [bool; 4], t_wheel: &[f64; 4], inside: impl Fn(f64) -> bool) -> [bool; 4] {
+    std::array::from_fn(|w| wheels[w] & inside(t_wheel[w]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition: every event's shape evaluated on every wheel it
+    /// covers, summed in event order.
+    fn by_definition(events: &[Event], t: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+        let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+        for ev in events {
+            for w in 0..4 {
+                if ev.wheels[w] {
+                    let (z, v) = ev.shape.eval(t[w]);
+                    h[w] += z;
+                    r[w] += v;
+                }
+            }
+        }
+        (h, r)
+    }
+
+    #[test]
+    fn skipping_inactive_events_changes_nothing() {
+        let events = [
+            Event { shape: Shape::Bump { height_m: 0.05, start_s: 0.5, width_s: 0.25 }, wheels: Sides::Both.mask() },
+            Event { shape: Shape::Bump { height_m: -0.02, start_s: 0.6, width_s: 0.1 }, wheels: Sides::Left.mask() },
+            Event { shape: Shape::Step { height_m: 0.01, start_s: 0.7 }, wheels: Sides::Right.mask() },
+            Event { shape: Shape::Sine { amplitude_m: 0.003, frequency_hz: 7.0, start_s: 0.8 }, wheels: Sides::Both.mask() },
+        ];
+        // Times on a grid and exactly on every edge (start, start + width).
+        let mut times: Vec<f64> = (0..1200).map(|i| i as f64 * 1e-3 - 0.05).collect();
+        times.extend([0.5, 0.75, 0.6, 0.7, 0.8, f64::NAN]);
+        let mut active_seen = 0;
+        for &t in &times {
+            for rear_delay in [0.0, 0.1, 0.137] {
+                let tw = [t, t, t - rear_delay, t - rear_delay];
+                let (mut h, mut r) = ([9.0; 4], [9.0; 4]);
+                eval_events(&events, &tw, &mut h, &mut r);
+                let (hd, rd) = by_definition(&events, &tw);
+                for w in 0..4 {
+                    assert!(h[w] == hd[w] || (h[w].is_nan() && hd[w].is_nan()), "t = {t}, wheel {w}: {} vs {}", h[w], hd[w]);
+                    assert!(r[w] == rd[w] || (r[w].is_nan() && rd[w].is_nan()), "t = {t}, wheel {w}: {} vs {}", r[w], rd[w]);
+                }
+                active_seen += usize::from(h.iter().any(|v| *v != 0.0));
+            }
+        }
+        assert!(active_seen > 1000, "the grid must cross the events ({active_seen} active samples)");
     }
 }

@@ -37,7 +37,7 @@
 //! ```
 
 use super::limits::ActuatorLimits;
-use super::plant::Plant;
+use super::plant::{copy_short, Plant};
 use super::rk4::rk4_largest_stable_dt;
 use super::run::RoadSource;
 use super::settings::Integrator;
@@ -48,13 +48,15 @@ use crate::lti::{c2d, select_rows, ColMajor, StateSpace};
 enum Stepper {
     Zoh { ad: ColMajor, bd: ColMajor },
     /// ZOH under a static gain `u = -K x`, folded into the state matrix:
-    /// `x+ = (Ad - Bd_u K) x + Bd w_road + Bd_u (u - u_law)`. The road term
-    /// does not depend on `x` and the last term is nonzero only on steps
-    /// where the limits changed the law's command, so the dependent chain
-    /// of a step is one `n x n` product (see [`ClosedLoop::new`]). Valid
-    /// only for the step right after [`ClosedLoop::control`]; a further
-    /// `advance` with the command held takes the plain step on `ad`.
-    Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor },
+    /// `x+ = Bd_w w_road + (Ad - Bd_u K) x + Bd_u (u - u_law)`. The road
+    /// term (`bw`: the road columns of `Bd`, see `Plant::road_columns`) does
+    /// not depend on `x` and is formed first; the last term is nonzero only
+    /// on steps where the limits changed the law's command, so the
+    /// dependent chain of a step is one `n x n` product (see
+    /// [`ClosedLoop::new`]). Valid only for the step right after
+    /// [`ClosedLoop::control`]; a further `advance` with the command held
+    /// takes the plain step on `ad`.
+    Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor, bw: ColMajor },
     Rk4 { a: ColMajor, b: ColMajor },
 }
 
@@ -73,6 +75,8 @@ pub struct ClosedLoop<'a> {
     measured: Vec<usize>,
     ys: Vec<f64>,
     reads_outputs: bool,
+    /// `Plant::is_canonical`: the input vector is assembled by copies.
+    canonical: bool,
     x: Vec<f64>,
     u: Vec<f64>,
     /// The law's command before the limits acted.
@@ -82,8 +86,10 @@ pub struct ClosedLoop<'a> {
     /// Whether `u` is the law's command for the current `x` (a `control`
     /// since the last `advance`): the folded step holds only then.
     fresh: bool,
-    /// Zero commands (the folded step's road-only input vector).
+    /// Zero commands (the folded step's limit correction's scratch).
     u_zero: Vec<f64>,
+    /// The road's values at the step's midpoint (`Plant::road_values`).
+    w_road: Vec<f64>,
     u_prev: Vec<f64>,
     /// Inputs at `t_k` with `u_k` applied (what the log records).
     w: Vec<f64>,
@@ -139,12 +145,15 @@ impl<'a> ClosedLoop<'a> {
             (Integrator::Zoh, Some(k)) => {
                 let d = c2d(sys, dt_s)?;
                 let bu = faer::Mat::from_fn(nx, nc, |i, j| d.b[(i, plant.command_inputs[j])]);
+                let road = plant.road_columns();
+                let bw = faer::Mat::from_fn(nx, road.len(), |i, j| d.b[(i, road[j])]);
                 let acl = &d.a - &bu * &k;
                 Stepper::Folded {
                     acl: ColMajor::from_faer(acl.as_ref()),
                     ad: ColMajor::from_faer(d.a.as_ref()),
                     bd: ColMajor::from_faer(d.b.as_ref()),
                     bu: ColMajor::from_faer(bu.as_ref()),
+                    bw: ColMajor::from_faer(bw.as_ref()),
                 }
             }
             (Integrator::Zoh, None) => {
@@ -186,12 +195,14 @@ impl<'a> ClosedLoop<'a> {
             ys: vec![0.0; measured.len()],
             measured,
             reads_outputs,
+            canonical: plant.is_canonical(),
             x,
             u: vec![0.0; nc],
             u_law: vec![0.0; nc],
             limited: false,
             fresh: false,
             u_zero: vec![0.0; nc],
+            w_road: vec![0.0; plant.road_inputs.len() + plant.road_rate_inputs.len()],
             u_prev: vec![0.0; nc],
             w: vec![0.0; nw],
             w_step: vec![0.0; nw],
@@ -209,7 +220,7 @@ impl<'a> ClosedLoop<'a> {
         let p = self.plant;
         if self.reads_outputs {
             // Sensors read with the previous command still acting.
-            p.assemble_input(&self.u_prev, heights, rates, &mut self.w);
+            assemble(p, self.canonical, &self.u_prev, heights, rates, &mut self.w);
             self.c.mul_to(&self.x, &mut self.ys);
             self.d.mul_add(&self.w, &mut self.ys);
             for (&row, &v) in self.measured.iter().zip(&self.ys) {
@@ -217,13 +228,13 @@ impl<'a> ClosedLoop<'a> {
             }
         }
         self.controller.update(t_s, &self.x, &self.y, &mut self.u);
-        self.u_law.copy_from_slice(&self.u);
+        copy_short(&mut self.u_law, &self.u);
         let clipped = self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
         self.limited = clipped > 0;
         self.fresh = true;
         self.clipped += clipped;
         self.controller.applied(&self.u);
-        p.assemble_input(&self.u, heights, rates, &mut self.w);
+        assemble(p, self.canonical, &self.u, heights, rates, &mut self.w);
         &self.u
     }
 
@@ -237,11 +248,11 @@ impl<'a> ClosedLoop<'a> {
         let (p, dt) = (self.plant, self.dt_s);
         let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
         match &self.stepper {
-            Stepper::Folded { acl, bd, bu, .. } if self.fresh => {
+            Stepper::Folded { acl, bu, bw, .. } if self.fresh => {
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                p.assemble_input(&self.u_zero, &h, &r, &mut self.w_step);
-                acl.mul_to(&self.x, &mut self.xt);
-                bd.mul_add(&self.w_step, &mut self.xt);
+                p.road_values(&h, &r, &mut self.w_road);
+                bw.mul_to(&self.w_road, &mut self.xt);
+                acl.mul_add(&self.x, &mut self.xt);
                 if self.limited {
                     for (d, (u, l)) in self.u_zero.iter_mut().zip(self.u.iter().zip(&self.u_law)) {
                         *d = u - l;
@@ -256,9 +267,10 @@ impl<'a> ClosedLoop<'a> {
             // no longer equals -K x.
             Stepper::Zoh { ad, bd } | Stepper::Folded { ad, bd, .. } => {
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
-                ad.mul_to(&self.x, &mut self.xt);
-                bd.mul_add(&self.w_step, &mut self.xt);
+                assemble(p, self.canonical, &self.u, &h, &r, &mut self.w_step);
+                // The input term first: it does not wait for `x`.
+                bd.mul_to(&self.w_step, &mut self.xt);
+                ad.mul_add(&self.x, &mut self.xt);
                 std::mem::swap(&mut self.x, &mut self.xt);
             }
             Stepper::Rk4 { a, b } => {
@@ -267,7 +279,7 @@ impl<'a> ClosedLoop<'a> {
                 a.mul_to(x, k1);
                 b.mul_add(&self.w, k1);
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
+                assemble(p, self.canonical, &self.u, &h, &r, &mut self.w_step);
                 for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k1.iter()) {
                     *t = xi + 0.5 * dt * ki;
                 }
@@ -279,7 +291,7 @@ impl<'a> ClosedLoop<'a> {
                 a.mul_to(xt, k3);
                 b.mul_add(&self.w_step, k3);
                 road.sample(t_s + dt, &mut h, &mut r);
-                p.assemble_input(&self.u, &h, &r, &mut self.w_step);
+                assemble(p, self.canonical, &self.u, &h, &r, &mut self.w_step);
                 for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k3.iter()) {
                     *t = xi + dt * ki;
                 }
@@ -290,9 +302,10 @@ impl<'a> ClosedLoop<'a> {
                 }
             }
         }
-        self.u_prev.copy_from_slice(&self.u);
+        copy_short(&mut self.u_prev, &self.u);
         self.fresh = false;
-        if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
+        if !all_finite(&self.x) {
+            let i = self.x.iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(Error::Numerical(format!(
                 "simulation diverged at t = {:.4} s: state {} = {}",
                 t_s + dt,
@@ -325,6 +338,33 @@ impl<'a> ClosedLoop<'a> {
     }
 }
 
+/// `plant.assemble_input`, by copies where the layout allows.
+#[inline(always)]
+fn assemble(plant: &Plant, canonical: bool, u: &[f64], heights: &[f64; 4], rates: &[f64; 4], out: &mut [f64]) {
+    if canonical {
+        plant.assemble_canonical(u, heights, rates, out);
+    } else {
+        plant.assemble_input(u, heights, rates, out);
+    }
+}
+
+/// Whether every entry is finite, without a branch per entry (`v * 0` is
+/// NaN exactly for an infinite or NaN `v`).
+#[inline]
+fn all_finite(x: &[f64]) -> bool {
+    let mut acc = [0.0; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v * 0.0;
+        }
+    }
+    for (a, v) in acc.iter_mut().zip(chunks.remainder()) {
+        *a += v * 0.0;
+    }
+    acc.iter().sum::<f64>() == 0.0
+}
+
 fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result<()> {
     let a = controller.closed_loop_a(plant).unwrap_or_else(|| plant.sys.a.clone());
     let probe = StateSpace::new(a, faer::Mat::zeros(plant.sys.nx(), 0), faer::Mat::zeros(0, plant.sys.nx()), faer::Mat::zeros(0, 0))?;
@@ -343,4 +383,24 @@ fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    #[test]
+    fn all_finite_finds_every_non_finite_entry() {
+        for n in [0, 1, 3, 4, 5, 14, 18, 22] {
+            let x: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { f64::MAX } else { -1e-300 * i as f64 }).collect();
+            assert!(all_finite(&x), "n = {n}");
+            for i in 0..n {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut y = x.clone();
+                    y[i] = bad;
+                    assert!(!all_finite(&y), "n = {n}, entry {i} = {bad}");
+                }
+            }
+        }
+    }
 }

@@ -1,10 +1,14 @@
-//! The log of a run: sample times, applied commands, road heights and the
+//! The log of a run: sample times, applied commands, road heights (kept a
+//! block of samples at a time and appended block by block) and the
 //! recorded plant outputs (all of them unless the settings select some; formed in blocks of samples from the states and inputs,
 //! see `lti::OutputBlocks`; no per-step output product, no log of the
 //! states).
 
 use super::result::SimResult;
 use crate::lti::{select_rows, OutputBlocks, StateSpace};
+
+/// Samples per block of the plain series (times, commands, road heights).
+const BLOCK: usize = 256;
 
 /// Collects one run's log.
 pub(crate) struct Recorder {
@@ -14,6 +18,11 @@ pub(crate) struct Recorder {
     outputs: Vec<Vec<f64>>,
     commands: Vec<Vec<f64>>,
     road: [Vec<f64>; 4],
+    /// The current block of the plain series, series-major (`plain[s *
+    /// BLOCK + k]`): the time, the commands, the four road heights. A
+    /// sample is a few stores; the series grow by a block at a time.
+    plain: Vec<f64>,
+    fill: usize,
 }
 
 impl Recorder {
@@ -30,6 +39,8 @@ impl Recorder {
             outputs: series(rows.len()),
             commands: series(n_commands),
             road: std::array::from_fn(|_| Vec::with_capacity(samples)),
+            plain: vec![0.0; (1 + n_commands + 4) * BLOCK],
+            fill: 0,
         }
     }
 
@@ -37,29 +48,49 @@ impl Recorder {
     /// applied), commands `u`, road heights `h`.
     #[inline]
     pub fn record(&mut self, t_s: f64, x: &[f64], w: &[f64], u: &[f64], h: &[f64; 4]) {
-        self.record_with(t_s, x.iter().copied(), w, u, h);
+        self.record_with(t_s, |j| x[j], w, u, h);
     }
 
     /// Records lane `lane` of a structure-of-arrays state (see [`record`](Self::record)).
     #[inline]
     pub fn record_lane<const L: usize>(&mut self, t_s: f64, x: &[[f64; L]], lane: usize, w: &[f64], u: &[f64], h: &[f64; 4]) {
-        self.record_with(t_s, x.iter().map(|v| v[lane]), w, u, h);
+        self.record_with(t_s, |j| x[j][lane], w, u, h);
     }
 
     #[inline(always)]
-    fn record_with(&mut self, t_s: f64, x: impl Iterator<Item = f64>, w: &[f64], u: &[f64], h: &[f64; 4]) {
-        self.time_s.push(t_s);
-        for (series, v) in self.commands.iter_mut().zip(u) {
-            series.push(*v);
+    fn record_with(&mut self, t_s: f64, x: impl Fn(usize) -> f64, w: &[f64], u: &[f64], h: &[f64; 4]) {
+        let k = self.fill;
+        let nc = self.commands.len();
+        let (time, rest) = self.plain.split_at_mut(BLOCK);
+        let (cmds, road) = rest.split_at_mut(nc * BLOCK);
+        time[k] = t_s;
+        for (series, v) in cmds.chunks_exact_mut(BLOCK).zip(u) {
+            series[k] = *v;
         }
-        for (series, v) in self.road.iter_mut().zip(h) {
-            series.push(*v);
+        for (series, v) in road.chunks_exact_mut(BLOCK).zip(h) {
+            series[k] = *v;
+        }
+        self.fill += 1;
+        if self.fill == BLOCK {
+            self.flush_plain();
         }
         self.blocks.push(x, w, &mut self.outputs);
     }
 
+    /// Moves the buffered samples of the plain series to the series.
+    fn flush_plain(&mut self) {
+        let n = self.fill;
+        let mut blocks = self.plain.chunks_exact(BLOCK).map(|b| &b[..n]);
+        let all = std::iter::once(&mut self.time_s).chain(self.commands.iter_mut()).chain(self.road.iter_mut());
+        for (series, block) in all.zip(&mut blocks) {
+            series.extend_from_slice(block);
+        }
+        self.fill = 0;
+    }
+
     /// The finished log.
     pub fn finish(mut self, command_names: Vec<String>, dt_s: f64, clipped_commands: usize) -> SimResult {
+        self.flush_plain();
         self.blocks.flush(&mut self.outputs);
         SimResult {
             dt_s,
@@ -70,6 +101,36 @@ impl Recorder {
             commands: self.commands,
             road: self.road,
             clipped_commands,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    #[test]
+    fn every_series_holds_every_sample_across_blocks() {
+        // One output y = 2 x1 - w0; two commands.
+        let c = Mat::from_fn(1, 2, |_, j| if j == 1 { 2.0 } else { 0.0 });
+        let d = Mat::from_fn(1, 3, |_, j| if j == 0 { -1.0 } else { 0.0 });
+        let sys = StateSpace::new(Mat::zeros(2, 2), Mat::zeros(2, 3), c, d).expect("ss");
+        for samples in [0, 1, BLOCK - 1, BLOCK, 2 * BLOCK + 5] {
+            let mut rec = Recorder::new(&sys, &[0], 2, samples);
+            for k in 0..samples {
+                let kf = k as f64;
+                rec.record(kf * 0.5, &[kf, kf + 1.0], &[-kf, 0.0, 0.0], &[10.0 + kf, 20.0 + kf], &[kf, 2.0 * kf, 3.0 * kf, 4.0 * kf]);
+            }
+            let r = rec.finish(vec!["a".into(), "b".into()], 0.5, 0);
+            let k: Vec<f64> = (0..samples).map(|k| k as f64).collect();
+            assert_eq!(r.time_s, k.iter().map(|v| v * 0.5).collect::<Vec<_>>(), "{samples}");
+            assert_eq!(r.commands[0], k.iter().map(|v| 10.0 + v).collect::<Vec<_>>());
+            assert_eq!(r.commands[1], k.iter().map(|v| 20.0 + v).collect::<Vec<_>>());
+            for c in 0..4 {
+                assert_eq!(r.road[c], k.iter().map(|v| (c + 1) as f64 * v).collect::<Vec<_>>());
+            }
+            assert_eq!(r.outputs[0], k.iter().map(|v| 2.0 * (v + 1.0) + v).collect::<Vec<_>>());
         }
     }
 }
