@@ -98,8 +98,9 @@ mod avx {
     use std::arch::x86_64::*;
 
     /// [`super::fixed`] for stride `4 V` with `V` AVX registers per
-    /// accumulator.
-    #[inline]
+    /// accumulator (a function per stride: each with the small frame it
+    /// needs).
+    #[inline(never)]
     #[target_feature(enable = "avx")]
     pub(super) fn fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
         let s = 4 * V;

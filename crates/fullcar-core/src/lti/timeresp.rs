@@ -195,11 +195,12 @@ impl<'a> Prepared<'a> {
             if k + 1 == nt {
                 break;
             }
-            self.ad.mul_to(&xk, &mut next);
-            self.b0.mul_add(u0, &mut next);
+            // The input terms first: they do not wait for `x_k`.
+            self.b0.mul_to(u0, &mut next);
             if self.hold == Hold::Foh {
                 self.b1.mul_add(&self.uc[(k + 1) * m..(k + 2) * m], &mut next);
             }
+            self.ad.mul_add(&xk, &mut next);
             std::mem::swap(&mut xk, &mut next);
         }
         blocks.flush(sink);
