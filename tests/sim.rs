@@ -358,3 +358,44 @@ fn a_command_held_over_several_steps_is_held_by_the_folded_step_too() {
     assert!(peak > 1e-3, "the bump must move the car: {peak}");
     assert!(worst < 1e-11 * peak, "held commands: folded vs plain differ by {worst:e} (peak {peak:e})");
 }
+
+/// `simulate` samples the road a block of steps at a time under ZOH; a loop
+/// over `ClosedLoop` sampling step by step (what `simulate` documents) must
+/// give the same bits, for the library's road (its own block evaluation)
+/// and for a source with only `sample` (the default block sampling), over
+/// a length that is not a whole number of blocks.
+#[test]
+fn block_sampled_road_gives_the_step_by_step_loops_bits() {
+    use fullcar::sim::ClosedLoop;
+    let s = fullcar::scenario::Scenario::load("single-bump-up").unwrap();
+    let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+    let k = Mat::from_fn(4, 14, |i, j| if j == 7 || j == 0 { 2e4 + 1e3 * i as f64 } else { 0.0 });
+    let settings = SimSettings { duration_s: 4.6543, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None };
+    let roads: [&dyn RoadSource; 2] = [&s.road, &TestBump];
+    for (which, road) in roads.into_iter().enumerate() {
+        let mut law = StateFeedback::new("k", k.clone());
+        let got = simulate(&p, &mut law, road, &s.limits, &settings, None).unwrap();
+        let mut law = StateFeedback::new("k", k.clone());
+        let mut cl = ClosedLoop::new(&p, &mut law, s.limits, Integrator::Zoh, 1e-3, None).unwrap();
+        let steps = settings.steps();
+        assert_eq!(got.time_s.len(), steps + 1);
+        assert!(steps % 64 != 63, "the run must end inside a block");
+        let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+        let mut nonzero = 0;
+        for step in 0..=steps {
+            let t = step as f64 * 1e-3;
+            road.sample(t, &mut h, &mut r);
+            let u = cl.control(t, &h, &r).to_vec();
+            assert_eq!(got.time_s[step], t);
+            for c in 0..4 {
+                assert_eq!(got.road[c][step], h[c], "road {which}, corner {c}, step {step}");
+                assert_eq!(got.commands[c][step], u[c], "road {which}, command {c}, step {step}");
+            }
+            nonzero += usize::from(u.iter().any(|v| *v != 0.0));
+            if step < steps {
+                cl.advance(t, road).unwrap();
+            }
+        }
+        assert!(nonzero > 500, "the bump must excite the law: {nonzero} steps");
+    }
+}

@@ -107,12 +107,12 @@ impl OutputBlocks {
     #[inline(always)]
     pub fn push(&mut self, x: impl Fn(usize) -> f64, w: &[f64], sink: &mut impl OutputSink) {
         let k = self.fill;
-        let (states, inputs) = self.sources.split_at_mut(self.used_states.len() * BLOCK);
-        for (slot, &j) in states.chunks_exact_mut(BLOCK).zip(&self.used_states) {
-            slot[k] = x(j);
+        let ns = self.used_states.len();
+        for (slot, &j) in self.used_states.iter().enumerate() {
+            self.sources[slot * BLOCK + k] = x(j);
         }
-        for (slot, &j) in inputs.chunks_exact_mut(BLOCK).zip(&self.used_inputs) {
-            slot[k] = w[j];
+        for (slot, &j) in self.used_inputs.iter().enumerate() {
+            self.sources[(ns + slot) * BLOCK + k] = w[j];
         }
         self.fill += 1;
         if self.fill == BLOCK {

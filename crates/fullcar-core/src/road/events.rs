@@ -99,24 +99,33 @@ impl Shape {
     }
 }
 
-/// Sum of the events over the wheels whose times are in `t_wheel`.
+/// Sum of the events over the wheels, at each of `times_s`: the front
+/// wheels at `t`, the rear ones at `t - rear_delay_s`; sample `i` into
+/// `heights[i]` and `rates[i]` (the shortest of the three lengths).
 ///
-/// The per-step hot path of a simulation: each event first tests, for all
-/// four wheels at once, whether any wheel is inside it (outside, an event
-/// adds nothing), and only then evaluates [`Shape::eval`] on those wheels.
-pub(crate) fn eval_events(events: &[Event], t_wheel: &[f64; 4], heights: &mut [f64; 4], rates: &mut [f64; 4]) {
-    *heights = [0.0; 4];
-    *rates = [0.0; 4];
+/// The hot path of a simulation's road: per event, the loop over the
+/// samples first tests, for all four wheels at once, whether any wheel is
+/// inside it (outside, an event adds nothing), and only then evaluates
+/// [`Shape::eval`] on those wheels. Every sample is the sum over the events
+/// in their order, whatever the number of samples.
+pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, heights: &mut [[f64; 4]], rates: &mut [[f64; 4]]) {
+    let n = times_s.len().min(heights.len()).min(rates.len());
+    let (heights, rates) = (&mut heights[..n], &mut rates[..n]);
+    heights.fill([0.0; 4]);
+    rates.fill([0.0; 4]);
     for ev in events {
-        let active = ev.shape.active(t_wheel, ev.wheels);
-        if active == [false; 4] {
-            continue;
-        }
-        for w in 0..4 {
-            if active[w] {
-                let (z, v) = ev.shape.eval(t_wheel[w]);
-                heights[w] += z;
-                rates[w] += v;
+        for ((&t, h), r) in times_s.iter().zip(heights.iter_mut()).zip(rates.iter_mut()) {
+            let t_wheel = [t, t, t - rear_delay_s, t - rear_delay_s];
+            let active = ev.shape.active(&t_wheel, ev.wheels);
+            if active == [false; 4] {
+                continue;
+            }
+            for w in 0..4 {
+                if active[w] {
+                    let (z, v) = ev.shape.eval(t_wheel[w]);
+                    h[w] += z;
+                    r[w] += v;
+                }
             }
         }
     }
@@ -176,8 +185,9 @@ mod tests {
         for &t in &times {
             for rear_delay in [0.0, 0.1, 0.137] {
                 let tw = [t, t, t - rear_delay, t - rear_delay];
-                let (mut h, mut r) = ([9.0; 4], [9.0; 4]);
-                eval_events(&events, &tw, &mut h, &mut r);
+                let (mut h, mut r) = ([[9.0; 4]], [[9.0; 4]]);
+                eval_events(&events, &[t], rear_delay, &mut h, &mut r);
+                let ([h], [r]) = (h, r);
                 let (hd, rd) = by_definition(&events, &tw);
                 for w in 0..4 {
                     assert!(h[w] == hd[w] || (h[w].is_nan() && hd[w].is_nan()), "t = {t}, wheel {w}: {} vs {}", h[w], hd[w]);
@@ -187,5 +197,15 @@ mod tests {
             }
         }
         assert!(active_seen > 1000, "the grid must cross the events ({active_seen} active samples)");
+        // Many samples at once: each as if alone.
+        let (mut h, mut r) = (vec![[9.0; 4]; times.len()], vec![[9.0; 4]; times.len()]);
+        eval_events(&events, &times, 0.137, &mut h, &mut r);
+        for (i, &t) in times.iter().enumerate() {
+            let (hd, rd) = by_definition(&events, &[t, t, t - 0.137, t - 0.137]);
+            for w in 0..4 {
+                assert!(h[i][w] == hd[w] || (h[i][w].is_nan() && hd[w].is_nan()), "t = {t}, wheel {w}");
+                assert!(r[i][w] == rd[w] || (r[i][w].is_nan() && rd[w].is_nan()), "t = {t}, wheel {w}");
+            }
+        }
     }
 }

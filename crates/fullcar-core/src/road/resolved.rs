@@ -56,14 +56,24 @@ impl Road {
 
     /// Heights (m) and rates (m/s) together.
     pub fn heights_and_rates(&self, t_s: f64, heights: &mut [f64; 4], rates: &mut [f64; 4]) {
-        let t_rear = t_s - self.rear_delay_s;
+        self.heights_and_rates_many(&[t_s], std::slice::from_mut(heights), std::slice::from_mut(rates));
+    }
+
+    /// [`heights_and_rates`](Self::heights_and_rates) at each of `times_s`
+    /// (sample `i` into `heights[i]`, `rates[i]`; the shortest of the three
+    /// lengths): the same values, faster per sample (a simulation samples
+    /// its road a block at a time).
+    pub fn heights_and_rates_many(&self, times_s: &[f64], heights: &mut [[f64; 4]], rates: &mut [[f64; 4]]) {
         match &self.source {
-            Source::Events(events) => eval_events(events, &[t_s, t_s, t_rear, t_rear], heights, rates),
+            Source::Events(events) => eval_events(events, times_s, self.rear_delay_s, heights, rates),
             Source::Tracks { tracks, origin_m } => {
-                for (w, t) in [t_s, t_s, t_rear, t_rear].into_iter().enumerate() {
-                    let (z, slope) = tracks.eval(origin_m + self.speed_mps * t, w % 2 == 0);
-                    heights[w] = z;
-                    rates[w] = slope * self.speed_mps;
+                for ((&t_s, h), r) in times_s.iter().zip(heights.iter_mut()).zip(rates.iter_mut()) {
+                    let t_rear = t_s - self.rear_delay_s;
+                    for (w, t) in [t_s, t_s, t_rear, t_rear].into_iter().enumerate() {
+                        let (z, slope) = tracks.eval(origin_m + self.speed_mps * t, w % 2 == 0);
+                        h[w] = z;
+                        r[w] = slope * self.speed_mps;
+                    }
                 }
             }
         }

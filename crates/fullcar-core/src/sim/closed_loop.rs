@@ -245,6 +245,26 @@ impl<'a> ClosedLoop<'a> {
     /// time and the state's name); the loop is then spent.
     #[inline]
     pub fn advance(&mut self, t_s: f64, road: &dyn RoadSource) -> Result<()> {
+        self.step(t_s, RoadAt::Source(road))
+    }
+
+    /// [`advance`](Self::advance) under ZOH with the road's heights and
+    /// rates at the step's midpoint `t_s + dt / 2` already sampled (the
+    /// simulation loop samples its road a block at a time). Refused under
+    /// RK4, which samples the road at three times.
+    #[inline]
+    pub(crate) fn advance_zoh(&mut self, t_s: f64, heights_mid: &[f64; 4], rates_mid: &[f64; 4]) -> Result<()> {
+        if matches!(self.stepper, Stepper::Rk4 { .. }) {
+            return Err(Error::InapplicableParameter {
+                field: "sim.integrator".into(),
+                reason: "rk4 samples the road at three times per step: advance it with the road source".into(),
+            });
+        }
+        self.step(t_s, RoadAt::Midpoint(heights_mid, rates_mid))
+    }
+
+    #[inline(always)]
+    fn step(&mut self, t_s: f64, road: RoadAt<'_>) -> Result<()> {
         let (p, dt) = (self.plant, self.dt_s);
         let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
         match &self.stepper {
@@ -335,6 +355,26 @@ impl<'a> ClosedLoop<'a> {
     /// How many command samples the limits have clipped so far.
     pub fn clipped_commands(&self) -> usize {
         self.clipped
+    }
+}
+
+/// Where a step gets the road: a source it samples, or the midpoint values
+/// (ZOH only; see [`ClosedLoop::advance_zoh`]).
+enum RoadAt<'r> {
+    Source(&'r dyn RoadSource),
+    Midpoint(&'r [f64; 4], &'r [f64; 4]),
+}
+
+impl RoadAt<'_> {
+    #[inline(always)]
+    fn sample(&self, t_s: f64, heights: &mut [f64; 4], rates: &mut [f64; 4]) {
+        match self {
+            RoadAt::Source(road) => road.sample(t_s, heights, rates),
+            RoadAt::Midpoint(h, r) => {
+                *heights = **h;
+                *rates = **r;
+            }
+        }
     }
 }
 

@@ -61,14 +61,12 @@ impl Recorder {
     fn record_with(&mut self, t_s: f64, x: impl Fn(usize) -> f64, w: &[f64], u: &[f64], h: &[f64; 4]) {
         let k = self.fill;
         let nc = self.commands.len();
-        let (time, rest) = self.plain.split_at_mut(BLOCK);
-        let (cmds, road) = rest.split_at_mut(nc * BLOCK);
-        time[k] = t_s;
-        for (series, v) in cmds.chunks_exact_mut(BLOCK).zip(u) {
-            series[k] = *v;
+        self.plain[k] = t_s;
+        for (c, v) in u[..nc].iter().enumerate() {
+            self.plain[(1 + c) * BLOCK + k] = *v;
         }
-        for (series, v) in road.chunks_exact_mut(BLOCK).zip(h) {
-            series[k] = *v;
+        for (c, v) in h.iter().enumerate() {
+            self.plain[(1 + nc + c) * BLOCK + k] = *v;
         }
         self.fill += 1;
         if self.fill == BLOCK {
@@ -80,10 +78,9 @@ impl Recorder {
     /// Moves the buffered samples of the plain series to the series.
     fn flush_plain(&mut self) {
         let n = self.fill;
-        let mut blocks = self.plain.chunks_exact(BLOCK).map(|b| &b[..n]);
         let all = std::iter::once(&mut self.time_s).chain(self.commands.iter_mut()).chain(self.road.iter_mut());
-        for (series, block) in all.zip(&mut blocks) {
-            series.extend_from_slice(block);
+        for (s, series) in all.enumerate() {
+            series.extend_from_slice(&self.plain[s * BLOCK..s * BLOCK + n]);
         }
         self.fill = 0;
     }

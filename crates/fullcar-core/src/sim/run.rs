@@ -5,7 +5,7 @@ use super::limits::ActuatorLimits;
 use super::plant::Plant;
 use super::record::Recorder;
 use super::result::SimResult;
-use super::settings::SimSettings;
+use super::settings::{Integrator, SimSettings};
 use crate::control::Controller;
 use crate::error::Result;
 use crate::road::Road;
@@ -14,6 +14,17 @@ use crate::road::Road;
 pub trait RoadSource {
     /// Heights (m) and rates (m/s) at `t_s`. Must not allocate.
     fn sample(&self, t_s: f64, heights: &mut [f64; 4], rates: &mut [f64; 4]);
+
+    /// [`sample`](Self::sample) at each of `times_s` (ascending), sample
+    /// `i` into `heights[i]` and `rates[i]`; the simulation loop samples a
+    /// block of times at once. The default samples one by one; a source
+    /// with a faster block evaluation overrides it (it must give the same
+    /// values as `sample`). Must not allocate.
+    fn sample_many(&self, times_s: &[f64], heights: &mut [[f64; 4]], rates: &mut [[f64; 4]]) {
+        for ((&t, h), r) in times_s.iter().zip(heights.iter_mut()).zip(rates.iter_mut()) {
+            self.sample(t, h, r);
+        }
+    }
 }
 
 /// A flat road (everything zero), for free responses.
@@ -31,7 +42,14 @@ impl RoadSource for Road {
     fn sample(&self, t_s: f64, heights: &mut [f64; 4], rates: &mut [f64; 4]) {
         self.heights_and_rates(t_s, heights, rates);
     }
+
+    fn sample_many(&self, times_s: &[f64], heights: &mut [[f64; 4]], rates: &mut [[f64; 4]]) {
+        self.heights_and_rates_many(times_s, heights, rates);
+    }
 }
+
+/// Steps per block of road samples in the ZOH loop (two samples a step).
+const ROAD_BLOCK: usize = 64;
 
 /// Simulates `plant` under `controller` over `road` from `x0` (zero if `None`).
 ///
@@ -56,14 +74,38 @@ pub fn simulate(
     let rows = settings.output_rows(&plant.sys.output_names)?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
     let mut rec = Recorder::new(&plant.sys, &rows, plant.n_commands(), steps + 1);
-    let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
-    for k in 0..=steps {
-        let t = k as f64 * dt;
-        road.sample(t, &mut h, &mut r);
-        cl.control(t, &h, &r);
-        rec.record(t, cl.state(), cl.inputs(), cl.command(), &h);
-        if k < steps {
-            cl.advance(t, road)?;
+    if settings.integrator == Integrator::Zoh {
+        // The road at t_k and at the midpoint t_k + dt/2 of every step, a
+        // block of steps at a time (the same times and values as sampling
+        // step by step).
+        let (mut times, mut h, mut r) = ([0.0; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK]);
+        for k0 in (0..=steps).step_by(ROAD_BLOCK) {
+            let n = ROAD_BLOCK.min(steps + 1 - k0);
+            for (i, pair) in times[..2 * n].chunks_exact_mut(2).enumerate() {
+                let t = (k0 + i) as f64 * dt;
+                pair[0] = t;
+                pair[1] = t + 0.5 * dt;
+            }
+            road.sample_many(&times[..2 * n], &mut h[..2 * n], &mut r[..2 * n]);
+            for i in 0..n {
+                let (k, t) = (k0 + i, times[2 * i]);
+                cl.control(t, &h[2 * i], &r[2 * i]);
+                rec.record(t, cl.state(), cl.inputs(), cl.command(), &h[2 * i]);
+                if k < steps {
+                    cl.advance_zoh(t, &h[2 * i + 1], &r[2 * i + 1])?;
+                }
+            }
+        }
+    } else {
+        let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+        for k in 0..=steps {
+            let t = k as f64 * dt;
+            road.sample(t, &mut h, &mut r);
+            cl.control(t, &h, &r);
+            rec.record(t, cl.state(), cl.inputs(), cl.command(), &h);
+            if k < steps {
+                cl.advance(t, road)?;
+            }
         }
     }
     let clipped = cl.clipped_commands();
