@@ -3,8 +3,9 @@
 //!
 //! Forming `y` per sample is a `ny x (nx + nw)` matrix-vector product per
 //! step. Instead the states and inputs of the last [`BLOCK`] samples are
-//! kept in a small source-major buffer (45 KB for the car's 22 sources,
-//! so in L1/L2), and each output's
+//! kept in a small buffer (45 KB for the car's 22 sources, so in L1/L2;
+//! copied in per sample, turned source-major per block, keeping only the
+//! sources some output uses), and each output's
 //! series is extended a block at a time by the nonzero terms of its rows of
 //! `C` and `D` (for the car's outputs one to four terms each). The inner
 //! loops run along time, so they vectorise; nothing of the run's length is
@@ -65,7 +66,15 @@ pub(crate) struct OutputBlocks {
     used_states: Vec<usize>,
     /// The inputs some term uses, ascending (the slots after the states).
     used_inputs: Vec<usize>,
-    /// Used sources of the current block, `sources[slot * BLOCK + k]`.
+    nx: usize,
+    nw: usize,
+    /// The current block as pushed, sample-major: sample `k` is
+    /// `staged[k * (nx + nw)..]`, its state then its input (two copies per
+    /// sample).
+    staged: Vec<f64>,
+    /// The used sources of the block, source-major (`sources[slot * BLOCK +
+    /// k]`), transposed from `staged` at a flush: the layout the output
+    /// sums run along.
     sources: Vec<f64>,
     fill: usize,
     flushed: usize,
@@ -98,22 +107,28 @@ impl OutputBlocks {
         };
         let terms = terms.into_iter().map(|t| t.into_iter().map(|(j, a)| (slot_of(j), a)).collect()).collect();
         let slots = used_states.len() + used_inputs.len();
-        Self { terms, used_states, used_inputs, sources: vec![0.0; slots * BLOCK], fill: 0, flushed: 0, acc: vec![0.0; BLOCK] }
+        Self {
+            terms,
+            used_states,
+            used_inputs,
+            nx,
+            nw,
+            staged: vec![0.0; (nx + nw) * BLOCK],
+            sources: vec![0.0; slots * BLOCK],
+            fill: 0,
+            flushed: 0,
+            acc: vec![0.0; BLOCK],
+        }
     }
 
-    /// Adds the sample with state `x` (entry `j` is `x(j)`) and input `w`;
-    /// a full block is written to `sink`. Only the sources some output
-    /// uses are kept.
+    /// Adds the sample with state `x` and input `w` (their first `nx`,
+    /// `nw` entries); a full block is written to `sink`.
     #[inline(always)]
-    pub fn push(&mut self, x: impl Fn(usize) -> f64, w: &[f64], sink: &mut impl OutputSink) {
-        let k = self.fill;
-        let ns = self.used_states.len();
-        for (slot, &j) in self.used_states.iter().enumerate() {
-            self.sources[slot * BLOCK + k] = x(j);
-        }
-        for (slot, &j) in self.used_inputs.iter().enumerate() {
-            self.sources[(ns + slot) * BLOCK + k] = w[j];
-        }
+    pub fn push(&mut self, x: &[f64], w: &[f64], sink: &mut impl OutputSink) {
+        let (nx, width) = (self.nx, self.nx + self.nw);
+        let row = &mut self.staged[self.fill * width..(self.fill + 1) * width];
+        row[..nx].copy_from_slice(&x[..nx]);
+        row[nx..].copy_from_slice(&w[..width - nx]);
         self.fill += 1;
         if self.fill == BLOCK {
             self.flush(sink);
@@ -125,6 +140,15 @@ impl OutputBlocks {
         let n = self.fill;
         if n == 0 {
             return;
+        }
+        // Only the sources some output uses, each into its own row.
+        let width = self.nx + self.nw;
+        let used = self.used_states.iter().copied().chain(self.used_inputs.iter().map(|&j| self.nx + j));
+        for (slot, j) in used.enumerate() {
+            let dst = &mut self.sources[slot * BLOCK..slot * BLOCK + n];
+            for (d, row) in dst.iter_mut().zip(self.staged.chunks_exact(width)) {
+                *d = row[j];
+            }
         }
         let acc = &mut self.acc[..n];
         for (i, terms) in self.terms.iter().enumerate() {
@@ -188,7 +212,8 @@ mod tests {
         let w = |k: usize| [f64::NAN, (k as f64).cos(), k as f64 * 0.01];
         let mut series = vec![Vec::new(); 3];
         for k in 0..samples {
-            blocks.push(|j| if j == 1 { f64::NAN } else { x(k, j) }, &w(k), &mut series);
+            let xk: Vec<f64> = (0..4).map(|j| if j == 1 { f64::NAN } else { x(k, j) }).collect();
+            blocks.push(&xk, &w(k), &mut series);
         }
         blocks.flush(&mut series);
         for (i, s) in series.iter().enumerate() {
@@ -216,9 +241,9 @@ mod tests {
         let mut rows = Rows { data: &mut data, cols: samples };
         let mut cols = Cols(mat.as_mut());
         for k in 0..samples {
-            a.push(|j| xs[k][j], &ws[k], &mut series);
-            b.push(|j| xs[k][j], &ws[k], &mut rows);
-            m.push(|j| xs[k][j], &ws[k], &mut cols);
+            a.push(&xs[k], &ws[k], &mut series);
+            b.push(&xs[k], &ws[k], &mut rows);
+            m.push(&xs[k], &ws[k], &mut cols);
         }
         a.flush(&mut series);
         b.flush(&mut rows);

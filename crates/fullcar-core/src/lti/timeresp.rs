@@ -191,7 +191,7 @@ impl<'a> Prepared<'a> {
         for k in 0..nt {
             store(k, &xk);
             let u0 = &self.uc[k * m..(k + 1) * m];
-            blocks.push(|j| xk[j], u0, sink);
+            blocks.push(&xk, u0, sink);
             if k + 1 == nt {
                 break;
             }

@@ -23,6 +23,8 @@ pub(crate) struct Recorder {
     /// sample is a few stores; the series grow by a block at a time.
     plain: Vec<f64>,
     fill: usize,
+    /// One lane's state (`record_lane`'s scratch).
+    lane_x: Vec<f64>,
 }
 
 impl Recorder {
@@ -41,6 +43,7 @@ impl Recorder {
             road: std::array::from_fn(|_| Vec::with_capacity(samples)),
             plain: vec![0.0; (1 + n_commands + 4) * BLOCK],
             fill: 0,
+            lane_x: Vec::with_capacity(sys.nx()),
         }
     }
 
@@ -48,17 +51,21 @@ impl Recorder {
     /// applied), commands `u`, road heights `h`.
     #[inline]
     pub fn record(&mut self, t_s: f64, x: &[f64], w: &[f64], u: &[f64], h: &[f64; 4]) {
-        self.record_with(t_s, |j| x[j], w, u, h);
+        self.record_with(t_s, x, w, u, h);
     }
 
     /// Records lane `lane` of a structure-of-arrays state (see [`record`](Self::record)).
     #[inline]
     pub fn record_lane<const L: usize>(&mut self, t_s: f64, x: &[[f64; L]], lane: usize, w: &[f64], u: &[f64], h: &[f64; 4]) {
-        self.record_with(t_s, |j| x[j][lane], w, u, h);
+        let mut xl = std::mem::take(&mut self.lane_x);
+        xl.clear();
+        xl.extend(x.iter().map(|v| v[lane]));
+        self.record_with(t_s, &xl, w, u, h);
+        self.lane_x = xl;
     }
 
     #[inline(always)]
-    fn record_with(&mut self, t_s: f64, x: impl Fn(usize) -> f64, w: &[f64], u: &[f64], h: &[f64; 4]) {
+    fn record_with(&mut self, t_s: f64, x: &[f64], w: &[f64], u: &[f64], h: &[f64; 4]) {
         let k = self.fill;
         let nc = self.commands.len();
         self.plain[k] = t_s;
