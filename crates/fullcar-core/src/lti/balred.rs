@@ -1,14 +1,17 @@
 //! Balanced truncation / singular-perturbation reduction (square-root
 //! method), with the unstable part split off and kept exactly.
 
-use super::dense::{blockdiag, continuous, hcat, singular_values, validate, vcat};
+use super::dense::{blockdiag, continuous, hcat, mat_by_cols, singular_values, validate, vcat};
 use super::gram::{gram_with, sqrt_factor, stable_schur, GramKind};
 use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
 use super::StateSpace;
 use crate::error::{Error, Result};
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef};
+use faer::linalg::svd::{self as faer_svd, ComputeSvdVectors};
+use faer::{Mat, MatRef, Par};
 use num_complex::Complex64;
 
 /// How many states to keep.
@@ -209,9 +212,15 @@ fn svd(m: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<(Mat<f64>,
     if !vectors {
         return Ok((singular_values("Lo' Lc", m)?, None));
     }
-    let svd = m.svd().map_err(|e| Error::Numerical(format!("SVD of Lo' Lc: {e:?}")))?;
-    let s: Vec<f64> = (0..m.nrows()).map(|i| svd.S()[i]).collect();
-    Ok((s, Some((svd.U().to_owned(), svd.V().to_owned()))))
+    // faer's `Mat::svd` without its copies: the factors are written into
+    // the matrices returned (the same routine, parameters and scratch)
+    let n = m.nrows();
+    let (mut u, mut v, mut s) = (Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n), Diag::<f64>::zeros(n));
+    let full = ComputeSvdVectors::Full;
+    let mut buf = MemBuffer::new(faer_svd::svd_scratch::<f64>(n, n, full, full, Par::Seq, Default::default()));
+    faer_svd::svd(m, s.as_mut(), Some(u.as_mut()), Some(v.as_mut()), Par::Seq, MemStack::new(&mut buf), Default::default())
+        .map_err(|e| Error::Numerical(format!("SVD of Lo' Lc: {e:?}")))?;
+    Ok((s.column_vector().iter().copied().collect(), Some((u, v))))
 }
 
 /// The Hankel singular values of the stable part, descending.
@@ -320,7 +329,9 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         let ul = bal.u.as_ref().submatrix(0, 0, ns, k).transpose() * bal.lo.transpose();
         let lv = &bal.lc * bal.v.as_ref().submatrix(0, 0, ns, k);
         let w: Vec<f64> = hsv[..k].iter().map(|h| 1.0 / h.sqrt()).collect();
-        (Mat::from_fn(k, ns, |i, j| ul[(i, j)] * w[i]), Mat::from_fn(ns, k, |i, j| lv[(i, j)] * w[j]))
+        let tl = mat_by_cols(k, ns, |j, col| col.iter_mut().zip(ul.col(j).iter()).zip(&w).for_each(|((x, u), wi)| *x = u * wi));
+        let tr = mat_by_cols(ns, k, |j, col| col.iter_mut().zip(lv.col(j).iter()).for_each(|(x, l)| *x = l * w[j]));
+        (tl, tr)
     };
     let (tl, tr, ar, br, cr, dr) = match method {
         BalredMethod::Truncate => {
@@ -360,10 +371,16 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         let t_right = hcat((sp.t.as_ref().submatrix(0, 0, n, ns) * &tr).as_ref(), sp.t.as_ref().submatrix(0, ns, n, n_unstable));
         (t_left, t_right)
     };
+    // [stable reduced; unstable] (no unstable part: the stable one as it is)
+    let (ar, br, cr) = if n_unstable == 0 {
+        (ar, br, cr)
+    } else {
+        (blockdiag(ar.as_ref(), sp.u.a.as_ref()), vcat(br.as_ref(), sp.u.b.as_ref()), hcat(cr.as_ref(), sp.u.c.as_ref()))
+    };
     let reduced = StateSpace::with_names(
-        blockdiag(ar.as_ref(), sp.u.a.as_ref()),
-        vcat(br.as_ref(), sp.u.b.as_ref()),
-        hcat(cr.as_ref(), sp.u.c.as_ref()),
+        ar,
+        br,
+        cr,
         dr,
         (0..order).map(|i| format!("xr{i}")).collect(),
         sys.input_names.clone(),

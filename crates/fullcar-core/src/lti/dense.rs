@@ -5,6 +5,27 @@ use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
+/// The `rows x cols` matrix whose column `j` is written by `fill(j, col)`
+/// into a contiguous slice (plain loops: no per-entry closure call and
+/// index check, which made `Mat::from_fn` a visible cost on 14 x 14).
+pub(crate) fn mat_by_cols(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
+    let mut m = Mat::<f64>::zeros(rows, cols);
+    let mut spare = Vec::new();
+    for j in 0..cols {
+        match m.col_mut(j).try_as_col_major_mut() {
+            Some(c) => fill(j, c.as_slice_mut()),
+            None => {
+                // (owned columns are contiguous; kept for completeness)
+                spare.clear();
+                spare.resize(rows, 0.0);
+                fill(j, &mut spare);
+                m.col_mut(j).iter_mut().zip(&spare).for_each(|(x, v)| *x = *v);
+            }
+        }
+    }
+    m
+}
+
 /// Induced 1-norm (largest absolute column sum).
 pub(crate) fn norm1(m: MatRef<'_, f64>) -> f64 {
     (0..m.ncols())
@@ -21,8 +42,8 @@ where
 {
     let mut s = 0.0;
     for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            s += m[(i, j)].abs2();
+        for x in m.col(j).iter() {
+            s += x.abs2();
         }
     }
     if (1e-280..=1e280).contains(&s) || s == 0.0 { s.sqrt() } else { m.norm_l2() }

@@ -24,8 +24,13 @@ pub(crate) fn hessenberg_real(a: MatRef<'_, f64>) -> (Vec<f64>, Vec<f64>) {
 /// [`hessenberg_real`]; `Q` is left as the identity unless `accumulate`.
 fn hessenberg_acc(a: MatRef<'_, f64>, accumulate: bool) -> (Vec<f64>, Vec<f64>) {
     let n = a.nrows();
-    let mut h: Vec<f64> = (0..n * n).map(|k| a[(k % n, k / n)]).collect();
-    let mut z: Vec<f64> = (0..n * n).map(|k| if k % n == k / n { 1.0 } else { 0.0 }).collect();
+    // column by column (no integer division per entry)
+    let mut h: Vec<f64> = Vec::with_capacity(n * n);
+    for j in 0..n {
+        h.extend(a.col(j).iter().copied());
+    }
+    let mut z = vec![0.0f64; n * n];
+    z.iter_mut().step_by(n + 1).for_each(|d| *d = 1.0);
     let mut v: Vec<f64> = Vec::with_capacity(n);
     let mut w = vec![0.0f64; n];
     for k in 0..n.saturating_sub(2) {
@@ -88,19 +93,22 @@ impl Sq<'_> {
             Some(v3) => {
                 let (a, rest) = self.v[k * n..].split_at_mut(n);
                 let (b, c) = rest.split_at_mut(n);
-                for j in rows {
-                    let sum = a[j] + v2 * b[j] + v3 * c[j];
-                    a[j] -= sum * t1;
-                    b[j] -= sum * t1 * v2;
-                    c[j] -= sum * t1 * v3;
+                // zipped slices: no bounds check per row (vectorisable)
+                let (a, b, c) = (&mut a[rows.clone()], &mut b[rows.clone()], &mut c[rows]);
+                for ((a, b), c) in a.iter_mut().zip(b.iter_mut()).zip(c.iter_mut()) {
+                    let sum = *a + v2 * *b + v3 * *c;
+                    *a -= sum * t1;
+                    *b -= sum * t1 * v2;
+                    *c -= sum * t1 * v3;
                 }
             }
             None => {
                 let (a, b) = self.v[k * n..].split_at_mut(n);
-                for j in rows {
-                    let sum = a[j] + v2 * b[j];
-                    a[j] -= sum * t1;
-                    b[j] -= sum * t1 * v2;
+                let (a, b) = (&mut a[rows.clone()], &mut b[rows]);
+                for (a, b) in a.iter_mut().zip(b.iter_mut()) {
+                    let sum = *a + v2 * *b;
+                    *a -= sum * t1;
+                    *b -= sum * t1 * v2;
                 }
             }
         }

@@ -34,7 +34,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::balance;
 use crate::lti::check;
-use crate::lti::dense::fro;
+use crate::lti::dense::{fro, mat_by_cols};
 use crate::lti::riccati::ratio;
 use crate::lti::schur::{complex_schur, complex_schur_cplx, fmt_mode, to_complex, ComplexSchur};
 use crate::lti::{francis_qr, quasi_lyap};
@@ -163,7 +163,9 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
 /// Parlett-Reinsch balancing `D^-1 A D` of `a` ([`balance`]): `(d, D^-1 A D)`.
 fn balanced(a: MatRef<'_, f64>) -> (Vec<f64>, Mat<f64>) {
     let d = balance(a);
-    let ab = Mat::from_fn(a.nrows(), a.nrows(), |i, j| a[(i, j)] * d[j] / d[i]);
+    let ab = mat_by_cols(a.nrows(), a.nrows(), |j, col| {
+        col.iter_mut().zip(a.col(j).iter()).zip(&d).for_each(|((x, aij), di)| *x = aij * d[j] / di)
+    });
     (d, ab)
 }
 
@@ -210,7 +212,7 @@ impl BalancedSchur {
         let real = francis_qr::real_schur(ab.as_ref())
             .and_then(|(r, qv)| quasi_lyap::diagonal_blocks(n, &r).map(|blocks| (r, blocks, qv)));
         let form = match real {
-            Some((r, blocks, qv)) => Form::Real { r, blocks, q: Mat::from_fn(n, n, |i, j| qv[i + j * n]) },
+            Some((r, blocks, qv)) => Form::Real { r, blocks, q: mat_by_cols(n, n, |j, col| col.copy_from_slice(&qv[j * n..(j + 1) * n])) },
             None => Form::Complex(complex_schur_cplx(to_complex(ab.as_ref()).as_ref())?),
         };
         Ok(BalancedSchur { d, norm, form })
@@ -247,7 +249,11 @@ impl BalancedSchur {
         // equation for J W J (W = Q' Y Q) has the first form.
         let w = |i: usize, j: usize| if transposed { 1.0 / (d[i] * d[j]) } else { d[i] * d[j] };
         // the symmetric part of Q (the solution is then symmetric, computed by halves)
-        let qb = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]) / w(i, j));
+        let qb = mat_by_cols(n, n, |j, col| {
+            for (i, ((x, qij), qji)) in col.iter_mut().zip(q.col(j).iter()).zip(q.transpose().col(j).iter()).enumerate() {
+                *x = 0.5 * (qij + qji) / w(i, j);
+            }
+        });
         let rev = |i: usize| n - 1 - i;
         let x = match &self.form {
             Form::Real { r, blocks, q: u } => {
@@ -263,7 +269,11 @@ impl BalancedSchur {
                 let singular_pair = |(li, lj)| singular(li, lj, Kind::Continuous);
                 let y = if transposed {
                     // J M J (reversal of rows and columns) reverses the column-major vector
-                    let rf: Vec<f64> = (0..n * n).map(|k| r[rev(k / n) + rev(k % n) * n]).collect();
+                    // column j of J R' J is row rev(j) of R, reversed
+                    let mut rf: Vec<f64> = Vec::with_capacity(n * n);
+                    for j in 0..n {
+                        rf.extend((0..n).map(|i| r[rev(j) + rev(i) * n]));
+                    }
                     let bf: Vec<(usize, usize)> = blocks.iter().rev().map(|&(k0, s)| (n - k0 - s, s)).collect();
                     cv.reverse();
                     let mut yf = quasi_lyap::solve(n, &rf, &bf, &cv, tol).map_err(singular_pair)?;
@@ -275,7 +285,12 @@ impl BalancedSchur {
                 mm(&mut t1, u.as_ref(), MatRef::from_column_major_slice(&y, n, n));
                 mm(&mut cv, MatRef::from_column_major_slice(&t1, n, n), u.transpose());
                 // symmetric part, scaled back
-                Mat::from_fn(n, n, |i, j| 0.5 * (cv[i + j * n] + cv[j + i * n]) * w(i, j))
+                mat_by_cols(n, n, |j, col| {
+                    let (cj, rj) = (&cv[j * n..(j + 1) * n], cv[j..].iter().step_by(n));
+                    for (i, ((x, cij), cji)) in col.iter_mut().zip(cj).zip(rj).enumerate() {
+                        *x = 0.5 * (cij + cji) * w(i, j);
+                    }
+                })
             }
             Form::Complex(schur) => {
                 let (t, u) = (&schur.t, &schur.z);
@@ -439,7 +454,11 @@ fn residual(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: MatRef<'_, f64>, kind: Ki
         // X is symmetric: X A' = (A X)'
         Kind::Continuous => {
             let ax = a * x;
-            (Mat::from_fn(q.nrows(), q.ncols(), |i, j| ax[(i, j)] + ax[(j, i)] + q[(i, j)]), 2.0 * na * nx + nq)
+            let r = mat_by_cols(q.nrows(), q.ncols(), |j, col| {
+                let (axj, axr, qj) = (ax.col(j).iter(), ax.transpose().col(j).iter(), q.col(j).iter());
+                col.iter_mut().zip(axj).zip(axr).zip(qj).for_each(|(((x, aij), aji), qij)| *x = aij + aji + qij)
+            });
+            (r, 2.0 * na * nx + nq)
         }
         Kind::Discrete => (a * x * a.transpose() - x + q, (na * na + 1.0) * nx + nq),
     };
