@@ -11,8 +11,16 @@ pub fn mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
     let v = a.as_array();
     let (rows, cols) = v.dim();
     match v.as_slice() {
-        // C-contiguous (the usual case): plain row-major indexing
-        Some(s) => Mat::from_fn(rows, cols, |i, j| s[i * cols + j]),
+        // C-contiguous (the usual case): column j is every cols-th entry
+        // from j, written down the (contiguous) faer column
+        Some(s) => {
+            let mut m = Mat::<f64>::zeros(rows, cols);
+            for j in 0..cols {
+                let src = s.get(j..).unwrap_or(&[]).iter().step_by(cols);
+                m.col_mut(j).iter_mut().zip(src).for_each(|(x, v)| *x = *v);
+            }
+            m
+        }
         None => Mat::from_fn(rows, cols, |i, j| v[[i, j]]),
     }
 }

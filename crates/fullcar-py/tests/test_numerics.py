@@ -167,3 +167,32 @@ def test_ctrb_obsv_gram():
     assert np.allclose(fullcar.obsv(sys.A, sys.C), control.obsv(sys.A, sys.C))
     wc = fullcar.gram(sys, "c")
     assert rel(wc, control.gram(sys.to_control(), "c")) < 1e-9
+
+
+def test_numpy_to_core_conversion_keeps_every_entry(rng):
+    """The C-contiguous fast path of the binding's array conversion (column
+    by column from the row-major buffer) against numpy's own products, for
+    wide, tall, single-column and Fortran-ordered (the general path) inputs."""
+    from fullcar import _fullcar
+    for n, m in [(3, 5), (5, 2), (4, 1), (1, 3)]:
+        A = rng.standard_normal((n, n))
+        B = rng.standard_normal((n, m))
+        want = np.hstack([np.linalg.matrix_power(A, k) @ B for k in range(n)])
+        for a, b in [(A, B), (np.asfortranarray(A), np.asfortranarray(B))]:
+            got = _fullcar.ctrb(a, b)
+            assert got.shape == (n, n * m)
+            assert np.max(np.abs(got - want)) <= 1e-12 * max(1.0, np.max(np.abs(want)))
+
+
+def test_balred_state_names_are_fresh_per_result():
+    """The reduced state names (formatted once and sliced) are xr0.. of the
+    result's own length, and editing one result's names leaves the next."""
+    sys = fullcar.model().select(outputs=["heave", "pitch", "roll"])
+    r6 = fullcar.balred(sys, 6)
+    assert r6.state_names == [f"xr{i}" for i in range(6)]
+    r6.state_names[0] = "edited"
+    r6.state_names.append("extra")
+    r4, r9 = fullcar.balred(sys, 4), fullcar.balred(sys, 9)
+    assert r4.state_names == [f"xr{i}" for i in range(4)]
+    assert r9.state_names == [f"xr{i}" for i in range(9)]
+    assert r4.input_names == sys.input_names and r4.output_names == ["heave", "pitch", "roll"]

@@ -136,3 +136,27 @@ pub(crate) fn continuous(sys: &super::StateSpace) -> Result<()> {
 pub(crate) fn select_rows(m: MatRef<'_, f64>, rows: &[usize]) -> Mat<f64> {
     Mat::from_fn(rows.len(), m.ncols(), |i, j| m[(rows[i], j)])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Column `j` of [`mat_by_cols`] is what the fill wrote for `j`, in
+    /// every row (rectangular, both orientations, and empty shapes); the
+    /// reference is indexed entry by entry.
+    #[test]
+    fn mat_by_cols_places_each_column() {
+        for (rows, cols) in [(3, 5), (5, 3), (1, 1), (0, 4), (4, 0)] {
+            let m = mat_by_cols(rows, cols, |j, col| {
+                assert_eq!(col.len(), rows);
+                col.iter_mut().enumerate().for_each(|(i, x)| *x = (i + 10 * j) as f64);
+            });
+            assert_eq!((m.nrows(), m.ncols()), (rows, cols));
+            for j in 0..cols {
+                for i in 0..rows {
+                    assert_eq!(m[(i, j)], (i + 10 * j) as f64, "({i}, {j}) of {rows} x {cols}");
+                }
+            }
+        }
+    }
+}

@@ -247,11 +247,13 @@ impl BalancedSchur {
         // A' X + X A + Q = 0: X = D^-1 Y D^-1, Q~ = D Q D, equation in R', R;
         // with the reversal J, J R' J is upper quasi-triangular and the
         // equation for J W J (W = Q' Y Q) has the first form.
-        let w = |i: usize, j: usize| if transposed { 1.0 / (d[i] * d[j]) } else { d[i] * d[j] };
+        let w_of = |di: f64, dj: f64| if transposed { 1.0 / (di * dj) } else { di * dj };
+        let w = |i: usize, j: usize| w_of(d[i], d[j]);
         // the symmetric part of Q (the solution is then symmetric, computed by halves)
         let qb = mat_by_cols(n, n, |j, col| {
-            for (i, ((x, qij), qji)) in col.iter_mut().zip(q.col(j).iter()).zip(q.transpose().col(j).iter()).enumerate() {
-                *x = 0.5 * (qij + qji) / w(i, j);
+            let (qj, qr) = (q.col(j).iter(), q.transpose().col(j).iter());
+            for (((x, qij), qji), di) in col.iter_mut().zip(qj).zip(qr).zip(d) {
+                *x = 0.5 * (qij + qji) / w_of(*di, d[j]);
             }
         });
         let rev = |i: usize| n - 1 - i;
@@ -287,8 +289,8 @@ impl BalancedSchur {
                 // symmetric part, scaled back
                 mat_by_cols(n, n, |j, col| {
                     let (cj, rj) = (&cv[j * n..(j + 1) * n], cv[j..].iter().step_by(n));
-                    for (i, ((x, cij), cji)) in col.iter_mut().zip(cj).zip(rj).enumerate() {
-                        *x = 0.5 * (cij + cji) * w(i, j);
+                    for (((x, cij), cji), di) in col.iter_mut().zip(cj).zip(rj).zip(d) {
+                        *x = 0.5 * (cij + cji) * w_of(*di, d[j]);
                     }
                 })
             }

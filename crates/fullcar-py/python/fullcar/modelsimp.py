@@ -41,6 +41,17 @@ class BalredResult:
     """Unstable states kept exactly."""
 
 
+_XR: list[str] = []
+
+
+def _reduced_names(k: int) -> list[str]:
+    """``["xr0", ..., f"xr{k-1}"]`` (formatted once, then sliced: the names
+    cost a visible part of a small reduction)."""
+    while len(_XR) < k:
+        _XR.append(f"xr{len(_XR)}")
+    return _XR[:k]
+
+
 def balred(sys, orders: int, method: str = "truncate", return_info: bool = False):
     """Balanced reduction to ``orders`` states (``method="truncate"`` or ``"matchdc"``).
 
@@ -59,7 +70,7 @@ def balred(sys, orders: int, method: str = "truncate", return_info: bool = False
     if isinstance(orders, (list, tuple, np.ndarray)):
         return [balred(s, o, method, return_info) for o in orders]
     (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), integer(orders, "orders"), method)
-    r = StateSpace._from_core(a, b, c, d, [f"xr{i}" for i in range(a.shape[0])], s.input_names, s.output_names)
+    r = StateSpace._from_core(a, b, c, d, _reduced_names(a.shape[0]), s.input_names, s.output_names)
     return (r, BalredResult(hsv, bound, tl, tr, nu)) if return_info else r
 
 
