@@ -42,17 +42,25 @@ pub fn to_py<'py>(py: Python<'py>, m: &Mat<f64>) -> Bound<'py, PyArray2<f64>> {
     const TILE: usize = 32;
     let (rows, cols) = (m.nrows(), m.ncols());
     let mut out = vec![0.0; rows * cols];
-    for j0 in (0..cols).step_by(TILE) {
-        let j1 = (j0 + TILE).min(cols);
-        for i0 in (0..rows).step_by(TILE) {
-            let i1 = (i0 + TILE).min(rows);
-            for j in j0..j1 {
-                let col = m.col(j).try_as_col_major().map(|c| c.as_slice());
-                for i in i0..i1 {
-                    out[i * cols + j] = match col {
-                        Some(c) => c[i],
-                        None => m[(i, j)],
-                    };
+    if rows * cols <= TILE * TILE {
+        // small (in cache anyway): column by column, every cols-th entry from j
+        for j in 0..cols {
+            let dst = out.get_mut(j..).unwrap_or(&mut []).iter_mut().step_by(cols);
+            dst.zip(m.col(j).iter()).for_each(|(o, x)| *o = *x);
+        }
+    } else {
+        for j0 in (0..cols).step_by(TILE) {
+            let j1 = (j0 + TILE).min(cols);
+            for i0 in (0..rows).step_by(TILE) {
+                let i1 = (i0 + TILE).min(rows);
+                for j in j0..j1 {
+                    let col = m.col(j).try_as_col_major().map(|c| c.as_slice());
+                    for i in i0..i1 {
+                        out[i * cols + j] = match col {
+                            Some(c) => c[i],
+                            None => m[(i, j)],
+                        };
+                    }
                 }
             }
         }

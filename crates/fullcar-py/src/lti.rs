@@ -113,9 +113,12 @@ fn hsvd<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>) ->
     Ok(vec_to_py(py, h))
 }
 
-/// Balanced reduction: ((A, B, C, D), hsv, error_bound, T_left, T_right, n_unstable).
+/// Balanced reduction: ((A, B, C, D), hsv, error_bound, T_left, T_right,
+/// n_unstable); hsv, T_left and T_right are None unless `info` (numpy
+/// arrays a plain reduction would discard).
 #[pyfunction]
-#[allow(clippy::type_complexity)]
+#[pyo3(signature = (a, b, c, d, order, method, info=true))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn balred<'py>(
     py: Python<'py>,
     a: A2<'py>,
@@ -124,7 +127,8 @@ fn balred<'py>(
     d: A2<'py>,
     order: usize,
     method: &str,
-) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyArray1<f64>>, f64, Out2<'py>, Out2<'py>, usize)> {
+    info: bool,
+) -> PyResult<(Bound<'py, PyTuple>, Option<Bound<'py, PyArray1<f64>>>, f64, Option<Out2<'py>>, Option<Out2<'py>>, usize)> {
     let m = match method {
         "truncate" => BalredMethod::Truncate,
         "matchdc" => BalredMethod::MatchDc,
@@ -132,7 +136,12 @@ fn balred<'py>(
     };
     let sys = guarded(|| ss_unnamed(&a, &b, &c, &d))?;
     let r = detached(py, || lti::balred(&sys, ReductionOrder::Order(order), m))?;
-    Ok((ss_tuple(py, &r.sys)?, vec_to_py(py, r.hsv), r.error_bound, to_py(py, &r.t_left), to_py(py, &r.t_right), r.n_unstable))
+    let (hsv, tl, tr) = if info {
+        (Some(vec_to_py(py, r.hsv)), Some(to_py(py, &r.t_left)), Some(to_py(py, &r.t_right)))
+    } else {
+        (None, None, None)
+    };
+    Ok((ss_tuple(py, &r.sys)?, hsv, r.error_bound, tl, tr, r.n_unstable))
 }
 
 /// Minimal realisation: ((A, B, C, D), tol_used, removed_uncontrollable, removed_unobservable).

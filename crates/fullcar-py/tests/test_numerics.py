@@ -196,3 +196,23 @@ def test_balred_state_names_are_fresh_per_result():
     assert r4.state_names == [f"xr{i}" for i in range(4)]
     assert r9.state_names == [f"xr{i}" for i in range(9)]
     assert r4.input_names == sys.input_names and r4.output_names == ["heave", "pitch", "roll"]
+
+
+def test_balred_without_info_is_the_same_reduction():
+    """A plain ``balred`` asks the binding not to convert the HSVs and the
+    projections: the reduced system is bit-for-bit the one returned with
+    them, and the raw binding returns None exactly for those three."""
+    from fullcar import _fullcar
+    sys = fullcar.model()
+    for method in ("truncate", "matchdc"):
+        plain = fullcar.balred(sys, 9, method)
+        full, info = fullcar.balred(sys, 9, method, return_info=True)
+        for x, y in zip(plain._abcd(), full._abcd()):
+            assert np.array_equal(x, y)
+        assert info.hsv.shape == (14,) and info.t_left.shape == (9, 14) and info.t_right.shape == (14, 9)
+        assert np.max(np.abs(info.t_left @ info.t_right - np.eye(9))) < 1e-10
+        # the C-ordered small-matrix copy back: T_left A T_right is the reduced A
+        assert np.max(np.abs(info.t_left @ sys.A @ info.t_right - full.A)) < 1e-9 * np.max(np.abs(full.A))
+        raw = _fullcar.balred(*sys._abcd(), 9, method, False)
+        assert raw[1] is None and raw[3] is None and raw[4] is None
+        assert raw[2] == info.error_bound and raw[5] == info.n_unstable == 0

@@ -69,9 +69,10 @@ def balred(sys, orders: int, method: str = "truncate", return_info: bool = False
     s = as_ss(sys)
     if isinstance(orders, (list, tuple, np.ndarray)):
         return [balred(s, o, method, return_info) for o in orders]
-    (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), integer(orders, "orders"), method)
+    info = bool(return_info)  # without it the core's HSVs and projections are not converted
+    (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), integer(orders, "orders"), method, info)
     r = StateSpace._from_core(a, b, c, d, _reduced_names(a.shape[0]), s.input_names, s.output_names)
-    return (r, BalredResult(hsv, bound, tl, tr, nu)) if return_info else r
+    return (r, BalredResult(hsv, bound, tl, tr, nu)) if info else r
 
 
 def minreal(sys, tol: float | None = None, return_info: bool = False):
