@@ -6,7 +6,7 @@ use faer::{Mat, MatRef, Side};
 
 /// Fails unless every entry of `m` is finite; `name` appears in the error.
 pub fn finite(name: &str, m: MatRef<'_, f64>) -> Result<()> {
-    if m.is_all_finite() {
+    if all_finite(m) {
         return Ok(());
     }
     for j in 0..m.ncols() {
@@ -17,6 +17,29 @@ pub fn finite(name: &str, m: MatRef<'_, f64>) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Whether every entry of `m` is finite. `x - x` is exactly `0` for a
+/// finite `x` and NaN for an infinite or NaN one, and NaN survives any sum:
+/// four running sums of `x - x` per contiguous column (a loop the compiler
+/// vectorises; faer's `is_all_finite` tests entry by entry), else the
+/// entry-wise test.
+pub(crate) fn all_finite(m: MatRef<'_, f64>) -> bool {
+    (0..m.ncols()).all(|j| match m.col(j).try_as_col_major() {
+        Some(c) => {
+            let s = c.as_slice();
+            let chunks = s.chunks_exact(4);
+            let tail: f64 = chunks.remainder().iter().map(|x| x - x).sum();
+            let mut acc = [0.0f64; 4];
+            for ch in chunks {
+                for (a, x) in acc.iter_mut().zip(ch) {
+                    *a += x - x;
+                }
+            }
+            acc[0] + acc[1] + acc[2] + acc[3] + tail == 0.0
+        }
+        None => m.col(j).iter().all(|x| x.is_finite()),
+    })
 }
 
 /// Fails unless `m` is `rows x cols`.
@@ -133,6 +156,29 @@ pub fn positive_definite(name: &str, m: MatRef<'_, f64>, tol: f64) -> Result<()>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`all_finite`] against `f64::is_finite` entry by entry: one bad
+    /// entry (NaN, +-inf) at every position of column lengths that exercise
+    /// the 4-wide sums and their remainder, huge, tiny and signed-zero
+    /// finite entries, and a transposed (non-contiguous) view.
+    #[test]
+    fn all_finite_finds_every_bad_entry() {
+        for rows in [1, 3, 4, 5, 8, 14, 49] {
+            let base = Mat::from_fn(rows, 3, |i, j| [1e308, -1e308, 5e-324, -0.0, 1.5][(i + j) % 5]);
+            assert!(all_finite(base.as_ref()) && all_finite(base.transpose()));
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for (i, j) in (0..rows).flat_map(|i| (0..3).map(move |j| (i, j))) {
+                    let mut m = base.clone();
+                    m[(i, j)] = bad;
+                    assert!(!all_finite(m.as_ref()), "{bad} at ({i}, {j}) of {rows} x 3");
+                    assert!(!all_finite(m.transpose()), "{bad} at ({j}, {i}) of the transpose");
+                    let e = finite("M", m.as_ref()).unwrap_err();
+                    assert!(e.to_string().contains(&format!("M[{i}, {j}]")), "{e}");
+                }
+            }
+        }
+        assert!(all_finite(Mat::<f64>::zeros(0, 3).as_ref()) && all_finite(Mat::<f64>::zeros(3, 0).as_ref()));
+    }
 
     /// The Cholesky shortcut and the eigenvalue test give the documented
     /// verdict on both sides of the tolerance (`tol = 1e-10`, `||m|| = 1`):
