@@ -30,8 +30,13 @@ pub fn balance(m: MatRef<'_, f64>) -> Vec<f64> {
     for _sweep in 0..100 {
         let mut done = true;
         for i in 0..n {
-            let c: f64 = (0..n).filter(|&j| j != i).map(|j| w[(j, i)]).sum();
-            let r: f64 = (0..n).filter(|&j| j != i).map(|j| w[(i, j)]).sum();
+            // both sums in one loop (two independent chains; the order of
+            // each sum, hence every bit of the result, is unchanged)
+            let (mut c, mut r) = (0.0f64, 0.0f64);
+            for j in (0..n).filter(|&j| j != i) {
+                c += w[(j, i)];
+                r += w[(i, j)];
+            }
             if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
                 continue;
             }

@@ -109,7 +109,7 @@ pub fn care_schur(
 
 /// The validated problem and its symplectically scaled twin.
 fn problems(p: Problem) -> Result<(Care, Care)> {
-    let ps = p.scaled()?;
+    let ps = p.scaled();
     Ok((Care(p), Care(ps)))
 }
 
@@ -254,6 +254,12 @@ const PIVOT_TOL: f64 = 1e-12;
 /// `H`, `A_g` or `V` is numerically singular or doubling does not converge
 /// within `max_steps`.
 fn cayley_doubling(p: &Problem, max_steps: usize) -> Result<Mat<f64>> {
+    let (e0, g0, h0) = cayley(p)?;
+    doubling(e0.as_ref(), g0.as_ref(), h0.as_ref(), max_steps, DOUBLING_TOL)
+}
+
+/// The Cayley-transformed symplectic triple `(E0, G0, H0)` of [`cayley_doubling`].
+fn cayley(p: &Problem) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
     let n = p.a.nrows();
     let refused = |what: &str| Error::Numerical(format!("CARE doubling refused: {what} is numerically singular"));
     let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref());
@@ -274,14 +280,15 @@ fn cayley_doubling(p: &Problem, max_steps: usize) -> Result<Mat<f64>> {
         return Err(refused("the Cayley matrix V"));
     }
     let two_g = 2.0 * gamma;
-    let vi = lu_v.solve(Mat::<f64>::identity(n, n));
-    let e0 = Mat::from_fn(n, n, |i, j| two_g * vi[(i, j)] + if i == j { 1.0 } else { 0.0 });
-    let m = lu_v.solve(agi_g.transpose()); // V^-1 G A_g^-T = (A_g^-1 G V^-T)'
-    let g0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * m[(j, i)]).as_ref());
+    // [V^-1, V^-1 G A_g^-T] by one solve; V^-1 G A_g^-T = (A_g^-1 G V^-T)'
+    let rhs = Mat::from_fn(n, 2 * n, |i, j| if j < n { if i == j { 1.0 } else { 0.0 } } else { agi_g[(j - n, i)] });
+    let vm = lu_v.solve(rhs);
+    let e0 = Mat::from_fn(n, n, |i, j| two_g * vm[(i, j)] + if i == j { 1.0 } else { 0.0 });
+    let g0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * vm[(j, n + i)]).as_ref());
     let qa = lu_a.solve_transpose(&p.q_n); // A_g^-T Q_N = (Q_N A_g^-1)'
     let h0 = lu_v.solve_transpose(qa.transpose()); // V^-T Q_N A_g^-1
     let h0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * h0[(i, j)]).as_ref());
-    doubling(e0.as_ref(), g0.as_ref(), h0.as_ref(), max_steps, DOUBLING_TOL)
+    Ok((e0, g0, h0))
 }
 
 /// `ln |det m|` by LU, `None` if `m` is numerically singular.
@@ -315,7 +322,7 @@ mod tests {
         let b = mat![[0.0], [1.0]];
         let q = Mat::<f64>::identity(2, 2);
         let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None).unwrap();
-        let p = p.scaled().unwrap();
+        let p = p.scaled();
         assert!(cayley_doubling(&p, 2).is_err());
         let x = cayley_doubling(&p, MAX_DOUBLING).unwrap();
         let xs = schur_method(&p).unwrap();

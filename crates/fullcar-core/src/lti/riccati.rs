@@ -168,17 +168,27 @@ impl Problem {
 
     /// The problem in the scaled state `x = D x~` (`D = diag(d)`):
     /// `A~ = D^-1 A D`, `B~ = D^-1 B`, `Q~ = D Q D`, `N~ = D N`; its own
-    /// scaling is the identity.
-    pub fn scaled(&self) -> Result<Self> {
+    /// scaling is the identity. The derived matrices are scaled the same
+    /// way (`A_N~ = D^-1 A_N D`, `Q_N~ = D Q_N D`, `G~ = D^-1 G D^-1`, `R`
+    /// and its factor unchanged): `d` holds powers of 2, so this gives the
+    /// same bits as recomputing them from the scaled inputs (barring
+    /// under- or overflow), without a second factorisation.
+    pub fn scaled(&self) -> Self {
         let (d, nx, nu) = (&self.d, self.a.nrows(), self.b.ncols());
-        Self::assemble(
-            Mat::from_fn(nx, nx, |i, j| self.a[(i, j)] * d[j] / d[i]),
-            Mat::from_fn(nx, nu, |i, j| self.b[(i, j)] / d[i]),
-            Mat::from_fn(nx, nx, |i, j| self.q[(i, j)] * d[i] * d[j]),
-            self.r.clone(),
-            Mat::from_fn(nx, nu, |i, j| self.n[(i, j)] * d[i]),
-            Some(vec![1.0; nx]),
-        )
+        let similar = |m: &Mat<f64>| Mat::from_fn(nx, nx, |i, j| m[(i, j)] * d[j] / d[i]);
+        let congruent = |m: &Mat<f64>| Mat::from_fn(nx, nx, |i, j| m[(i, j)] * d[i] * d[j]);
+        Problem {
+            a: similar(&self.a),
+            b: Mat::from_fn(nx, nu, |i, j| self.b[(i, j)] / d[i]),
+            q: congruent(&self.q),
+            r: self.r.clone(),
+            n: Mat::from_fn(nx, nu, |i, j| self.n[(i, j)] * d[i]),
+            a_n: similar(&self.a_n),
+            q_n: congruent(&self.q_n),
+            g: Mat::from_fn(nx, nx, |i, j| self.g[(i, j)] / d[i] / d[j]),
+            d: vec![1.0; nx],
+            r_llt: self.r_llt.clone(),
+        }
     }
 
     /// `R^-1 m`.
@@ -389,14 +399,18 @@ pub(crate) fn solve<E: Equation>(
 /// Largest eigenvalue of a symmetric PSD matrix (its 2-norm), by power
 /// iteration with the Rayleigh quotient (relative accuracy about 1e-6,
 /// always a lower bound; an estimate is all the condition number needs),
-/// the symmetric eigensolver if it does not settle.
-fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
+/// the symmetric eigensolver if it does not settle. The start vector comes
+/// from [`squared_start`], which makes a few iterations enough even when
+/// the largest eigenvalues are close.
+pub(crate) fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
     let h = check::symmetrize(h);
     let n = h.nrows();
-    // start: the column of the largest diagonal entry (its Rayleigh
-    // quotient is already >= ||H||_2 / n for a PSD H)
-    let k = (0..n).fold(0, |k, i| if h[(i, i)] > h[(k, k)] { i } else { k });
-    let mut v: Vec<f64> = (0..n).map(|i| h[(i, k)]).collect();
+    let hv: Vec<f64> = (0..n * n).map(|k| h[(k % n, k / n)]).collect(); // column-major
+    let col = |m: &Mat<f64>, j: usize| (0..n).map(|i| m[(i, j)]).collect::<Vec<f64>>();
+    let mut v = match squared_start(h.as_ref()) {
+        Some(m) => col(&m, largest_diagonal(m.as_ref())),
+        None => col(&h, largest_diagonal(h.as_ref())),
+    };
     let mut w = vec![0.0; n];
     let mut lam = 0.0f64;
     for _ in 0..200 {
@@ -405,8 +419,10 @@ fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
             break;
         }
         v.iter_mut().for_each(|x| *x /= nv);
-        for (i, wi) in w.iter_mut().enumerate() {
-            *wi = (0..n).map(|j| h[(i, j)] * v[j]).sum();
+        // w = H v as a sum of columns (contiguous, vectorised)
+        w.iter_mut().for_each(|x| *x = 0.0);
+        for (hj, vj) in hv.chunks_exact(n).zip(&v) {
+            w.iter_mut().zip(hj).for_each(|(wi, hij)| *wi += hij * vj);
         }
         let l1: f64 = v.iter().zip(&w).map(|(a, b)| a * b).sum();
         std::mem::swap(&mut v, &mut w);
@@ -421,7 +437,102 @@ fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
     Ok(ev.iter().fold(0.0f64, |m, v| m.max(v.abs())))
 }
 
+/// Number of squarings in [`squared_start`].
+const SQUARINGS: usize = 6;
+
+/// `H^(2^SQUARINGS)` of a symmetric PSD `h`, normalised at every step (its
+/// columns are dominated by the eigenvectors of the largest eigenvalue: the
+/// eigenvalue ratios are raised to the power 64), or `None` if a norm
+/// vanishes or is not finite (e.g. `h = 0`).
+fn squared_start(h: MatRef<'_, f64>) -> Option<Mat<f64>> {
+    let n = h.nrows();
+    let normalise = |m: &mut Mat<f64>| {
+        let s = fro(m.as_ref());
+        let ok = s > 0.0 && s.is_finite();
+        if ok {
+            *m *= faer::Scale(1.0 / s);
+        }
+        ok
+    };
+    let mut m = h.to_owned();
+    let mut sq = Mat::<f64>::zeros(n, n);
+    if !normalise(&mut m) {
+        return None;
+    }
+    for _ in 0..SQUARINGS {
+        faer::linalg::matmul::matmul(sq.as_mut(), faer::Accum::Replace, m.as_ref(), m.as_ref(), 1.0, faer::Par::Seq);
+        if !normalise(&mut sq) {
+            return None;
+        }
+        std::mem::swap(&mut m, &mut sq);
+    }
+    Some(m)
+}
+
+/// Index of the largest diagonal entry (the first of equal ones; its
+/// column's Rayleigh quotient is at least `||H||_2 / n` for a PSD `H`).
+fn largest_diagonal(h: MatRef<'_, f64>) -> usize {
+    (0..h.nrows()).fold(0, |k, i| if h[(i, i)] > h[(k, k)] { i } else { k })
+}
+
 /// `num / den`, or `num` when `den` is 0.
 pub(crate) fn ratio(num: f64, den: f64) -> f64 {
     if den > 0.0 { num / den } else { num }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    /// `||H||_2` of PSD matrices with known spectra (orthogonal similarity of
+    /// a diagonal, so the exact value is the largest diagonal entry): a
+    /// lower bound within 1e-6, also with nearly equal largest eigenvalues
+    /// and a start column (largest diagonal) far from the top eigenvector.
+    #[test]
+    fn norm2_sym_against_known_spectra() {
+        let n = 14;
+        // orthogonal Q from the Householder reflector I - 2 u u' / u'u
+        let u: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64 * 0.7).sin()).collect();
+        let uu: f64 = u.iter().map(|x| x * x).sum();
+        let q = Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - 2.0 * u[i] * u[j] / uu);
+        for spectrum in [
+            (0..n).map(|i| 1.0 / (1.0 + i as f64)).collect::<Vec<_>>(),
+            (0..n).map(|i| if i < 2 { 1.0 - 1e-2 * i as f64 } else { 0.9 }).collect(),
+            (0..n).map(|i| if i < 2 { 1.0 - 1e-4 * i as f64 } else { 0.9 }).collect(),
+            (0..n).map(|i| if i == n - 1 { 3.0e7 } else { 1e-3 * i as f64 }).collect(),
+        ] {
+            let d = Mat::from_fn(n, n, |i, j| if i == j { spectrum[i] } else { 0.0 });
+            let h = &q * &d * q.transpose();
+            let exact = spectrum.iter().copied().fold(0.0, f64::max);
+            let est = norm2_sym(h.as_ref()).unwrap();
+            // within 1e-6, or within the gap to the second eigenvalue if that is smaller
+            let gap = exact - spectrum.iter().copied().filter(|&l| l < exact).fold(0.0, f64::max);
+            let tol = (1e-6 * exact).max(0.1 * gap.min(1e-4 * exact));
+            assert!(est <= exact * (1.0 + 1e-12) && est >= exact - tol, "{est} vs {exact}");
+        }
+        assert_eq!(norm2_sym(Mat::<f64>::zeros(3, 3).as_ref()).unwrap(), 0.0);
+        assert!((norm2_sym(mat![[2.0, 1.0], [1.0, 2.0]].as_ref()).unwrap() - 3.0).abs() < 1e-6);
+    }
+
+    /// The scaled problem's derived matrices are exactly those recomputed
+    /// from the scaled inputs (power-of-2 scaling commutes with the products).
+    #[test]
+    fn scaled_problem_equals_recomputed() {
+        let a = mat![[0.0, 1.0, 0.0], [-1e4, -3.0, 2e3], [5.0, 0.0, -1e-2]];
+        let b = mat![[0.0, 1.0], [1e3, 0.0], [0.0, 4e-2]];
+        let q = mat![[1e6, 0.0, 1.0], [0.0, 1e-2, 0.0], [1.0, 0.0, 3.0]];
+        let r = mat![[2.0, 0.5], [0.5, 1.0]];
+        let nc = mat![[1.0, 0.0], [0.0, 1e-3], [0.1, 0.0]];
+        let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(nc.as_ref())).unwrap();
+        assert!(p.d.iter().any(|&x| x != 1.0), "test needs a nontrivial scaling: {:?}", p.d);
+        let s = p.scaled();
+        let recomputed = Problem::assemble(s.a.clone(), s.b.clone(), s.q.clone(), s.r.clone(), s.n.clone(), Some(vec![1.0; 3])).unwrap();
+        assert_eq!(s.a_n, recomputed.a_n);
+        assert_eq!(s.q_n, recomputed.q_n);
+        assert_eq!(s.g, recomputed.g);
+        assert_eq!(s.d, recomputed.d);
+        let m = mat![[1.0, 2.0], [3.0, -1.0]];
+        assert_eq!(s.r_solve(m.as_ref()), recomputed.r_solve(m.as_ref()));
+    }
 }
