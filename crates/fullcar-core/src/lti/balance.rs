@@ -25,17 +25,22 @@ use faer::{Mat, MatRef};
 /// column norms. Rows/columns with no off-diagonal entries keep `e_i = 1`.
 pub fn balance(m: MatRef<'_, f64>) -> Vec<f64> {
     let n = m.nrows().min(m.ncols());
-    let mut w = Mat::from_fn(n, n, |i, j| m[(i, j)].abs());
+    // |m| column-major: w[i + j n] = |m_ij| (plain slices in the loops below)
+    let mut w: Vec<f64> = (0..n * n).map(|k| m[(k % n, k / n)].abs()).collect();
     let mut e = vec![1.0f64; n];
     for _sweep in 0..100 {
         let mut done = true;
         for i in 0..n {
-            // both sums in one loop (two independent chains; the order of
-            // each sum, hence every bit of the result, is unchanged)
+            // off-diagonal column and row sums in one loop (two independent
+            // chains), each summed in the order j = 0, 1, ...
             let (mut c, mut r) = (0.0f64, 0.0f64);
-            for j in (0..n).filter(|&j| j != i) {
-                c += w[(j, i)];
-                r += w[(i, j)];
+            for j in 0..i {
+                c += w[j + i * n];
+                r += w[i + j * n];
+            }
+            for j in i + 1..n {
+                c += w[j + i * n];
+                r += w[i + j * n];
             }
             if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
                 continue;
@@ -53,8 +58,8 @@ pub fn balance(m: MatRef<'_, f64>) -> Vec<f64> {
                 done = false;
                 e[i] *= f;
                 for j in 0..n {
-                    w[(i, j)] /= f;
-                    w[(j, i)] *= f;
+                    w[i + j * n] /= f;
+                    w[j + i * n] *= f;
                 }
             }
         }

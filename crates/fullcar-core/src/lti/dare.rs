@@ -259,9 +259,14 @@ fn mul(dst: faer::MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
 /// `m += (d + d') / 2`.
 fn add_symmetrized(m: &mut Mat<f64>, d: &Mat<f64>) {
     let n = m.nrows();
+    // entry (i, j) and (j, i) get the same increment (d_ij + d_ji = d_ji + d_ij)
     for j in 0..n {
-        for i in 0..n {
-            m[(i, j)] += 0.5 * (d[(i, j)] + d[(j, i)]);
+        for i in 0..=j {
+            let s = 0.5 * (d[(i, j)] + d[(j, i)]);
+            m[(i, j)] += s;
+            if i != j {
+                m[(j, i)] += s;
+            }
         }
     }
 }

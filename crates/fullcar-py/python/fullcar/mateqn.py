@@ -8,7 +8,25 @@ from . import _fullcar
 from ._checks import mat
 
 
+def _plain(x) -> bool:
+    """Whether ``x`` is already a C-contiguous 2-D float64 ndarray."""
+    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous
+
+
 def _riccati(fn, A, B, Q, R, S):
+    # Fast path: plain arrays of matching shapes go straight to the engine,
+    # which checks finiteness, symmetry and definiteness itself. Should it
+    # refuse them, the checked path below runs, so that an error is raised
+    # exactly as there (e.g. ValueError naming a NaN input before the engine).
+    if _plain(A) and _plain(B) and _plain(Q):
+        n, m = B.shape
+        if (A.shape == (n, n) and Q.shape == (n, n) and (R is None or (_plain(R) and R.shape == (m, m)))
+                and (S is None or (_plain(S) and S.shape == (n, m)))):
+            try:
+                X, L, G, _res, _cond, _method = fn(A, B, Q, np.eye(m) if R is None else R, S)
+                return X, L, G
+            except _fullcar.FullcarError:
+                pass
     A = mat(A, "A")
     n = A.shape[0]
     B = mat(B, "B", rows=n)
