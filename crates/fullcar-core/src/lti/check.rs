@@ -26,20 +26,23 @@ pub fn finite(name: &str, m: MatRef<'_, f64>) -> Result<()> {
 /// entry-wise test.
 pub(crate) fn all_finite(m: MatRef<'_, f64>) -> bool {
     (0..m.ncols()).all(|j| match m.col(j).try_as_col_major() {
-        Some(c) => {
-            let s = c.as_slice();
-            let chunks = s.chunks_exact(4);
-            let tail: f64 = chunks.remainder().iter().map(|x| x - x).sum();
-            let mut acc = [0.0f64; 4];
-            for ch in chunks {
-                for (a, x) in acc.iter_mut().zip(ch) {
-                    *a += x - x;
-                }
-            }
-            acc[0] + acc[1] + acc[2] + acc[3] + tail == 0.0
-        }
+        Some(c) => slice_all_finite(c.as_slice()),
         None => m.col(j).iter().all(|x| x.is_finite()),
     })
+}
+
+/// [`all_finite`] for a slice (also the simulation loop's divergence test).
+#[inline]
+pub(crate) fn slice_all_finite(s: &[f64]) -> bool {
+    let chunks = s.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().map(|x| x - x).sum();
+    let mut acc = [0.0f64; 4];
+    for ch in chunks {
+        for (a, x) in acc.iter_mut().zip(ch) {
+            *a += x - x;
+        }
+    }
+    acc[0] + acc[1] + acc[2] + acc[3] + tail == 0.0
 }
 
 /// Fails unless `m` is `rows x cols`.

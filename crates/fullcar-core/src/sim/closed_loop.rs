@@ -43,6 +43,7 @@ use super::run::RoadSource;
 use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
+use crate::lti::check::slice_all_finite;
 use crate::lti::{c2d, select_rows, ColMajor, StateSpace};
 
 enum Stepper {
@@ -324,7 +325,7 @@ impl<'a> ClosedLoop<'a> {
         }
         copy_short(&mut self.u_prev, &self.u);
         self.fresh = false;
-        if !all_finite(&self.x) {
+        if !slice_all_finite(&self.x) {
             let i = self.x.iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(Error::Numerical(format!(
                 "simulation diverged at t = {:.4} s: state {} = {}",
@@ -388,23 +389,6 @@ fn assemble(plant: &Plant, canonical: bool, u: &[f64], heights: &[f64; 4], rates
     }
 }
 
-/// Whether every entry is finite, without a branch per entry (`v * 0` is
-/// NaN exactly for an infinite or NaN `v`).
-#[inline]
-fn all_finite(x: &[f64]) -> bool {
-    let mut acc = [0.0; 4];
-    let mut chunks = x.chunks_exact(4);
-    for c in &mut chunks {
-        for (a, v) in acc.iter_mut().zip(c) {
-            *a += v * 0.0;
-        }
-    }
-    for (a, v) in acc.iter_mut().zip(chunks.remainder()) {
-        *a += v * 0.0;
-    }
-    acc.iter().sum::<f64>() == 0.0
-}
-
 fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result<()> {
     let a = controller.closed_loop_a(plant).unwrap_or_else(|| plant.sys.a.clone());
     let probe = StateSpace::new(a, faer::Mat::zeros(plant.sys.nx(), 0), faer::Mat::zeros(0, plant.sys.nx()), faer::Mat::zeros(0, 0))?;
@@ -423,24 +407,4 @@ fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::all_finite;
-
-    #[test]
-    fn all_finite_finds_every_non_finite_entry() {
-        for n in [0, 1, 3, 4, 5, 14, 18, 22] {
-            let x: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { f64::MAX } else { -1e-300 * i as f64 }).collect();
-            assert!(all_finite(&x), "n = {n}");
-            for i in 0..n {
-                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
-                    let mut y = x.clone();
-                    y[i] = bad;
-                    assert!(!all_finite(&y), "n = {n}, entry {i} = {bad}");
-                }
-            }
-        }
-    }
 }
