@@ -392,6 +392,23 @@ fn block_sampled_road_gives_the_step_by_step_loops_bits() {
                 assert_eq!(got.commands[c][step], u[c], "road {which}, command {c}, step {step}");
             }
             nonzero += usize::from(u.iter().any(|v| *v != 0.0));
+            // Every output, summed as the log sums it (ascending, states
+            // first, zero coefficients skipped): the states agree too.
+            let (x, w) = (cl.state(), cl.inputs());
+            for (i, series) in got.outputs.iter().enumerate() {
+                let mut y = 0.0;
+                for (j, xj) in x.iter().enumerate() {
+                    if p.sys.c[(i, j)] != 0.0 {
+                        y += p.sys.c[(i, j)] * xj;
+                    }
+                }
+                for (j, wj) in w.iter().enumerate() {
+                    if p.sys.d[(i, j)] != 0.0 {
+                        y += p.sys.d[(i, j)] * wj;
+                    }
+                }
+                assert_eq!(series[step], y, "road {which}, output {i}, step {step}");
+            }
             if step < steps {
                 cl.advance(t, road).unwrap();
             }

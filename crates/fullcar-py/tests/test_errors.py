@@ -39,6 +39,42 @@ def test_bad_input_raises_value_error(call, msg):
         call()
 
 
+def _f(x):
+    return np.array(x, dtype=float)
+
+
+# The same bad inputs as plain float64 arrays (care's fast path hands those to
+# the engine first): the same exception and message as the list forms above.
+@pytest.mark.parametrize("fn", [fullcar.care, fullcar.dare])
+@pytest.mark.parametrize("args,kwargs,msg", [
+    ((_f([[np.nan, 0], [0, 1]]), np.ones((2, 1)), np.eye(2), _f([[1]])), {}, "A contains NaN"),
+    ((np.eye(2), np.ones((2, 1)), _f([[1, 2], [0, 1]]), _f([[1]])), {}, "symmetric"),
+    ((-np.eye(2), np.ones((2, 1)), np.eye(2), _f([[-1]])), {}, "positive definite"),
+    ((-np.eye(2), np.ones((2, 1)), np.eye(2), _f([[1]])), {"S": np.ones((2, 2))}, "S must have 1 columns"),
+    ((-np.eye(2), np.ones((2, 1)), np.eye(2), _f([[1]])), {"S": _f([[np.inf], [0]])}, "S contains NaN or infinity"),
+    ((_f([[1.5, 1], [0, 1.2]]), np.zeros((2, 1)), np.eye(2), _f([[1]])), {}, "stabilisable"),
+])
+def test_plain_float_arrays_fail_as_the_checked_path_does(fn, args, kwargs, msg):
+    with pytest.raises(ValueError, match=msg):
+        fn(*args, **kwargs)
+    # The checked path (Fortran-ordered copies are not plain): the same error.
+    with pytest.raises(ValueError, match=msg):
+        fn(*(np.asfortranarray(a) for a in args), **{k: np.asfortranarray(v) for k, v in kwargs.items()})
+
+
+def test_plain_float_arrays_give_the_checked_paths_solution():
+    rng = np.random.default_rng(7)
+    A = rng.standard_normal((5, 5)) - 3 * np.eye(5)
+    B = rng.standard_normal((5, 2))
+    Q, R, S = np.eye(5), np.eye(2) * 2.0, 0.1 * rng.standard_normal((5, 2))
+    for fn in (fullcar.care, fullcar.dare):
+        A_ = 0.3 * A if fn is fullcar.dare else A
+        fast = fn(A_, B, Q, R, S)
+        checked = fn(*(np.asfortranarray(m) for m in (A_, B, Q, R, S)))
+        for f, c in zip(fast, checked):
+            np.testing.assert_array_equal(f, c)
+
+
 @pytest.mark.parametrize("bad", ["text", [["a"]], np.array([[1 + 1j]]), None, object()])
 def test_wrong_dtypes_raise_type_error(bad):
     with pytest.raises((TypeError, ValueError)):

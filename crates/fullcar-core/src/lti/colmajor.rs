@@ -7,9 +7,10 @@
 //! (summed at the end), which halves the dependent chain of additions per
 //! entry; larger matrices accumulate in `y` column by column. The order of
 //! every sum is fixed, so a given input gives the same bits on every target. On
-//! x86-64 CPUs with AVX the same code runs 4 lanes wide (chosen once per
-//! matrix at run time; separate multiplies and adds, no FMA, hence the
-//! same bits as the portable path).
+//! x86-64 CPUs with AVX (chosen once per matrix at run time) the fixed
+//! strides run as explicit 4-lane intrinsics and the rest as the portable
+//! code compiled for AVX; separate multiplies and adds in the portable
+//! order, no FMA, hence the same bits as the portable path.
 
 /// A column-major copy of a faer matrix for the hot loop; each column is
 /// padded with zeros to `stride` rows so that small products run with the
@@ -232,7 +233,9 @@ mod tests {
     fn wide_and_portable_paths_agree_bit_for_bit() {
         // (Without AVX both runs take the portable path; the check against
         // the definition below still applies.)
-        for (rows, cols) in [(14, 14), (14, 8), (4, 14), (5, 3), (40, 7), (1, 1), (22, 30), (0, 3), (3, 0)] {
+        // Every fixed stride (4, 8, 12, 16, 24, 32) with odd and even column counts, and the generic loop.
+        let shapes = [(14, 14), (14, 8), (4, 14), (5, 3), (11, 9), (12, 4), (27, 5), (32, 33), (40, 7), (1, 1), (22, 30), (0, 3), (3, 0)];
+        for (rows, cols) in shapes {
             let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 7 + j * 13) % 11) as f64 / 3.0 - 1.7);
             let x: Vec<f64> = (0..cols).map(|j| (j as f64 * 0.37).sin()).collect();
             let mut k = ColMajor::from_faer(m.as_ref());

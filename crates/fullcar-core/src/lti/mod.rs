@@ -35,7 +35,7 @@ mod gram;
 mod hinf;
 mod minreal;
 mod output_blocks;
-pub(crate) use output_blocks::OutputBlocks;
+pub(crate) use output_blocks::{OutputBlocks, BLOCK};
 
 pub use balred::{balred, hsvd, BalredMethod, BalredResult, ReductionOrder, HSV_RANK_TOL, STABILITY_MARGIN};
 pub use c2d::{c2d, expm};

@@ -3,9 +3,9 @@
 //!
 //! Forming `y` per sample is a `ny x (nx + nw)` matrix-vector product per
 //! step. Instead the states and inputs of the last [`BLOCK`] samples are
-//! kept in a small buffer (45 KB for the car's 22 sources, so in L1/L2;
-//! copied in per sample, turned source-major per block, keeping only the
-//! sources some output uses), and each output's
+//! kept in two small buffers (sample-major as pushed, and source-major for
+//! the sources some output uses; together up to 90 KB for the car's 22
+//! sources, so in L1/L2), and each output's
 //! series is extended a block at a time by the nonzero terms of its rows of
 //! `C` and `D` (for the car's outputs one to four terms each). The inner
 //! loops run along time, so they vectorise; nothing of the run's length is

@@ -170,6 +170,11 @@ mod tests {
         (h, r)
     }
 
+    /// Equal, or both NaN.
+    fn same(a: f64, b: f64) -> bool {
+        a == b || (a.is_nan() && b.is_nan())
+    }
+
     #[test]
     fn skipping_inactive_events_changes_nothing() {
         let events = [
@@ -190,8 +195,8 @@ mod tests {
                 let ([h], [r]) = (h, r);
                 let (hd, rd) = by_definition(&events, &tw);
                 for w in 0..4 {
-                    assert!(h[w] == hd[w] || (h[w].is_nan() && hd[w].is_nan()), "t = {t}, wheel {w}: {} vs {}", h[w], hd[w]);
-                    assert!(r[w] == rd[w] || (r[w].is_nan() && rd[w].is_nan()), "t = {t}, wheel {w}: {} vs {}", r[w], rd[w]);
+                    assert!(same(h[w], hd[w]), "t = {t}, wheel {w}: {} vs {}", h[w], hd[w]);
+                    assert!(same(r[w], rd[w]), "t = {t}, wheel {w}: {} vs {}", r[w], rd[w]);
                 }
                 active_seen += usize::from(h.iter().any(|v| *v != 0.0));
             }
@@ -203,8 +208,7 @@ mod tests {
         for (i, &t) in times.iter().enumerate() {
             let (hd, rd) = by_definition(&events, &[t, t, t - 0.137, t - 0.137]);
             for w in 0..4 {
-                assert!(h[i][w] == hd[w] || (h[i][w].is_nan() && hd[w].is_nan()), "t = {t}, wheel {w}");
-                assert!(r[i][w] == rd[w] || (r[i][w].is_nan() && rd[w].is_nan()), "t = {t}, wheel {w}");
+                assert!(same(h[i][w], hd[w]) && same(r[i][w], rd[w]), "t = {t}, wheel {w}");
             }
         }
     }

@@ -87,8 +87,9 @@ pub struct ClosedLoop<'a> {
     /// Whether `u` is the law's command for the current `x` (a `control`
     /// since the last `advance`): the folded step holds only then.
     fresh: bool,
-    /// Zero commands (the folded step's limit correction's scratch).
-    u_zero: Vec<f64>,
+    /// The limits' change of the command, `u - u_law` (the folded step's
+    /// correction on steps the limits acted).
+    du: Vec<f64>,
     /// The road's values at the step's midpoint (`Plant::road_values`).
     w_road: Vec<f64>,
     u_prev: Vec<f64>,
@@ -202,7 +203,7 @@ impl<'a> ClosedLoop<'a> {
             u_law: vec![0.0; nc],
             limited: false,
             fresh: false,
-            u_zero: vec![0.0; nc],
+            du: vec![0.0; nc],
             w_road: vec![0.0; plant.road_inputs.len() + plant.road_rate_inputs.len()],
             u_prev: vec![0.0; nc],
             w: vec![0.0; nw],
@@ -221,7 +222,7 @@ impl<'a> ClosedLoop<'a> {
         let p = self.plant;
         if self.reads_outputs {
             // Sensors read with the previous command still acting.
-            assemble(p, self.canonical, &self.u_prev, heights, rates, &mut self.w);
+            p.assemble(self.canonical, &self.u_prev, heights, rates, &mut self.w);
             self.c.mul_to(&self.x, &mut self.ys);
             self.d.mul_add(&self.w, &mut self.ys);
             for (&row, &v) in self.measured.iter().zip(&self.ys) {
@@ -235,7 +236,7 @@ impl<'a> ClosedLoop<'a> {
         self.fresh = true;
         self.clipped += clipped;
         self.controller.applied(&self.u);
-        assemble(p, self.canonical, &self.u, heights, rates, &mut self.w);
+        p.assemble(self.canonical, &self.u, heights, rates, &mut self.w);
         &self.u
     }
 
@@ -252,9 +253,11 @@ impl<'a> ClosedLoop<'a> {
     /// [`advance`](Self::advance) under ZOH with the road's heights and
     /// rates at the step's midpoint `t_s + dt / 2` already sampled (the
     /// simulation loop samples its road a block at a time). Refused under
-    /// RK4, which samples the road at three times.
+    /// RK4, which samples the road at three times (`simulate` calls it
+    /// only under ZOH).
     #[inline]
     pub(crate) fn advance_zoh(&mut self, t_s: f64, heights_mid: &[f64; 4], rates_mid: &[f64; 4]) -> Result<()> {
+        debug_assert!(!matches!(self.stepper, Stepper::Rk4 { .. }), "advance_zoh under RK4");
         if matches!(self.stepper, Stepper::Rk4 { .. }) {
             return Err(Error::InapplicableParameter {
                 field: "sim.integrator".into(),
@@ -275,11 +278,10 @@ impl<'a> ClosedLoop<'a> {
                 bw.mul_to(&self.w_road, &mut self.xt);
                 acl.mul_add(&self.x, &mut self.xt);
                 if self.limited {
-                    for (d, (u, l)) in self.u_zero.iter_mut().zip(self.u.iter().zip(&self.u_law)) {
+                    for (d, (u, l)) in self.du.iter_mut().zip(self.u.iter().zip(&self.u_law)) {
                         *d = u - l;
                     }
-                    bu.mul_add(&self.u_zero, &mut self.xt);
-                    self.u_zero.fill(0.0);
+                    bu.mul_add(&self.du, &mut self.xt);
                 }
                 std::mem::swap(&mut self.x, &mut self.xt);
             }
@@ -288,7 +290,7 @@ impl<'a> ClosedLoop<'a> {
             // no longer equals -K x.
             Stepper::Zoh { ad, bd } | Stepper::Folded { ad, bd, .. } => {
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                assemble(p, self.canonical, &self.u, &h, &r, &mut self.w_step);
+                p.assemble(self.canonical, &self.u, &h, &r, &mut self.w_step);
                 // The input term first: it does not wait for `x`.
                 bd.mul_to(&self.w_step, &mut self.xt);
                 ad.mul_add(&self.x, &mut self.xt);
@@ -300,7 +302,7 @@ impl<'a> ClosedLoop<'a> {
                 a.mul_to(x, k1);
                 b.mul_add(&self.w, k1);
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                assemble(p, self.canonical, &self.u, &h, &r, &mut self.w_step);
+                p.assemble(self.canonical, &self.u, &h, &r, &mut self.w_step);
                 for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k1.iter()) {
                     *t = xi + 0.5 * dt * ki;
                 }
@@ -312,7 +314,7 @@ impl<'a> ClosedLoop<'a> {
                 a.mul_to(xt, k3);
                 b.mul_add(&self.w_step, k3);
                 road.sample(t_s + dt, &mut h, &mut r);
-                assemble(p, self.canonical, &self.u, &h, &r, &mut self.w_step);
+                p.assemble(self.canonical, &self.u, &h, &r, &mut self.w_step);
                 for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k3.iter()) {
                     *t = xi + dt * ki;
                 }
@@ -376,16 +378,6 @@ impl RoadAt<'_> {
                 *rates = **r;
             }
         }
-    }
-}
-
-/// `plant.assemble_input`, by copies where the layout allows.
-#[inline(always)]
-fn assemble(plant: &Plant, canonical: bool, u: &[f64], heights: &[f64; 4], rates: &[f64; 4], out: &mut [f64]) {
-    if canonical {
-        plant.assemble_canonical(u, heights, rates, out);
-    } else {
-        plant.assemble_input(u, heights, rates, out);
     }
 }
 

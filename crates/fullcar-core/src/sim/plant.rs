@@ -89,6 +89,17 @@ impl Plant {
             && self.sys.nu() == nc + 4 + self.road_rate_inputs.len()
     }
 
+    /// [`assemble_input`](Self::assemble_input) by copies when `canonical`
+    /// (the caller's cached [`is_canonical`](Self::is_canonical)).
+    #[inline(always)]
+    pub(crate) fn assemble(&self, canonical: bool, u: &[f64], heights: &[f64; 4], rates: &[f64; 4], out: &mut [f64]) {
+        if canonical {
+            self.assemble_canonical(u, heights, rates, out);
+        } else {
+            self.assemble_input(u, heights, rates, out);
+        }
+    }
+
     /// [`assemble_input`](Self::assemble_input) for a plant that
     /// [`is_canonical`](Self::is_canonical).
     #[inline]

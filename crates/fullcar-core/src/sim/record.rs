@@ -5,10 +5,8 @@
 //! states).
 
 use super::result::SimResult;
-use crate::lti::{select_rows, OutputBlocks, StateSpace};
+use crate::lti::{select_rows, OutputBlocks, StateSpace, BLOCK};
 
-/// Samples per block of the plain series (times, commands, road heights).
-const BLOCK: usize = 256;
 
 /// Collects one run's log.
 pub(crate) struct Recorder {

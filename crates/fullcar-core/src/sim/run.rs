@@ -59,7 +59,10 @@ const ROAD_BLOCK: usize = 64;
 /// A state that becomes non-finite stops the run with the time and the
 /// state's name. The loop is [`ClosedLoop`] stepped `steps` times, logged
 /// by the recorder (outputs formed in blocks of samples; only those
-/// `settings.outputs` selects, every output by default).
+/// `settings.outputs` selects, every output by default). Under ZOH the road
+/// is sampled ahead of the loop, up to 64 steps at a time
+/// ([`RoadSource::sample_many`] at `t_k` and `t_k + dt/2`, ascending); a
+/// source must therefore not depend on the order of its calls.
 pub fn simulate(
     plant: &Plant,
     controller: &mut dyn Controller,
@@ -86,7 +89,9 @@ pub fn simulate(
                 pair[0] = t;
                 pair[1] = t + 0.5 * dt;
             }
-            road.sample_many(&times[..2 * n], &mut h[..2 * n], &mut r[..2 * n]);
+            // The last step has no midpoint to sample.
+            let m = if k0 + n > steps { 2 * n - 1 } else { 2 * n };
+            road.sample_many(&times[..m], &mut h[..m], &mut r[..m]);
             for i in 0..n {
                 let (k, t) = (k0 + i, times[2 * i]);
                 cl.control(t, &h[2 * i], &r[2 * i]);

@@ -9,13 +9,18 @@ import numpy as np
 from ._fullcar import FullcarError
 
 
+def is_plain(x) -> bool:
+    """Whether ``x`` is already a C-contiguous 2-D float64 ndarray (what :func:`mat` returns)."""
+    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous
+
+
 def mat(x, name: str, rows: int | None = None, cols: int | None = None) -> np.ndarray:
     """``x`` as a C-contiguous 2-D float64 array (a scalar becomes 1x1).
 
     Raises TypeError for non-numeric or complex data, ValueError for a wrong
     number of dimensions, a wrong shape or non-finite entries.
     """
-    if type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous:
+    if is_plain(x):
         a = x  # already what is wanted: skip the conversions (hot path)
     else:
         a = _as_float_array(x, name)

@@ -5,28 +5,25 @@ from __future__ import annotations
 import numpy as np
 
 from . import _fullcar
-from ._checks import mat
-
-
-def _plain(x) -> bool:
-    """Whether ``x`` is already a C-contiguous 2-D float64 ndarray."""
-    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous
+from ._checks import is_plain, mat
 
 
 def _riccati(fn, A, B, Q, R, S):
     # Fast path: plain arrays of matching shapes go straight to the engine,
     # which checks finiteness, symmetry and definiteness itself. Should it
-    # refuse them, the checked path below runs, so that an error is raised
-    # exactly as there (e.g. ValueError naming a NaN input before the engine).
-    if _plain(A) and _plain(B) and _plain(Q):
+    # refuse them, the Python checks below run, so that an invalid input is
+    # reported exactly as on the checked path (e.g. ValueError naming a NaN
+    # input); if they pass, the engine's own error stands (no second solve).
+    engine_error = None
+    if is_plain(A) and is_plain(B) and is_plain(Q):
         n, m = B.shape
-        if (A.shape == (n, n) and Q.shape == (n, n) and (R is None or (_plain(R) and R.shape == (m, m)))
-                and (S is None or (_plain(S) and S.shape == (n, m)))):
+        if (A.shape == (n, n) and Q.shape == (n, n) and (R is None or (is_plain(R) and R.shape == (m, m)))
+                and (S is None or (is_plain(S) and S.shape == (n, m)))):
             try:
                 X, L, G, _res, _cond, _method = fn(A, B, Q, np.eye(m) if R is None else R, S)
                 return X, L, G
-            except _fullcar.FullcarError:
-                pass
+            except _fullcar.FullcarError as e:
+                engine_error = e
     A = mat(A, "A")
     n = A.shape[0]
     B = mat(B, "B", rows=n)
@@ -34,6 +31,8 @@ def _riccati(fn, A, B, Q, R, S):
     Q = mat(Q, "Q", rows=n, cols=n)
     R = np.eye(m) if R is None else mat(R, "R", rows=m, cols=m)
     S = None if S is None else mat(S, "S", rows=n, cols=m)
+    if engine_error is not None:
+        raise engine_error
     X, L, G, _res, _cond, _method = fn(A, B, Q, R, S)
     return X, L, G
 

@@ -41,15 +41,20 @@ class BalredResult:
     """Unstable states kept exactly."""
 
 
-_XR: list[str] = []
+_XR: tuple[str, ...] = ()
 
 
 def _reduced_names(k: int) -> list[str]:
     """``["xr0", ..., f"xr{k-1}"]`` (formatted once, then sliced: the names
-    cost a visible part of a small reduction)."""
-    while len(_XR) < k:
-        _XR.append(f"xr{len(_XR)}")
-    return _XR[:k]
+    cost a visible part of a small reduction). The cache is only ever
+    replaced by a longer complete tuple, so threads reducing at once (the
+    binding releases the GIL) cannot corrupt it."""
+    global _XR
+    names = _XR
+    if len(names) < k:
+        names = tuple(f"xr{i}" for i in range(max(k, 2 * len(names))))
+        _XR = names
+    return list(names[:k])
 
 
 def balred(sys, orders: int, method: str = "truncate", return_info: bool = False):
