@@ -7,7 +7,6 @@
 use super::result::SimResult;
 use crate::lti::{select_rows, OutputBlocks, StateSpace, BLOCK};
 
-
 /// Collects one run's log.
 pub(crate) struct Recorder {
     blocks: OutputBlocks,
