@@ -359,24 +359,24 @@ fn a_command_held_over_several_steps_is_held_by_the_folded_step_too() {
     assert!(worst < 1e-11 * peak, "held commands: folded vs plain differ by {worst:e} (peak {peak:e})");
 }
 
-/// `simulate` samples the road a block of steps at a time under ZOH; a loop
-/// over `ClosedLoop` sampling step by step (what `simulate` documents) must
-/// give the same bits, for the library's road (its own block evaluation)
-/// and for a source with only `sample` (the default block sampling), over
-/// a length that is not a whole number of blocks.
+/// `simulate` samples the road a block of steps at a time; a loop over
+/// `ClosedLoop` sampling step by step (what `simulate` documents) must give
+/// the same bits, for the library's road (its own block evaluation) and for
+/// a source with only `sample` (the default block sampling), under ZOH and
+/// RK4, over a length that is not a whole number of blocks.
 #[test]
 fn block_sampled_road_gives_the_step_by_step_loops_bits() {
     use fullcar::sim::ClosedLoop;
     let s = fullcar::scenario::Scenario::load("single-bump-up").unwrap();
     let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let k = Mat::from_fn(4, 14, |i, j| if j == 7 || j == 0 { 2e4 + 1e3 * i as f64 } else { 0.0 });
-    let settings = SimSettings { duration_s: 4.6543, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None };
     let roads: [&dyn RoadSource; 2] = [&s.road, &TestBump];
-    for (which, road) in roads.into_iter().enumerate() {
+    for (which, road, integrator) in [(0, roads[0], Integrator::Zoh), (1, roads[1], Integrator::Zoh), (0, roads[0], Integrator::Rk4)] {
+        let settings = SimSettings { duration_s: 4.6543, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None };
         let mut law = StateFeedback::new("k", k.clone());
         let got = simulate(&p, &mut law, road, &s.limits, &settings, None).unwrap();
         let mut law = StateFeedback::new("k", k.clone());
-        let mut cl = ClosedLoop::new(&p, &mut law, s.limits, Integrator::Zoh, 1e-3, None).unwrap();
+        let mut cl = ClosedLoop::new(&p, &mut law, s.limits, integrator, 1e-3, None).unwrap();
         let steps = settings.steps();
         assert_eq!(got.time_s.len(), steps + 1);
         assert!(steps % 64 != 63, "the run must end inside a block");

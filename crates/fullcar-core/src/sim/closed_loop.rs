@@ -257,7 +257,6 @@ impl<'a> ClosedLoop<'a> {
     /// only under ZOH).
     #[inline]
     pub(crate) fn advance_zoh(&mut self, t_s: f64, heights_mid: &[f64; 4], rates_mid: &[f64; 4]) -> Result<()> {
-        debug_assert!(!matches!(self.stepper, Stepper::Rk4 { .. }), "advance_zoh under RK4");
         if matches!(self.stepper, Stepper::Rk4 { .. }) {
             return Err(Error::InapplicableParameter {
                 field: "sim.integrator".into(),

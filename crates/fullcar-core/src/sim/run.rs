@@ -48,7 +48,7 @@ impl RoadSource for Road {
     }
 }
 
-/// Steps per block of road samples in the ZOH loop (two samples a step).
+/// Steps per block of road samples in the loop (two samples a step under ZOH).
 const ROAD_BLOCK: usize = 64;
 
 /// Simulates `plant` under `controller` over `road` from `x0` (zero if `None`).
@@ -59,10 +59,11 @@ const ROAD_BLOCK: usize = 64;
 /// A state that becomes non-finite stops the run with the time and the
 /// state's name. The loop is [`ClosedLoop`] stepped `steps` times, logged
 /// by the recorder (outputs formed in blocks of samples; only those
-/// `settings.outputs` selects, every output by default). Under ZOH the road
-/// is sampled ahead of the loop, up to 64 steps at a time
-/// ([`RoadSource::sample_many`] at `t_k` and `t_k + dt/2`, ascending); a
-/// source must therefore not depend on the order of its calls.
+/// `settings.outputs` selects, every output by default). The road is
+/// sampled ahead of the loop, up to 64 steps at a time
+/// ([`RoadSource::sample_many`] at `t_k`, and `t_k + dt/2` under ZOH,
+/// ascending); a source must therefore not depend on the order of its
+/// calls.
 pub fn simulate(
     plant: &Plant,
     controller: &mut dyn Controller,
@@ -77,39 +78,35 @@ pub fn simulate(
     let rows = settings.output_rows(&plant.sys.output_names)?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
     let mut rec = Recorder::new(&plant.sys, &rows, plant.n_commands(), steps + 1);
-    if settings.integrator == Integrator::Zoh {
-        // The road at t_k and at the midpoint t_k + dt/2 of every step, a
-        // block of steps at a time (the same times and values as sampling
-        // step by step).
-        let (mut times, mut h, mut r) = ([0.0; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK]);
-        for k0 in (0..=steps).step_by(ROAD_BLOCK) {
-            let n = ROAD_BLOCK.min(steps + 1 - k0);
-            for (i, pair) in times[..2 * n].chunks_exact_mut(2).enumerate() {
-                let t = (k0 + i) as f64 * dt;
-                pair[0] = t;
-                pair[1] = t + 0.5 * dt;
-            }
-            // The last step has no midpoint to sample.
-            let m = if k0 + n > steps { 2 * n - 1 } else { 2 * n };
-            road.sample_many(&times[..m], &mut h[..m], &mut r[..m]);
-            for i in 0..n {
-                let (k, t) = (k0 + i, times[2 * i]);
-                cl.control(t, &h[2 * i], &r[2 * i]);
-                rec.record(t, cl.state(), cl.inputs(), cl.command(), &h[2 * i]);
-                if k < steps {
-                    cl.advance_zoh(t, &h[2 * i + 1], &r[2 * i + 1])?;
-                }
+    // The road at t_k (and, under ZOH, at the step's midpoint t_k + dt/2),
+    // a block of steps at a time: the same times and values as sampling
+    // step by step. RK4 samples its stages' road itself in `advance`.
+    let zoh = settings.integrator == Integrator::Zoh;
+    let per_step = if zoh { 2 } else { 1 };
+    let (mut times, mut h, mut r) = ([0.0; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK]);
+    for k0 in (0..=steps).step_by(ROAD_BLOCK) {
+        let n = ROAD_BLOCK.min(steps + 1 - k0);
+        for (i, slot) in times[..per_step * n].chunks_exact_mut(per_step).enumerate() {
+            let t = (k0 + i) as f64 * dt;
+            slot[0] = t;
+            if zoh {
+                slot[1] = t + 0.5 * dt;
             }
         }
-    } else {
-        let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
-        for k in 0..=steps {
-            let t = k as f64 * dt;
-            road.sample(t, &mut h, &mut r);
-            cl.control(t, &h, &r);
-            rec.record(t, cl.state(), cl.inputs(), cl.command(), &h);
+        // The last step has no midpoint to sample.
+        let m = if zoh && k0 + n > steps { 2 * n - 1 } else { per_step * n };
+        road.sample_many(&times[..m], &mut h[..m], &mut r[..m]);
+        for i in 0..n {
+            let (k, at) = (k0 + i, per_step * i);
+            let t = times[at];
+            cl.control(t, &h[at], &r[at]);
+            rec.record(t, cl.state(), cl.inputs(), cl.command(), &h[at]);
             if k < steps {
-                cl.advance(t, road)?;
+                if zoh {
+                    cl.advance_zoh(t, &h[at + 1], &r[at + 1])?;
+                } else {
+                    cl.advance(t, road)?;
+                }
             }
         }
     }
