@@ -57,12 +57,15 @@ def _f(x):
 def test_plain_float_arrays_fail_as_the_checked_path_does(fn, args, kwargs, msg):
     with pytest.raises(ValueError, match=msg):
         fn(*args, **kwargs)
-    # The checked path (Fortran-ordered copies are not plain): the same error.
+    # Strided float64 arrays (Fortran order) take the same fast path.
     with pytest.raises(ValueError, match=msg):
         fn(*(np.asfortranarray(a) for a in args), **{k: np.asfortranarray(v) for k, v in kwargs.items()})
+    # The checked path (nested lists are not float64 arrays): the same error.
+    with pytest.raises(ValueError, match=msg):
+        fn(*(a.tolist() for a in args), **{k: v.tolist() for k, v in kwargs.items()})
 
 
-def test_plain_float_arrays_give_the_checked_paths_solution():
+def test_plain_and_strided_float_arrays_give_the_checked_paths_solution():
     rng = np.random.default_rng(7)
     A = rng.standard_normal((5, 5)) - 3 * np.eye(5)
     B = rng.standard_normal((5, 2))
@@ -70,9 +73,12 @@ def test_plain_float_arrays_give_the_checked_paths_solution():
     for fn in (fullcar.care, fullcar.dare):
         A_ = 0.3 * A if fn is fullcar.dare else A
         fast = fn(A_, B, Q, R, S)
-        checked = fn(*(np.asfortranarray(m) for m in (A_, B, Q, R, S)))
-        for f, c in zip(fast, checked):
+        checked = fn(*(m.tolist() for m in (A_, B, Q, R, S)))
+        # strided layouts on the fast path: Fortran order, a column slice, a transpose
+        strided = fn(np.asfortranarray(A_), np.repeat(B, 2, axis=1)[:, ::2], Q.T.copy().T, R, np.asfortranarray(S))
+        for f, c, st in zip(fast, checked, strided):
             np.testing.assert_array_equal(f, c)
+            np.testing.assert_array_equal(st, c)
 
 
 @pytest.mark.parametrize("bad", ["text", [["a"]], np.array([[1 + 1j]]), None, object()])

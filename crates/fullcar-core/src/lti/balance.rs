@@ -18,6 +18,7 @@
 //! assert!((d[1] / d[0] - 2f64.powi(-20)).abs() < 1e-3 * d[1] / d[0]);
 //! ```
 
+use crate::lti::dense::mat_by_cols;
 use faer::{Mat, MatRef};
 
 /// Parlett-Reinsch balancing of a square `m`: returns `e` (powers of 2)
@@ -25,23 +26,25 @@ use faer::{Mat, MatRef};
 /// column norms. Rows/columns with no off-diagonal entries keep `e_i = 1`.
 pub fn balance(m: MatRef<'_, f64>) -> Vec<f64> {
     let n = m.nrows().min(m.ncols());
-    // |m| column-major: w[i + j n] = |m_ij| (plain slices in the loops below)
-    let mut w: Vec<f64> = (0..n * n).map(|k| m[(k % n, k / n)].abs()).collect();
+    // |m| column-major (w[i + j n] = |m_ij|) and row-major (wt[j + i n]), so
+    // that both the column and the row sums run over contiguous slices
+    let mut w = vec![0.0f64; n * n];
+    let mut wt = vec![0.0f64; n * n];
+    for j in 0..n {
+        for (i, v) in m.col(j).iter().take(n).enumerate() {
+            w[i + j * n] = v.abs();
+            wt[j + i * n] = v.abs();
+        }
+    }
+    // off-diagonal sum of a row or column (four partial sums: a single
+    // chain of dependent adds made this loop latency-bound)
+    let off_sum = |v: &[f64], i: usize| sum4(&v[..i]) + sum4(&v[i + 1..]);
     let mut e = vec![1.0f64; n];
     for _sweep in 0..100 {
         let mut done = true;
         for i in 0..n {
-            // off-diagonal column and row sums in one loop (two independent
-            // chains), each summed in the order j = 0, 1, ...
-            let (mut c, mut r) = (0.0f64, 0.0f64);
-            for j in 0..i {
-                c += w[j + i * n];
-                r += w[i + j * n];
-            }
-            for j in i + 1..n {
-                c += w[j + i * n];
-                r += w[i + j * n];
-            }
+            let c = off_sum(&w[i * n..(i + 1) * n], i);
+            let r = off_sum(&wt[i * n..(i + 1) * n], i);
             if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
                 continue;
             }
@@ -57,9 +60,14 @@ pub fn balance(m: MatRef<'_, f64>) -> Vec<f64> {
             if (cc + r) / f < 0.95 * s {
                 done = false;
                 e[i] *= f;
+                // row i / f, column i * f (the diagonal entry keeps its value)
                 for j in 0..n {
                     w[i + j * n] /= f;
+                    wt[j + i * n] /= f;
+                }
+                for j in 0..n {
                     w[j + i * n] *= f;
+                    wt[i + j * n] *= f;
                 }
             }
         }
@@ -68,6 +76,21 @@ pub fn balance(m: MatRef<'_, f64>) -> Vec<f64> {
         }
     }
     e
+}
+
+/// `sum v` by four interleaved partial sums (a fixed order).
+fn sum4(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = v.chunks_exact(4);
+    for c in &mut chunks {
+        for (a, x) in acc.iter_mut().zip(c) {
+            *a += x;
+        }
+    }
+    for (a, x) in acc.iter_mut().zip(chunks.remainder()) {
+        *a += x;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// The symplectic state scaling `d` (powers of 2) for the problem
@@ -81,10 +104,15 @@ pub fn state_scaling(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>)
 /// The Hamiltonian `[[A, -G], [-Q, -A']]`.
 pub(crate) fn hamiltonian(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Mat<f64> {
     let n = a.nrows();
-    Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => a[(i, j)],
-        (true, false) => -g[(i, j - n)],
-        (false, true) => -q[(i - n, j)],
-        (false, false) => -a[(j - n, i - n)],
+    mat_by_cols(2 * n, 2 * n, |j, col| {
+        let (top, bottom) = col.split_at_mut(n);
+        if j < n {
+            top.iter_mut().zip(a.col(j).iter()).for_each(|(h, v)| *h = *v);
+            bottom.iter_mut().zip(q.col(j).iter()).for_each(|(h, v)| *h = -v);
+        } else {
+            top.iter_mut().zip(g.col(j - n).iter()).for_each(|(h, v)| *h = -v);
+            // column j - n of -A' is row j - n of -A
+            bottom.iter_mut().zip(a.row(j - n).iter()).for_each(|(h, v)| *h = -v);
+        }
     })
 }

@@ -48,13 +48,14 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::hamiltonian;
 use crate::lti::check;
-use crate::lti::dense::fro;
+use crate::lti::dense::{fro, mat_by_cols};
 use crate::lti::lyap::BalancedSchur;
 use crate::lti::dare::doubling;
 use crate::lti::riccati::{
     ratio, solve, Equation, Eval, Problem, RiccatiMethod, RiccatiSolution, RiccatiStatus, BOUNDARY_TOL,
 };
 use crate::lti::schur::{complex_schur, fmt_mode};
+use crate::lti::augmented::Augmented;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
@@ -155,11 +156,19 @@ impl Equation for Care {
 
     fn evaluate(&self, x: MatRef<'_, f64>) -> Result<Eval> {
         let p = &self.0;
-        let xbn = x * &p.b + &p.n;
+        let n = x.nrows();
+        // products into place; the residual and its symmetric part in one
+        // pass (fewer temporaries: each costs an aligned allocation)
+        let mut xbn = p.n.clone();
+        mul_add(xbn.as_mut(), x, p.b.as_ref());
         let k = p.r_solve(xbn.transpose());
-        let quad = &xbn * &k;
-        let at_x = p.a.transpose() * x;
-        let res = check::symmetrize((&at_x + at_x.transpose() - &quad + &p.q).as_ref());
+        let mut quad = Mat::<f64>::zeros(n, n);
+        mul_add(quad.as_mut(), xbn.as_ref(), k.as_ref());
+        let mut at_x = Mat::<f64>::zeros(n, n);
+        mul_add(at_x.as_mut(), p.a.transpose(), x);
+        // Res = A'X + X'A - quad + Q, then (Res + Res') / 2
+        let r = |i: usize, j: usize| ((at_x[(i, j)] + at_x[(j, i)]) - quad[(i, j)]) + p.q[(i, j)];
+        let res = mat_by_cols(n, n, |j, col| col.iter_mut().enumerate().for_each(|(i, c)| *c = 0.5 * (r(i, j) + r(j, i))));
         let (nq, nquad, nr) = (fro(p.q.as_ref()), fro(quad.as_ref()), fro(res.as_ref()));
         let den = nq + 2.0 * fro(p.a.as_ref()) * fro(x) + nquad;
         let sharp = ratio(nr, nq + 2.0 * fro(at_x.as_ref()) + nquad);
@@ -189,6 +198,11 @@ impl Equation for Care {
     fn stable(&self, l: Complex64) -> bool {
         l.re < 0.0
     }
+}
+
+/// `dst += lhs rhs` (sequential, into place).
+fn mul_add(dst: faer::MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
+    faer::linalg::matmul::matmul(dst, faer::Accum::Add, lhs, rhs, 1.0, faer::Par::Seq);
 }
 
 /// Laub's Schur method on the Hamiltonian of `p` (already scaled).
@@ -263,49 +277,59 @@ fn cayley(p: &Problem) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
     let n = p.a.nrows();
     let refused = |what: &str| Error::Numerical(format!("CARE doubling refused: {what} is numerically singular"));
     let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref());
-    let log_det = log_abs_det(h.as_ref()).ok_or_else(|| refused("the Hamiltonian"))?;
-    let gamma = (log_det / (2 * n) as f64).exp();
+    // ln |det H| from the pivots of one elimination (no right-hand side)
+    let mut hs = Augmented::new(2 * n, 0);
+    hs.set_a(h.as_ref());
+    let hp = hs.eliminate();
+    if !hp.well_conditioned(PIVOT_TOL) {
+        return Err(refused("the Hamiltonian"));
+    }
+    let gamma = (hp.log_abs_det / (2 * n) as f64).exp();
     if !gamma.is_finite() || gamma <= 0.0 {
         return Err(refused("the Hamiltonian"));
     }
-    let ag = Mat::from_fn(n, n, |i, j| p.a_n[(i, j)] - if i == j { gamma } else { 0.0 });
-    let lu_a = ag.partial_piv_lu();
-    if !well_pivoted(lu_a.U()) {
+    // A_g^-1 G from [A_g | G], then V = A_g + G A_g^-T Q_N (G A_g^-T = (A_g^-1 G)')
+    let mut sys = Augmented::new(n, 2 * n);
+    sys.set_a(p.a_n.as_ref());
+    sys.add_to_diagonal(-gamma);
+    sys.set_rhs(0, p.g.as_ref());
+    if !sys.eliminate().well_conditioned(PIVOT_TOL) {
         return Err(refused("A_N - gamma I"));
     }
-    let agi_g = lu_a.solve(&p.g); // A_g^-1 G
-    let v = &ag + agi_g.transpose() * &p.q_n; // G A_g^-T = (A_g^-1 G)'
-    let lu_v = v.partial_piv_lu();
-    if !well_pivoted(lu_v.U()) {
+    let mut agi_g = Mat::zeros(n, n);
+    sys.solution(0, agi_g.as_mut());
+    let mut v = agi_g.transpose() * &p.q_n;
+    for i in 0..n {
+        v[(i, i)] -= gamma;
+    }
+    v += &p.a_n;
+    // [V^-1, V^-1 G A_g^-T] by one elimination; V^-1 G A_g^-T = (A_g^-1 G V^-T)'
+    sys.set_a(v.as_ref());
+    sys.set_rhs_identity(0);
+    sys.set_rhs(n, agi_g.transpose());
+    if !sys.eliminate().well_conditioned(PIVOT_TOL) {
         return Err(refused("the Cayley matrix V"));
     }
     let two_g = 2.0 * gamma;
-    // [V^-1, V^-1 G A_g^-T] by one solve; V^-1 G A_g^-T = (A_g^-1 G V^-T)'
-    let rhs = Mat::from_fn(n, 2 * n, |i, j| if j < n { if i == j { 1.0 } else { 0.0 } } else { agi_g[(j - n, i)] });
-    let vm = lu_v.solve(rhs);
+    let mut vm = Mat::zeros(n, 2 * n);
+    sys.solution(0, vm.as_mut());
     let e0 = Mat::from_fn(n, n, |i, j| two_g * vm[(i, j)] + if i == j { 1.0 } else { 0.0 });
     let g0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * vm[(j, n + i)]).as_ref());
-    let qa = lu_a.solve_transpose(&p.q_n); // A_g^-T Q_N = (Q_N A_g^-1)'
-    let h0 = lu_v.solve_transpose(qa.transpose()); // V^-T Q_N A_g^-1
+    // H0 = V^-T Q_N A_g^-1: A_g' Y = Q_N (Y = A_g^-T Q_N = (Q_N A_g^-1)'), then V' Z = Y'
+    let mut st = Augmented::new(n, n);
+    st.set_a(p.a_n.transpose());
+    st.add_to_diagonal(-gamma);
+    st.set_rhs(0, p.q_n.as_ref());
+    st.eliminate();
+    let mut qa = Mat::zeros(n, n);
+    st.solution(0, qa.as_mut());
+    st.set_a(v.transpose());
+    st.set_rhs(0, qa.transpose());
+    st.eliminate();
+    let mut h0 = Mat::zeros(n, n);
+    st.solution(0, h0.as_mut());
     let h0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * h0[(i, j)]).as_ref());
     Ok((e0, g0, h0))
-}
-
-/// `ln |det m|` by LU, `None` if `m` is numerically singular.
-fn log_abs_det(m: MatRef<'_, f64>) -> Option<f64> {
-    let lu = m.partial_piv_lu();
-    let u = lu.U();
-    if !well_pivoted(u) {
-        return None;
-    }
-    Some((0..u.nrows()).map(|i| u[(i, i)].abs().ln()).sum())
-}
-
-/// Whether the triangular LU factor `u` is far from singular.
-fn well_pivoted(u: MatRef<'_, f64>) -> bool {
-    let d = (0..u.nrows()).map(|i| u[(i, i)].abs());
-    let (lo, hi) = d.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
-    hi.is_finite() && lo > PIVOT_TOL * hi
 }
 
 #[cfg(test)]

@@ -40,10 +40,9 @@ use crate::lti::lyap::dlyap;
 use crate::lti::riccati::{
     eigenvalues, ratio, solve, Equation, Eval, Problem, RiccatiMethod, RiccatiSolution, BOUNDARY_TOL,
 };
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::lu::partial_pivoting::{factor, solve as lu_solve};
+use crate::lti::augmented::Augmented;
 use faer::linalg::solvers::Solve;
-use faer::{Mat, MatMut, MatRef, Par};
+use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
 /// Solves the DARE (see the module docs) for the stabilising solution.
@@ -182,20 +181,18 @@ pub(crate) fn doubling(
     let n = a.nrows();
     let (mut a, mut g, mut h) = (a.to_owned(), g.to_owned(), h.to_owned());
     // work matrices, reused by every step (products into place)
-    let (mut w, mut t, mut dh, mut dg, mut a1) = (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
-    let mut ag = Mat::<f64>::zeros(n, 2 * n);
-    let mut lu = InPlaceLu::new(n, 2 * n);
+    let (mut t, mut dh, mut dg, mut a1) = (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
+    let mut sys = Augmented::new(n, 2 * n);
     let mut change = f64::INFINITY;
     for _ in 0..max_steps {
-        // W = I + G H; [W^-1 A, W^-1 G] by one solve
-        mul(w.as_mut(), g.as_ref(), h.as_ref());
-        for i in 0..n {
-            w[(i, i)] += 1.0;
-        }
-        ag.as_mut().submatrix_mut(0, 0, n, n).copy_from(&a);
-        ag.as_mut().submatrix_mut(0, n, n, n).copy_from(&g);
-        lu.solve_in_place(w.as_mut(), ag.as_mut());
-        let (wa, wg) = (ag.as_ref().submatrix(0, 0, n, n), ag.as_ref().submatrix(0, n, n, n));
+        // W = I + G H; [W^-1 A, W^-1 G] by one elimination on [W | A G]
+        mul(sys.a_mut(), g.as_ref(), h.as_ref());
+        sys.add_to_diagonal(1.0);
+        sys.set_rhs(0, a.as_ref());
+        sys.set_rhs(n, g.as_ref());
+        sys.eliminate();
+        let x = sys.rhs();
+        let (wa, wg) = (x.submatrix(0, 0, n, n), x.submatrix(0, n, n, n));
         // H+ = H + A' H W^-1 A first: once it has converged, G+ and A+
         // (not used any more) are not computed
         mul(t.as_mut(), h.as_ref(), wa);
@@ -227,30 +224,6 @@ pub(crate) fn doubling(
     )))
 }
 
-/// LU with partial pivoting and solve through faer's in-place routines,
-/// with the permutations and scratch allocated once for a loop of solves.
-struct InPlaceLu {
-    perm: Vec<usize>,
-    perm_inv: Vec<usize>,
-    buf: MemBuffer,
-}
-
-impl InPlaceLu {
-    /// For `n x n` systems with `k` right-hand sides.
-    fn new(n: usize, k: usize) -> Self {
-        let req = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
-            .or(lu_solve::solve_in_place_scratch::<usize, f64>(n, k, Par::Seq));
-        InPlaceLu { perm: vec![0; n], perm_inv: vec![0; n], buf: MemBuffer::new(req) }
-    }
-
-    /// `rhs <- m^-1 rhs`, `m` overwritten by its factors (a singular `m`
-    /// gives non-finite entries, as faer's `partial_piv_lu().solve`).
-    fn solve_in_place(&mut self, mut m: MatMut<'_, f64>, rhs: MatMut<'_, f64>) {
-        let (_, p) = factor::lu_in_place(m.as_mut(), &mut self.perm, &mut self.perm_inv, Par::Seq, MemStack::new(&mut self.buf), Default::default());
-        lu_solve::solve_in_place(m.as_ref(), m.as_ref(), p, rhs, Par::Seq, MemStack::new(&mut self.buf));
-    }
-}
-
 /// `dst = lhs rhs` (sequential, into place).
 fn mul(dst: faer::MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
     faer::linalg::matmul::matmul(dst, faer::Accum::Replace, lhs, rhs, 1.0, faer::Par::Seq);
@@ -268,32 +241,5 @@ fn add_symmetrized(m: &mut Mat<f64>, d: &Mat<f64>) {
                 m[(j, i)] += s;
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The reused in-place LU solves as faer's `partial_piv_lu().solve`
-    /// (twice with the same buffers, a pivoting matrix), and a singular
-    /// matrix gives non-finite entries (which stop the doubling).
-    #[test]
-    fn in_place_lu_matches_faer_and_flags_singular() {
-        let n = 5;
-        let mut lu = InPlaceLu::new(n, 2 * n);
-        for shift in [0.0, 3.0] {
-            let m = Mat::from_fn(n, n, |i, j| ((i * 3 + j * 5) % 7) as f64 - 3.0 + if i == j { shift } else { 0.0 });
-            let rhs = Mat::from_fn(n, 2 * n, |i, j| (i + 2 * j) as f64 - 4.0);
-            let expected = m.partial_piv_lu().solve(&rhs);
-            let (mut f, mut x) = (m.clone(), rhs.clone());
-            lu.solve_in_place(f.as_mut(), x.as_mut());
-            assert!((&x - &expected).norm_l2() <= 1e-12 * expected.norm_l2(), "{x:?} vs {expected:?}");
-            assert!((&m * &x - &rhs).norm_l2() <= 1e-12 * rhs.norm_l2());
-        }
-        let mut singular = Mat::from_fn(n, n, |i, j| (i + j) as f64);
-        let mut x = Mat::from_fn(n, 2 * n, |i, _| i as f64 + 1.0);
-        lu.solve_in_place(singular.as_mut(), x.as_mut());
-        assert!(!x.is_all_finite());
     }
 }

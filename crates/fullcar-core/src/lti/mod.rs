@@ -12,6 +12,7 @@ pub mod dare;
 mod francis_qr;
 mod hessenberg_qr;
 mod quasi_lyap;
+mod augmented;
 mod statespace;
 pub mod lyap;
 pub mod riccati;

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::state_scaling;
 use crate::lti::check;
-use crate::lti::dense::fro;
+use crate::lti::dense::{fro, mat_by_cols};
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
 use faer::{Mat, MatRef, Side};
@@ -174,18 +174,26 @@ impl Problem {
     /// same bits as recomputing them from the scaled inputs (barring
     /// under- or overflow), without a second factorisation.
     pub fn scaled(&self) -> Self {
-        let (d, nx, nu) = (&self.d, self.a.nrows(), self.b.ncols());
-        let similar = |m: &Mat<f64>| Mat::from_fn(nx, nx, |i, j| m[(i, j)] * d[j] / d[i]);
-        let congruent = |m: &Mat<f64>| Mat::from_fn(nx, nx, |i, j| m[(i, j)] * d[i] * d[j]);
+        let (d, nx) = (&self.d, self.a.nrows());
+        // column by column: m~_ij = m_ij * row_i * col_j (plain slices)
+        let scale = |m: &Mat<f64>, rows: &dyn Fn(usize) -> f64, cols: &dyn Fn(usize) -> f64| {
+            let row: Vec<f64> = (0..m.nrows()).map(rows).collect();
+            mat_by_cols(m.nrows(), m.ncols(), |j, out| {
+                let cj = cols(j);
+                out.iter_mut().zip(m.col(j).iter()).zip(&row).for_each(|((o, v), ri)| *o = v * cj * ri);
+            })
+        };
+        let (inv, one) = (|i: usize| 1.0 / d[i], |_| 1.0);
+        let dd = |i: usize| d[i];
         Problem {
-            a: similar(&self.a),
-            b: Mat::from_fn(nx, nu, |i, j| self.b[(i, j)] / d[i]),
-            q: congruent(&self.q),
+            a: scale(&self.a, &inv, &dd),
+            b: scale(&self.b, &inv, &one),
+            q: scale(&self.q, &dd, &dd),
             r: self.r.clone(),
-            n: Mat::from_fn(nx, nu, |i, j| self.n[(i, j)] * d[i]),
-            a_n: similar(&self.a_n),
-            q_n: congruent(&self.q_n),
-            g: Mat::from_fn(nx, nx, |i, j| self.g[(i, j)] / d[i] / d[j]),
+            n: scale(&self.n, &dd, &one),
+            a_n: scale(&self.a_n, &inv, &dd),
+            q_n: scale(&self.q_n, &dd, &dd),
+            g: scale(&self.g, &inv, &inv),
             d: vec![1.0; nx],
             r_llt: self.r_llt.clone(),
         }

@@ -14,6 +14,12 @@ def is_plain(x) -> bool:
     return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous
 
 
+def is_float_matrix(x) -> bool:
+    """Whether ``x`` is a 2-D float64 ndarray of any memory layout (slices,
+    transposes, Fortran order): what the engine's bindings read directly."""
+    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2
+
+
 def mat(x, name: str, rows: int | None = None, cols: int | None = None) -> np.ndarray:
     """``x`` as a C-contiguous 2-D float64 array (a scalar becomes 1x1).
 

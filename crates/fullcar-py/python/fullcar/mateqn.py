@@ -5,20 +5,20 @@ from __future__ import annotations
 import numpy as np
 
 from . import _fullcar
-from ._checks import is_plain, mat
+from ._checks import is_float_matrix, mat
 
 
 def _riccati(fn, A, B, Q, R, S):
-    # Fast path: plain arrays of matching shapes go straight to the engine,
+    # Fast path: float64 matrices (any layout) of matching shapes go straight to the engine,
     # which checks finiteness, symmetry and definiteness itself. Should it
     # refuse them, the Python checks below run, so that an invalid input is
     # reported exactly as on the checked path (e.g. ValueError naming a NaN
     # input); if they pass, the engine's own error stands (no second solve).
     engine_error = None
-    if is_plain(A) and is_plain(B) and is_plain(Q):
+    if is_float_matrix(A) and is_float_matrix(B) and is_float_matrix(Q):
         n, m = B.shape
-        if (A.shape == (n, n) and Q.shape == (n, n) and (R is None or (is_plain(R) and R.shape == (m, m)))
-                and (S is None or (is_plain(S) and S.shape == (n, m)))):
+        if (A.shape == (n, n) and Q.shape == (n, n) and (R is None or (is_float_matrix(R) and R.shape == (m, m)))
+                and (S is None or (is_float_matrix(S) and S.shape == (n, m)))):
             try:
                 X, L, G, _res, _cond, _method = fn(A, B, Q, np.eye(m) if R is None else R, S)
                 return X, L, G

@@ -1,0 +1,356 @@
+//! Gaussian elimination with partial pivoting on a row-major augmented
+//! system `[A | B]`, for the small dense solves of the Riccati solvers.
+//!
+//! `A X = B` (`A` `n x n`, `B` `n x k`) is solved by eliminating on whole
+//! rows of `[A | B]` (each row one contiguous slice of `n + k` entries):
+//! pivot search in the column, swap of two row slices, subtraction of a
+//! multiple of the pivot row from the rows below, then back substitution on
+//! the right-hand side part. Every inner loop runs along a row, so on the
+//! 14 x 14 systems with 28 right-hand sides of the CARE doubling the loops
+//! are long and vectorise (AVX when the CPU has it, chosen at run time; no
+//! FMA, so both paths round alike).
+//!
+//! Why not faer's `partial_piv_lu` here: on those systems faer's recursive
+//! factor and triangular solves, with a dispatching `matmul` call per
+//! column, took about 42,000 instructions per factor-and-solve (callgrind),
+//! a fifth of the whole `care`; this elimination takes about 15,000 for
+//! the same arithmetic. Its cost is `O(n^2 (n + k))` without blocking:
+//! faer remains the tool for large matrices.
+//!
+//! Contract: a zero pivot is not an error here: the solution then has
+//! non-finite entries (as faer's solves give), and callers check
+//! [`Pivots::well_conditioned`] or the finiteness of the result.
+//!
+//! ```ignore
+//! let mut s = Augmented::new(n, k);
+//! s.set_a(a);
+//! s.set_rhs(0, b);
+//! let piv = s.eliminate();
+//! s.solution(0, x.as_mut()); // X = A^-1 B
+//! ```
+
+use faer::{MatMut, MatRef};
+
+/// Lanes of the row operations: rows are padded to a multiple of this, so
+/// every row operation is whole 4-wide chunks (no remainder loops).
+const LANES: usize = 4;
+
+fn padded(m: usize) -> usize {
+    m.div_ceil(LANES) * LANES
+}
+
+/// The row-major augmented system `[A | B]` of an `n x n` `A` and `k`
+/// right-hand sides. Each row holds `A`'s row in columns `0..n` and `B`'s
+/// in `rhs0..rhs0 + k` (both blocks padded with zeros to whole chunks).
+pub(crate) struct Augmented {
+    n: usize,
+    k: usize,
+    /// first column of the right-hand sides
+    rhs0: usize,
+    /// row length
+    width: usize,
+    rows: Vec<f64>,
+}
+
+/// The pivots of an elimination (the diagonal of `U` in `P A = L U`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Pivots {
+    /// smallest `|u_jj|` (NaN if a pivot is NaN)
+    pub min_abs: f64,
+    /// largest `|u_jj|`
+    pub max_abs: f64,
+    /// `ln |det A|` (`-inf` or NaN when a pivot is zero)
+    pub log_abs_det: f64,
+}
+
+impl Pivots {
+    /// Whether `min |u_jj| > tol max |u_jj|` with a finite maximum (a cheap
+    /// test that `A` is far from singular).
+    pub(crate) fn well_conditioned(&self, tol: f64) -> bool {
+        self.max_abs.is_finite() && self.min_abs > tol * self.max_abs
+    }
+}
+
+impl Augmented {
+    /// A zero system for `n x n` matrices with `k` right-hand sides.
+    pub(crate) fn new(n: usize, k: usize) -> Self {
+        let rhs0 = padded(n);
+        let width = rhs0 + padded(k);
+        Augmented { n, k, rhs0, width, rows: vec![0.0; n * width] }
+    }
+
+    /// `A` (`n x n`) as a row-major view into the rows.
+    pub(crate) fn a_mut(&mut self) -> MatMut<'_, f64> {
+        let (n, w) = (self.n, self.width);
+        row_major_mut(&mut self.rows, n, n, w)
+    }
+
+    /// The right-hand sides (`n x k`) as a row-major view into the rows:
+    /// after [`eliminate`](Self::eliminate), the solution `A^-1 B`.
+    pub(crate) fn rhs_mut(&mut self) -> MatMut<'_, f64> {
+        let (n, k, w, r0) = (self.n, self.k, self.width, self.rhs0);
+        let len = if n == 0 { 0 } else { (n - 1) * w + k };
+        row_major_mut(&mut self.rows[r0..r0 + len], n, k, w)
+    }
+
+    /// [`rhs_mut`](Self::rhs_mut), read-only.
+    pub(crate) fn rhs(&self) -> MatRef<'_, f64> {
+        let (n, k, w, r0) = (self.n, self.k, self.width, self.rhs0);
+        let len = if n == 0 { 0 } else { (n - 1) * w + k };
+        MatRef::from_row_major_slice_with_stride(&self.rows[r0..r0 + len], n, k, w)
+    }
+
+    /// Sets `A` (`n x n`).
+    pub(crate) fn set_a(&mut self, a: MatRef<'_, f64>) {
+        assert!(a.nrows() == self.n && a.ncols() == self.n, "augmented system: A is not n x n");
+        self.a_mut().copy_from(a);
+    }
+
+    /// Sets right-hand side columns `col0..col0 + b.ncols()` to `b` (`n` rows).
+    pub(crate) fn set_rhs(&mut self, col0: usize, b: MatRef<'_, f64>) {
+        assert!(b.nrows() == self.n && col0 + b.ncols() <= self.k, "augmented system: block does not fit");
+        self.rhs_mut().submatrix_mut(0, col0, b.nrows(), b.ncols()).copy_from(b);
+    }
+
+    /// Sets right-hand side columns `col0..col0 + n` to the identity.
+    pub(crate) fn set_rhs_identity(&mut self, col0: usize) {
+        let n = self.n;
+        assert!(col0 + n <= self.k, "augmented system: block does not fit");
+        let mut b = self.rhs_mut().submatrix_mut(0, col0, n, n);
+        b.fill(0.0);
+        for i in 0..n {
+            b[(i, i)] = 1.0;
+        }
+    }
+
+    /// Adds `s` to the diagonal of `A`.
+    pub(crate) fn add_to_diagonal(&mut self, s: f64) {
+        for i in 0..self.n {
+            self.rows[i * self.width + i] += s;
+        }
+    }
+
+    /// Eliminates: afterwards the right-hand side columns hold `A^-1 B`
+    /// (the `A` columns hold `U` and multipliers, and are not meaningful).
+    /// Set `A` and `B` again before the next elimination.
+    pub(crate) fn eliminate(&mut self) -> Pivots {
+        let (n, w, r0) = (self.n, self.width, self.rhs0);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx") {
+                // SAFETY: the CPU has AVX (checked just above).
+                return unsafe { eliminate_avx(n, r0, w, &mut self.rows) };
+            }
+        }
+        eliminate_rows::<false>(n, r0, w, &mut self.rows)
+    }
+
+    /// Copies the solution columns `col0..col0 + dst.ncols()` into `dst`.
+    pub(crate) fn solution(&self, col0: usize, mut dst: MatMut<'_, f64>) {
+        assert!(dst.nrows() == self.n && col0 + dst.ncols() <= self.k, "augmented system: block does not fit");
+        let (r, c) = (dst.nrows(), dst.ncols());
+        dst.copy_from(self.rhs().submatrix(0, col0, r, c));
+    }
+}
+
+/// A row-major view with row stride `w`. (faer 0.24.4's
+/// `MatMut::from_row_major_slice_with_stride_mut` builds its view with the
+/// strides swapped, a column-major view that reaches past the slice; the
+/// column-major constructor, transposed, is the correct one.)
+fn row_major_mut(slice: &mut [f64], nrows: usize, ncols: usize, w: usize) -> MatMut<'_, f64> {
+    MatMut::from_column_major_slice_with_stride_mut(slice, ncols, nrows, w).transpose_mut()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn eliminate_avx(n: usize, rhs0: usize, w: usize, rows: &mut [f64]) -> Pivots {
+    eliminate_rows::<true>(n, rhs0, w, rows)
+}
+
+/// `dst -= f src` over whole chunks (the lengths are multiples of [`LANES`]).
+#[inline(always)]
+fn sub_scaled(dst: &mut [f64], src: &[f64], f: f64) {
+    for (d, s) in dst.chunks_exact_mut(LANES).zip(src.chunks_exact(LANES)) {
+        for (d, s) in d.iter_mut().zip(s) {
+            *d -= f * s;
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use std::arch::x86_64::*;
+
+    /// [`super::sub_scaled`] by 4-lane intrinsics (the same multiply, then
+    /// subtract, per entry: the same bits).
+    #[inline]
+    #[target_feature(enable = "avx")]
+    pub(super) fn sub_scaled(dst: &mut [f64], src: &[f64], f: f64) {
+        let fv = _mm256_set1_pd(f);
+        let len = dst.len().min(src.len()) / super::LANES * super::LANES;
+        let (d, s) = (dst.as_mut_ptr(), src.as_ptr());
+        let mut k = 0;
+        while k < len {
+            // SAFETY: k + 3 < len <= dst.len(), src.len().
+            unsafe {
+                let r = _mm256_sub_pd(_mm256_loadu_pd(d.add(k)), _mm256_mul_pd(fv, _mm256_loadu_pd(s.add(k))));
+                _mm256_storeu_pd(d.add(k), r);
+            }
+            k += super::LANES;
+        }
+    }
+}
+
+/// The row operation of the elimination, AVX or portable.
+#[inline(always)]
+fn row_op<const AVX: bool>(dst: &mut [f64], src: &[f64], f: f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if AVX {
+            // SAFETY: `AVX` is true only inside `eliminate_avx`, which runs
+            // only on a CPU with AVX.
+            return unsafe { avx::sub_scaled(dst, src, f) };
+        }
+    }
+    sub_scaled(dst, src, f)
+}
+
+/// The elimination of [`Augmented::eliminate`] on `n` rows of width `w`
+/// (right-hand sides from column `rhs0`; both multiples of [`LANES`]).
+#[inline(always)]
+fn eliminate_rows<const AVX: bool>(n: usize, rhs0: usize, w: usize, rows: &mut [f64]) -> Pivots {
+    let (mut min_abs, mut max_abs, mut log_abs_det) = (f64::INFINITY, 0.0f64, 0.0);
+    for j in 0..n {
+        let (mut p, mut big) = (j, rows[j * w + j].abs());
+        for i in j + 1..n {
+            let v = rows[i * w + j].abs();
+            if v > big {
+                (p, big) = (i, v);
+            }
+        }
+        if p != j {
+            let (top, bottom) = rows.split_at_mut(p * w);
+            top[j * w..(j + 1) * w].swap_with_slice(&mut bottom[..w]);
+        }
+        (min_abs, max_abs, log_abs_det) = (min_abs.min(big), max_abs.max(big), log_abs_det + big.ln());
+        // from the chunk holding column j + 1: the columns before it in the
+        // rows below are multipliers and no longer read
+        let j0 = (j + 1) / LANES * LANES;
+        let (upper, lower) = rows.split_at_mut((j + 1) * w);
+        let prow = &upper[j * w..(j + 1) * w];
+        let inv = 1.0 / prow[j];
+        for row in lower.chunks_exact_mut(w.max(1)) {
+            let f = row[j] * inv;
+            if f != 0.0 {
+                row_op::<AVX>(&mut row[j0..], &prow[j0..], f);
+            }
+        }
+    }
+    // back substitution on the right-hand sides: x_j = (b_j - sum u_jc x_c) / u_jj
+    for j in (0..n).rev() {
+        let (upper, lower) = rows.split_at_mut((j + 1) * w);
+        let row = &mut upper[j * w..];
+        for (c, solved) in lower.chunks_exact(w.max(1)).enumerate() {
+            let u = row[j + 1 + c];
+            if u != 0.0 {
+                row_op::<AVX>(&mut row[rhs0..], &solved[rhs0..], u);
+            }
+        }
+        let inv = 1.0 / row[j];
+        row[rhs0..].iter_mut().for_each(|v| *v *= inv);
+    }
+    if log_abs_det.is_nan() {
+        min_abs = f64::NAN; // a NaN pivot: never well conditioned
+    }
+    Pivots { min_abs, max_abs, log_abs_det }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::linalg::solvers::Solve;
+    use faer::Mat;
+
+    fn rel(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
+        (a - b).norm_l2() / b.norm_l2()
+    }
+
+    fn solve(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> (Mat<f64>, Pivots) {
+        let (n, k) = (a.nrows(), b.ncols());
+        let mut s = Augmented::new(n, k);
+        s.set_a(a);
+        s.set_rhs(0, b);
+        let piv = s.eliminate();
+        let mut x = Mat::zeros(n, k);
+        s.solution(0, x.as_mut());
+        (x, piv)
+    }
+
+    /// Matrices that need pivoting (small diagonal, large off-diagonal
+    /// entries), against faer's LU and against the residual of the system,
+    /// for plain and transposed (row-major) inputs; the portable loop
+    /// against the AVX one.
+    #[test]
+    fn solves_agree_with_faer_and_have_small_residuals() {
+        for n in [1usize, 2, 3, 5, 14, 28, 40] {
+            for shift in [0.0, 0.5, 7.0] {
+                let a = Mat::from_fn(n, n, |i, j| {
+                    let v = ((i * 7 + j * 13 + 3) % 11) as f64 - 5.0 + (i as f64 - j as f64).sin();
+                    if i == j { v * 1e-3 + shift } else { v }
+                });
+                let b = Mat::from_fn(n, 2 * n + 1, |i, j| ((i + 3 * j) % 5) as f64 - 2.0 + 0.1 * j as f64);
+                let fa = a.partial_piv_lu();
+                let (x, piv) = solve(a.as_ref(), b.as_ref());
+                assert!((&a * &x - &b).norm_l2() <= 1e-13 * a.norm_l2() * x.norm_l2(), "n {n} shift {shift}");
+                assert!(rel(&x, &fa.solve(&b)) <= 1e-10, "n {n} shift {shift}");
+                let (xt, _) = solve(a.transpose(), b.as_ref());
+                assert!(rel(&xt, &fa.solve_transpose(&b)) <= 1e-10);
+                let u = fa.U();
+                let det: f64 = (0..n).map(|i| u[(i, i)].abs().ln()).sum();
+                assert!((piv.log_abs_det - det).abs() <= 1e-10 * (1.0 + det.abs()));
+                assert!(piv.well_conditioned(1e-14));
+                // the portable loop gives the same bits as the dispatched one
+                let mut s = Augmented::new(n, b.ncols());
+                s.set_a(a.as_ref());
+                s.set_rhs(0, b.as_ref());
+                eliminate_rows::<false>(n, s.rhs0, s.width, &mut s.rows);
+                let mut xp = Mat::zeros(n, b.ncols());
+                s.solution(0, xp.as_mut());
+                assert_eq!(xp, x);
+            }
+        }
+    }
+
+    /// A permutation matrix (every step pivots) is solved exactly; the
+    /// identity block and diagonal shift do what they say.
+    #[test]
+    fn permutation_identity_and_shift() {
+        let n = 6;
+        let a = Mat::from_fn(n, n, |i, j| if (i + 2) % n == j { 1.0 } else { 0.0 });
+        let b = Mat::from_fn(n, 2, |i, j| (i * 10 + j) as f64);
+        assert_eq!(&a * solve(a.as_ref(), b.as_ref()).0, b);
+        // [2I - I | I]: X = I
+        let mut s = Augmented::new(n, n);
+        s.set_a(Mat::<f64>::identity(n, n).as_ref());
+        s.add_to_diagonal(1.0);
+        s.set_rhs_identity(0);
+        s.eliminate();
+        let mut x = Mat::zeros(n, n);
+        s.solution(0, x.as_mut());
+        assert_eq!(x, Mat::<f64>::identity(n, n) * faer::Scale(0.5));
+    }
+
+    /// A singular matrix fails the pivot test; a zero matrix gives
+    /// non-finite solutions and a non-finite `ln |det|`.
+    #[test]
+    fn singular_matrix_is_flagged() {
+        let n = 5;
+        let a = Mat::from_fn(n, n, |i, j| (i + j) as f64); // rank 2
+        let (_, piv) = solve(a.as_ref(), Mat::<f64>::identity(n, n).as_ref());
+        assert!(!piv.well_conditioned(1e-12));
+        let (x, piv) = solve(Mat::<f64>::zeros(3, 3).as_ref(), Mat::<f64>::identity(3, 3).as_ref());
+        assert!(!piv.well_conditioned(1e-12));
+        assert!(!piv.log_abs_det.is_finite());
+        assert!(!x.is_all_finite());
+    }
+}
