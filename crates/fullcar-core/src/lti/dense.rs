@@ -26,6 +26,16 @@ pub(crate) fn mat_by_cols(rows: usize, cols: usize, mut fill: impl FnMut(usize, 
     m
 }
 
+/// The entries of `m` column by column in one vector (column-major, no
+/// per-entry index division).
+pub(crate) fn col_major_vec<T: Copy>(m: MatRef<'_, T>) -> Vec<T> {
+    let mut v = Vec::with_capacity(m.nrows() * m.ncols());
+    for j in 0..m.ncols() {
+        v.extend(m.col(j).iter().copied());
+    }
+    v
+}
+
 /// Induced 1-norm (largest absolute column sum).
 pub(crate) fn norm1(m: MatRef<'_, f64>) -> f64 {
     (0..m.ncols())

@@ -39,7 +39,7 @@ impl std::ops::IndexMut<(usize, usize)> for Sq {
 impl Sq {
     fn from_mat(m: &Mat<C>) -> Self {
         let n = m.nrows();
-        Sq { n, v: (0..n * n).map(|k| m[(k % n, k / n)]).collect() }
+        Sq { n, v: crate::lti::dense::col_major_vec(m.as_ref()) }
     }
 
     fn to_mat(&self) -> Mat<C> {

@@ -333,7 +333,7 @@ fn hermitian_solve(
 ) -> std::result::Result<Mat<Complex64>, (Complex64, Complex64)> {
     let n = t.nrows();
     let zero = Complex64::new(0.0, 0.0);
-    let tv: Vec<Complex64> = (0..n * n).map(|k| t[(k % n, k / n)]).collect();
+    let tv: Vec<Complex64> = crate::lti::dense::col_major_vec(t);
     let mut y = vec![zero; n * n];
     let mut r = vec![zero; n];
     let tol = SINGULAR_TOL * scale;

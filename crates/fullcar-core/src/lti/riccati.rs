@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::state_scaling;
 use crate::lti::check;
-use crate::lti::dense::{fro, mat_by_cols};
+use crate::lti::dense::{col_major_vec, fro, mat_by_cols};
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
 use faer::{Mat, MatRef, Side};
@@ -356,7 +356,7 @@ pub(crate) fn solve<E: Equation>(
     let mut x = x0;
     let mut ev = scaled.evaluate(x.as_ref())?;
     let mut steps = 0;
-    let mut acl = &p.a - &p.b * &ev.k;
+    let mut acl = closed_loop(p, &ev.k);
     // the operator at the current X: used by the next step or, at the end,
     // by the condition estimate (so the last rejected step costs nothing more)
     let mut lin = scaled.prepare(acl.as_ref());
@@ -369,7 +369,7 @@ pub(crate) fn solve<E: Equation>(
             break;
         }
         (x, ev, steps) = (x1, ev1, steps + 1);
-        acl = &p.a - &p.b * &ev.k;
+        acl = closed_loop(p, &ev.k);
         lin = scaled.prepare(acl.as_ref());
     }
     let poles = match lin.as_ref().ok().and_then(|l| scaled.poles(l)) {
@@ -385,8 +385,8 @@ pub(crate) fn solve<E: Equation>(
     }
     let condition = lin.and_then(|l| condition(scaled, &l, x.as_ref())).unwrap_or(f64::INFINITY);
     let d = &original.problem().d;
-    let x = Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]));
-    let k = Mat::from_fn(ev.k.nrows(), ev.k.ncols(), |i, j| ev.k[(i, j)] / d[j]);
+    let x = mat_by_cols(x.nrows(), x.ncols(), |j, c| c.iter_mut().zip(x.col(j).iter()).zip(d).for_each(|((o, v), di)| *o = v / (di * d[j])));
+    let k = mat_by_cols(ev.k.nrows(), ev.k.ncols(), |j, c| c.iter_mut().zip(ev.k.col(j).iter()).for_each(|(o, v)| *o = v / d[j]));
     let residual = original.evaluate(x.as_ref())?.rel;
     let worst = residual.max(ev.rel);
     if worst.is_nan() || worst > 1e-6 {
@@ -404,6 +404,13 @@ pub(crate) fn solve<E: Equation>(
     Ok(RiccatiSolution { x, k, closed_loop_poles: poles, residual, condition, status, refinement_steps: steps, method })
 }
 
+/// `A - B K` (one product into a copy of `A`).
+fn closed_loop(p: &Problem, k: &Mat<f64>) -> Mat<f64> {
+    let mut acl = p.a.clone();
+    faer::linalg::matmul::matmul(acl.as_mut(), faer::Accum::Add, p.b.as_ref(), k.as_ref(), -1.0, faer::Par::Seq);
+    acl
+}
+
 /// Largest eigenvalue of a symmetric PSD matrix (its 2-norm), by power
 /// iteration with the Rayleigh quotient (relative accuracy about 1e-6,
 /// always a lower bound; an estimate is all the condition number needs),
@@ -413,7 +420,7 @@ pub(crate) fn solve<E: Equation>(
 pub(crate) fn norm2_sym(h: MatRef<'_, f64>) -> Result<f64> {
     let h = check::symmetrize(h);
     let n = h.nrows();
-    let hv: Vec<f64> = (0..n * n).map(|k| h[(k % n, k / n)]).collect(); // column-major
+    let hv = col_major_vec(h.as_ref());
     let col = |m: &Mat<f64>, j: usize| (0..n).map(|i| m[(i, j)]).collect::<Vec<f64>>();
     let mut v = match squared_start(h.as_ref()) {
         Some(m) => col(&m, largest_diagonal(m.as_ref())),
