@@ -128,6 +128,29 @@ fn divergence_is_reported_with_time_and_state() {
     assert!(err.contains("state "), "{err}");
 }
 
+/// An unstable loop that stays finite for the whole run (a pole near
+/// +15 rad/s: e^146 after 10 s) fails as diverged once a state passes
+/// `DIVERGENCE_LIMIT`, instead of returning huge numbers as results.
+#[test]
+fn finite_blow_up_is_reported_as_divergence() {
+    let p = plant(Actuator::Ideal);
+    let mut k = Mat::zeros(4, 14);
+    for i in 0..4 {
+        k[(i, 0)] = -1e5; // positive heave feedback, 4 x 1e5 N/m against the springs
+    }
+    let mut c = StateFeedback::new("unstable", k);
+    let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
+    let s = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
+    let err = simulate(&p, &mut c, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap_err().to_string();
+    assert!(err.contains("simulation diverged at t = "), "{err}");
+    assert!(err.contains("> 1e9"), "{err}");
+    let t: f64 = err.split("at t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    // 0.01 m growing at ~14-15 rad/s passes 1e9 after about 1.7 s
+    assert!(t > 0.5 && t < 4.0, "{err}");
+    let value: f64 = err.split(" = ").nth(2).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!(value.is_finite() && value.abs() > fullcar::sim::DIVERGENCE_LIMIT, "{err}");
+}
+
 #[test]
 fn saturation_limits_every_command() {
     let p = plant(Actuator::Ideal);

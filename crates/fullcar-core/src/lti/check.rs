@@ -31,7 +31,22 @@ pub(crate) fn all_finite(m: MatRef<'_, f64>) -> bool {
     })
 }
 
-/// [`all_finite`] for a slice (also the simulation loop's divergence test).
+/// Whether every entry of `s` has `|x| <= bound` (false for NaN and
+/// infinities): the simulation loop's divergence test, branch-free.
+#[inline]
+pub(crate) fn slice_all_within(s: &[f64], bound: f64) -> bool {
+    let chunks = s.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(true, |ok, x| ok & (x.abs() <= bound));
+    let mut ok = [true; 4];
+    for ch in chunks {
+        for (o, x) in ok.iter_mut().zip(ch) {
+            *o &= x.abs() <= bound;
+        }
+    }
+    tail & ok[0] & ok[1] & ok[2] & ok[3]
+}
+
+/// [`all_finite`] for a slice.
 #[inline]
 pub(crate) fn slice_all_finite(s: &[f64]) -> bool {
     let chunks = s.chunks_exact(4);
@@ -181,6 +196,25 @@ mod tests {
             }
         }
         assert!(all_finite(Mat::<f64>::zeros(0, 3).as_ref()) && all_finite(Mat::<f64>::zeros(3, 0).as_ref()));
+    }
+
+    /// [`slice_all_within`] against `|x| <= bound` entry by entry: every
+    /// position of every length up to 9 (whole chunks and the tail), values
+    /// just inside and outside the bound, NaN and infinities.
+    #[test]
+    fn all_within_finds_every_entry_beyond_the_bound() {
+        let bound = 1e9;
+        for len in 0..10 {
+            let base = vec![-bound; len];
+            assert!(slice_all_within(&base, bound));
+            for i in 0..len {
+                for (bad, expect) in [(bound, true), (-bound, true), (bound * (1.0 + 1e-15), false), (-2e9, false), (f64::NAN, false), (f64::INFINITY, false), (f64::NEG_INFINITY, false)] {
+                    let mut s = base.clone();
+                    s[i] = bad;
+                    assert_eq!(slice_all_within(&s, bound), expect, "{bad} at {i} of {len}");
+                }
+            }
+        }
     }
 
     /// The Cholesky shortcut and the eigenvalue test give the documented

@@ -53,7 +53,9 @@ use super::result::SimResult;
 use super::run::RoadSource;
 use super::settings::{Integrator, SimSettings};
 use crate::error::{Error, Result};
+use super::closed_loop::{diverged, DIVERGENCE_LIMIT};
 use crate::lti::c2d;
+use crate::lti::check::slice_all_within;
 use faer::Mat;
 
 /// Runs stepped together.
@@ -276,21 +278,15 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[usize])
         kernel.mul_add(&ad, &x, &mut xt);
         kernel.mul_add(&bd, &w, &mut xt);
         std::mem::swap(&mut x, &mut xt);
-        // (The common case, every lane finite, checked in one pass.)
-        let all_finite = x.iter().all(|v| v.iter().all(|e| e.is_finite()));
+        // (The common case, every lane within the divergence limit, checked in one pass.)
+        let all_within = x.iter().all(|v| slice_all_within(v, DIVERGENCE_LIMIT));
         for l in 0..n_runs {
-            if all_finite && failed[l].is_none() {
+            if all_within && failed[l].is_none() {
                 continue;
             }
-            if failed[l].is_none() {
-                if let Some(i) = (0..nx).find(|&i| !x[i][l].is_finite()) {
-                    failed[l] = Some(Error::Numerical(format!(
-                        "simulation diverged at t = {:.4} s: state {} = {}",
-                        t + dt,
-                        sys0.state_names[i],
-                        x[i][l]
-                    )));
-                }
+            if failed[l].is_none() && (0..nx).any(|i| !(x[i][l].abs() <= DIVERGENCE_LIMIT)) {
+                let lane: Vec<f64> = (0..nx).map(|i| x[i][l]).collect();
+                failed[l] = Some(diverged(t + dt, &sys0.state_names, &lane));
             }
             if failed[l].is_some() {
                 for xi in x.iter_mut() {

@@ -43,8 +43,25 @@ use super::run::RoadSource;
 use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
-use crate::lti::check::slice_all_finite;
+use crate::lti::check::slice_all_within;
 use crate::lti::{c2d, select_rows, ColMajor, StateSpace};
+
+/// Largest state magnitude a simulation accepts (SI units); beyond it, or
+/// at a non-finite state, the run fails as diverged (see the
+/// [module docs](crate::sim)).
+pub const DIVERGENCE_LIMIT: f64 = 1e9;
+
+/// The divergence error at time `t_s`: the first state beyond
+/// [`DIVERGENCE_LIMIT`] or not finite.
+pub(crate) fn diverged(t_s: f64, names: &[String], x: &[f64]) -> Error {
+    let i = x.iter().position(|v| !(v.abs() <= DIVERGENCE_LIMIT)).unwrap_or(0);
+    Error::Numerical(format!(
+        "simulation diverged at t = {t_s:.4} s: state {} = {:e} (|x| > {DIVERGENCE_LIMIT:e} or not finite: \
+         the closed loop is unstable)",
+        names.get(i).map(String::as_str).unwrap_or("?"),
+        x.get(i).copied().unwrap_or(f64::NAN)
+    ))
+}
 
 enum Stepper {
     Zoh { ad: ColMajor, bd: ColMajor },
@@ -326,14 +343,8 @@ impl<'a> ClosedLoop<'a> {
         }
         copy_short(&mut self.u_prev, &self.u);
         self.fresh = false;
-        if !slice_all_finite(&self.x) {
-            let i = self.x.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return Err(Error::Numerical(format!(
-                "simulation diverged at t = {:.4} s: state {} = {}",
-                t_s + dt,
-                p.sys.state_names[i],
-                self.x[i]
-            )));
+        if !slice_all_within(&self.x, DIVERGENCE_LIMIT) {
+            return Err(diverged(t_s + dt, &p.sys.state_names, &self.x));
         }
         Ok(())
     }

@@ -16,6 +16,14 @@
 //! No allocation happens inside the loop: every buffer is sized first.
 //! [`ClosedLoop`] is one step of this loop (steps 1-2 and 4) for callers
 //! that drive the loop themselves; [`simulate`] adds the road and the log.
+//!
+//! A run fails as diverged (an error naming the time and the state) as
+//! soon as a state is not finite or its magnitude exceeds
+//! [`DIVERGENCE_LIMIT`] (1e9 in SI units: metres, newtons, ...). No state of
+//! a vehicle model gets near that in a real run, while an unstable closed
+//! loop can stay finite for the whole run (a pole at +5 rad/s grows by
+//! e^50 = 5e21 in 10 s) and would otherwise hand back huge numbers as if
+//! they were results.
 
 pub mod batch;
 mod closed_loop;
@@ -27,7 +35,7 @@ mod rk4;
 mod run;
 mod settings;
 
-pub use closed_loop::ClosedLoop;
+pub use closed_loop::{ClosedLoop, DIVERGENCE_LIMIT};
 pub use limits::ActuatorLimits;
 pub use plant::{Plant, CORNERS};
 pub use result::SimResult;
