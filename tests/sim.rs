@@ -112,18 +112,24 @@ fn unstable_rk4_step_is_refused_with_the_largest_stable_step() {
     simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &ok, None).unwrap();
 }
 
-#[test]
-fn divergence_is_reported_with_time_and_state() {
+/// The error of a ZOH run from 1 cm of heave under the heave feedback
+/// `u_i = -gain z` at every corner (positive feedback for a negative gain).
+fn heave_feedback_run(gain: f64, duration_s: f64) -> String {
     let p = plant(Actuator::Ideal);
-    // Positive feedback on heave: an unstable closed loop.
     let mut k = Mat::zeros(4, 14);
     for i in 0..4 {
-        k[(i, 0)] = -5e7;
+        k[(i, 0)] = gain;
     }
     let mut c = StateFeedback::new("unstable", k);
     let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
-    let s = SimSettings { duration_s: 20.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
-    let err = simulate(&p, &mut c, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap_err().to_string();
+    let s = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
+    simulate(&p, &mut c, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap_err().to_string()
+}
+
+#[test]
+fn divergence_is_reported_with_time_and_state() {
+    // Positive feedback on heave: an unstable closed loop.
+    let err = heave_feedback_run(-5e7, 20.0);
     assert!(err.contains("simulation diverged at t = "), "{err}");
     assert!(err.contains("state "), "{err}");
 }
@@ -133,15 +139,8 @@ fn divergence_is_reported_with_time_and_state() {
 /// `DIVERGENCE_LIMIT`, instead of returning huge numbers as results.
 #[test]
 fn finite_blow_up_is_reported_as_divergence() {
-    let p = plant(Actuator::Ideal);
-    let mut k = Mat::zeros(4, 14);
-    for i in 0..4 {
-        k[(i, 0)] = -1e5; // positive heave feedback, 4 x 1e5 N/m against the springs
-    }
-    let mut c = StateFeedback::new("unstable", k);
-    let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
-    let s = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
-    let err = simulate(&p, &mut c, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap_err().to_string();
+    // positive heave feedback, 4 x 1e5 N/m against the springs
+    let err = heave_feedback_run(-1e5, 10.0);
     assert!(err.contains("simulation diverged at t = "), "{err}");
     assert!(err.contains("> 1e9"), "{err}");
     let t: f64 = err.split("at t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
