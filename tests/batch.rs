@@ -73,15 +73,17 @@ fn a_diverging_or_failing_run_fails_alone() {
     assert_eq!(batch[1].as_ref().unwrap().summary, one.summary);
 }
 
-/// Run 4 has no limits (its NaN gain must reach the state).
+/// Runs 4 and 5 have no limits (their divergent gains must reach the state).
 fn limits_of(i: usize, s: &Scenario) -> fullcar::sim::ActuatorLimits {
-    if i == 4 { fullcar::sim::ActuatorLimits::default() } else { s.limits }
+    if i >= 4 { fullcar::sim::ActuatorLimits::default() } else { s.limits }
 }
 
 #[test]
 fn soa_lanes_equal_one_by_one_simulations() {
     // Six runs: one full batch of four lanes and a partial one (padding
-    // lanes); run 4 is given a NaN gain so that it diverges alone.
+    // lanes); run 4 is given a NaN gain so that it diverges alone, run 5 a
+    // finite positive heave feedback (it passes the divergence limit while
+    // every state is still finite).
     let runs = runs();
     let built: Vec<(Plant, fullcar::faer::Mat<f64>)> = runs
         .iter()
@@ -93,24 +95,43 @@ fn soa_lanes_equal_one_by_one_simulations() {
         })
         .collect();
     let nan_gain = fullcar::faer::Mat::from_fn(4, 14, |_, j| if j == 0 { f64::NAN } else { 0.0 });
+    let unstable_gain = fullcar::faer::Mat::from_fn(4, 14, |_, j| if j == 0 { -1e6 } else { 0.0 });
+    let gain_of = |i: usize, k: &fullcar::faer::Mat<f64>| match i {
+        4 => nan_gain.clone(),
+        5 => unstable_gain.clone(),
+        _ => k.clone(),
+    };
     let batch: Vec<BatchRun<'_>> = built
         .iter()
         .zip(&runs)
         .enumerate()
-        .map(|(i, ((plant, k), s))| BatchRun { plant, gain: if i == 4 { &nan_gain } else { k }, road: &s.road, limits: limits_of(i, s) })
+        .map(|(i, ((plant, k), s))| BatchRun {
+            plant,
+            gain: match i {
+                4 => &nan_gain,
+                5 => &unstable_gain,
+                _ => k,
+            },
+            road: &s.road,
+            limits: limits_of(i, s),
+        })
         .collect();
     // One duration and step for all (a batch shares its settings).
     let settings = runs[0].sim.clone();
     let results = simulate_batch(&batch, &settings).unwrap();
     assert_eq!(results.len(), runs.len());
     for (i, (r, ((plant, k), s))) in results.iter().zip(built.iter().zip(&runs)).enumerate() {
-        let gain = if i == 4 { nan_gain.clone() } else { k.clone() };
-        let mut law = fullcar::control::StateFeedback::new("k", gain);
+        let mut law = fullcar::control::StateFeedback::new("k", gain_of(i, k));
         let one = simulate(plant, &mut law, &s.road, &limits_of(i, s), &settings, None);
-        if i == 4 {
+        if i >= 4 {
             let e1 = r.as_ref().err().map(|e| e.to_string()).unwrap_or_default();
             let e2 = one.err().map(|e| e.to_string()).unwrap_or_default();
             assert!(e1.contains("diverged") && e2.contains("diverged"), "{e1} / {e2}");
+            // the finite blow-up is named as such, at the same step by both engines
+            let unstable = |e: &str| e.contains("the closed loop is unstable");
+            assert_eq!((unstable(&e1), unstable(&e2)), (i == 5, i == 5), "{e1} / {e2}");
+            let at = |e: &str| e.split(" s:").next().unwrap_or_default().to_string();
+            assert_eq!(at(&e1), at(&e2), "{e1} / {e2}");
             continue;
         }
         let (r, one) = (r.as_ref().unwrap(), one.unwrap());

@@ -132,6 +132,8 @@ fn divergence_is_reported_with_time_and_state() {
     let err = heave_feedback_run(-5e7, 20.0);
     assert!(err.contains("simulation diverged at t = "), "{err}");
     assert!(err.contains("state "), "{err}");
+    // a gain this large overflows within a step or two of passing the limit
+    // or lands on a finite value: either way the message names the state
 }
 
 /// An unstable loop that stays finite for the whole run (a pole near
@@ -142,7 +144,7 @@ fn finite_blow_up_is_reported_as_divergence() {
     // positive heave feedback, 4 x 1e5 N/m against the springs
     let err = heave_feedback_run(-1e5, 10.0);
     assert!(err.contains("simulation diverged at t = "), "{err}");
-    assert!(err.contains("> 1e9"), "{err}");
+    assert!(err.contains("(|x| > 1e9: the closed loop is unstable)"), "{err}");
     let t: f64 = err.split("at t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
     // 0.01 m growing at ~14-15 rad/s passes 1e9 after about 1.7 s
     assert!(t > 0.5 && t < 4.0, "{err}");

@@ -65,6 +65,26 @@ def test_plain_float_arrays_fail_as_the_checked_path_does(fn, args, kwargs, msg)
         fn(*(a.tolist() for a in args), **{k: v.tolist() for k, v in kwargs.items()})
 
 
+def test_strided_float_arrays_take_the_fast_path(monkeypatch):
+    # with the checked path's conversion disabled, strided float64 inputs
+    # (Fortran order, a column slice) still solve: they went straight to the engine
+    import fullcar.mateqn
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("checked path taken")
+
+    A = np.asfortranarray(-np.eye(3) + 0.1 * np.arange(9).reshape(3, 3))
+    B = np.repeat(np.ones((3, 1)), 2, axis=1)[:, ::2]
+    assert not A.flags.c_contiguous and not B.flags.c_contiguous
+    monkeypatch.setattr(fullcar.mateqn, "mat", refuse)
+    for fn in (fullcar.care, fullcar.dare):
+        X, L, G = fn(0.5 * A if fn is fullcar.dare else A, B, np.eye(3), np.eye(1))
+        assert X.shape == (3, 3) and G.shape == (1, 3)
+    # lists are converted (the checked path), so they now fail
+    with pytest.raises(AssertionError, match="checked path"):
+        fullcar.care(A.tolist(), B, np.eye(3), np.eye(1))
+
+
 def test_plain_and_strided_float_arrays_give_the_checked_paths_solution():
     rng = np.random.default_rng(7)
     A = rng.standard_normal((5, 5)) - 3 * np.eye(5)

@@ -131,7 +131,8 @@ impl Augmented {
     }
 
     /// Eliminates: afterwards the right-hand side columns hold `A^-1 B`
-    /// (the `A` columns hold `U` and multipliers, and are not meaningful).
+    /// (the `A` columns hold `U` on and above the diagonal, rounding
+    /// left-overs below it: not meaningful).
     /// Set `A` and `B` again before the next elimination.
     pub(crate) fn eliminate(&mut self) -> Pivots {
         let (n, w, r0) = (self.n, self.width, self.rhs0);
@@ -217,6 +218,11 @@ fn row_op<const AVX: bool>(dst: &mut [f64], src: &[f64], f: f64) {
 
 /// The elimination of [`Augmented::eliminate`] on `n` rows of width `w`
 /// (right-hand sides from column `rhs0`; both multiples of [`LANES`]).
+/// `AVX = true` runs AVX instructions: it is instantiated only inside
+/// `eliminate_avx`, which runs only after the CPU check. The pivots are
+/// inverted once per step (`1 / u_jj`, then products): for a subnormal
+/// pivot the reciprocal overflows where a division would not, which only
+/// matters for matrices scaled near the underflow range.
 #[inline(always)]
 fn eliminate_rows<const AVX: bool>(n: usize, rhs0: usize, w: usize, rows: &mut [f64]) -> Pivots {
     let (mut min_abs, mut max_abs, mut log_abs_det) = (f64::INFINITY, 0.0f64, 0.0);
@@ -247,17 +253,20 @@ fn eliminate_rows<const AVX: bool>(n: usize, rhs0: usize, w: usize, rows: &mut [
         }
     }
     // back substitution on the right-hand sides: x_j = (b_j - sum u_jc x_c) / u_jj
-    for j in (0..n).rev() {
-        let (upper, lower) = rows.split_at_mut((j + 1) * w);
-        let row = &mut upper[j * w..];
-        for (c, solved) in lower.chunks_exact(w.max(1)).enumerate() {
-            let u = row[j + 1 + c];
-            if u != 0.0 {
-                row_op::<AVX>(&mut row[rhs0..], &solved[rhs0..], u);
+    // (none without right-hand sides: only the pivots are wanted)
+    if w > rhs0 {
+        for j in (0..n).rev() {
+            let (upper, lower) = rows.split_at_mut((j + 1) * w);
+            let row = &mut upper[j * w..];
+            for (c, solved) in lower.chunks_exact(w.max(1)).enumerate() {
+                let u = row[j + 1 + c];
+                if u != 0.0 {
+                    row_op::<AVX>(&mut row[rhs0..], &solved[rhs0..], u);
+                }
             }
+            let inv = 1.0 / row[j];
+            row[rhs0..].iter_mut().for_each(|v| *v *= inv);
         }
-        let inv = 1.0 / row[j];
-        row[rhs0..].iter_mut().for_each(|v| *v *= inv);
     }
     if log_abs_det.is_nan() {
         min_abs = f64::NAN; // a NaN pivot: never well conditioned
@@ -338,6 +347,26 @@ mod tests {
         let mut x = Mat::zeros(n, n);
         s.solution(0, x.as_mut());
         assert_eq!(x, Mat::<f64>::identity(n, n) * faer::Scale(0.5));
+    }
+
+    /// Without right-hand sides only the pivots come out (what `care` uses
+    /// for `ln |det H|`); an empty system has no pivots and solves to an
+    /// empty matrix.
+    #[test]
+    fn no_right_hand_sides_and_empty_systems() {
+        let a = Mat::from_fn(4, 4, |i, j| if i == j { [2.0, -3.0, 0.5, 4.0][i] } else if j == i + 1 { 7.0 } else { 0.0 });
+        let mut s = Augmented::new(4, 0);
+        s.set_a(a.transpose()); // lower triangular: |det| = 12 whatever the pivoting
+        let piv = s.eliminate();
+        assert!((piv.log_abs_det - 12f64.ln()).abs() < 1e-14, "{piv:?}");
+        assert_eq!(s.rhs().ncols(), 0);
+        let mut e = Augmented::new(0, 3);
+        let piv = e.eliminate();
+        assert_eq!(piv.log_abs_det, 0.0);
+        let mut x = Mat::<f64>::zeros(0, 3);
+        e.solution(0, x.as_mut());
+        let mut none = Augmented::new(0, 0);
+        none.eliminate();
     }
 
     /// A singular matrix fails the pivot test; a zero matrix gives

@@ -288,16 +288,19 @@ fn cayley(p: &Problem) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
     if !gamma.is_finite() || gamma <= 0.0 {
         return Err(refused("the Hamiltonian"));
     }
-    // A_g^-1 G from [A_g | G], then V = A_g + G A_g^-T Q_N (G A_g^-T = (A_g^-1 G)')
+    // [A_g^-1 G, A_g^-1] from [A_g | G I], then V = A_g + G A_g^-T Q_N
+    // (G A_g^-T = (A_g^-1 G)')
     let mut sys = Augmented::new(n, 2 * n);
     sys.set_a(p.a_n.as_ref());
     sys.add_to_diagonal(-gamma);
     sys.set_rhs(0, p.g.as_ref());
+    sys.set_rhs_identity(n);
     if !sys.eliminate().well_conditioned(PIVOT_TOL) {
         return Err(refused("A_N - gamma I"));
     }
-    let mut agi_g = Mat::zeros(n, n);
+    let (mut agi_g, mut agi) = (Mat::zeros(n, n), Mat::zeros(n, n));
     sys.solution(0, agi_g.as_mut());
+    sys.solution(n, agi.as_mut());
     let mut v = agi_g.transpose() * &p.q_n;
     for i in 0..n {
         v[(i, i)] -= gamma;
@@ -315,19 +318,8 @@ fn cayley(p: &Problem) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
     sys.solution(0, vm.as_mut());
     let e0 = Mat::from_fn(n, n, |i, j| two_g * vm[(i, j)] + if i == j { 1.0 } else { 0.0 });
     let g0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * vm[(j, n + i)]).as_ref());
-    // H0 = V^-T Q_N A_g^-1: A_g' Y = Q_N (Y = A_g^-T Q_N = (Q_N A_g^-1)'), then V' Z = Y'
-    let mut st = Augmented::new(n, n);
-    st.set_a(p.a_n.transpose());
-    st.add_to_diagonal(-gamma);
-    st.set_rhs(0, p.q_n.as_ref());
-    st.eliminate();
-    let mut qa = Mat::zeros(n, n);
-    st.solution(0, qa.as_mut());
-    st.set_a(v.transpose());
-    st.set_rhs(0, qa.transpose());
-    st.eliminate();
-    let mut h0 = Mat::zeros(n, n);
-    st.solution(0, h0.as_mut());
+    // H0 = V^-T Q_N A_g^-1 by two products
+    let h0 = vm.as_ref().submatrix(0, 0, n, n).transpose() * (&p.q_n * &agi);
     let h0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * h0[(i, j)]).as_ref());
     Ok((e0, g0, h0))
 }

@@ -48,18 +48,19 @@ use crate::lti::{c2d, select_rows, ColMajor, StateSpace};
 
 /// Largest state magnitude a simulation accepts (SI units); beyond it, or
 /// at a non-finite state, the run fails as diverged (see the
-/// [module docs](crate::sim)).
+/// [module docs](crate::sim)). It is absolute: a plant whose states are in
+/// small units (micrometres, pascals) could reach it in a normal run.
 pub const DIVERGENCE_LIMIT: f64 = 1e9;
 
 /// The divergence error at time `t_s`: the first state beyond
 /// [`DIVERGENCE_LIMIT`] or not finite.
 pub(crate) fn diverged(t_s: f64, names: &[String], x: &[f64]) -> Error {
     let i = x.iter().position(|v| !(v.abs() <= DIVERGENCE_LIMIT)).unwrap_or(0);
+    let v = x.get(i).copied().unwrap_or(f64::NAN);
+    let why = if v.is_finite() { format!(" (|x| > {DIVERGENCE_LIMIT:e}: the closed loop is unstable)") } else { String::new() };
     Error::Numerical(format!(
-        "simulation diverged at t = {t_s:.4} s: state {} = {:e} (|x| > {DIVERGENCE_LIMIT:e} or not finite: \
-         the closed loop is unstable)",
+        "simulation diverged at t = {t_s:.4} s: state {} = {v:e}{why}",
         names.get(i).map(String::as_str).unwrap_or("?"),
-        x.get(i).copied().unwrap_or(f64::NAN)
     ))
 }
 
@@ -260,8 +261,9 @@ impl<'a> ClosedLoop<'a> {
     /// Advances from `t_s` to `t_s + dt` with the last command held,
     /// sampling `road` where the integrator needs it.
     ///
-    /// Errors: a state that became non-finite ([`Error::Numerical`] with the
-    /// time and the state's name); the loop is then spent.
+    /// Errors: a state beyond [`DIVERGENCE_LIMIT`] in magnitude or not
+    /// finite ([`Error::Numerical`] with the time and the state's name); the
+    /// loop is then spent.
     #[inline]
     pub fn advance(&mut self, t_s: f64, road: &dyn RoadSource) -> Result<()> {
         self.step(t_s, RoadAt::Source(road))

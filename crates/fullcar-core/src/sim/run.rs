@@ -56,8 +56,10 @@ const ROAD_BLOCK: usize = 64;
 /// Before an RK4 run the step is checked against the closed loop's
 /// eigenvalues (the controller's linear closed loop if it has one, else the
 /// plant's); an unstable step is refused with the largest stable `dt_s`.
-/// A state that becomes non-finite stops the run with the time and the
-/// state's name. The loop is [`ClosedLoop`] stepped `steps` times, logged
+/// A state beyond [`DIVERGENCE_LIMIT`](super::DIVERGENCE_LIMIT) (1e9) in
+/// magnitude or not finite stops the run with the time and the state's
+/// name (a plant in small units, such as micrometres or pascals, could
+/// reach it in a normal run: the limit is meant for SI units). The loop is [`ClosedLoop`] stepped `steps` times, logged
 /// by the recorder (outputs formed in blocks of samples; only those
 /// `settings.outputs` selects, every output by default). The road is
 /// sampled ahead of the loop, up to 64 steps at a time

@@ -11,13 +11,15 @@ from ._fullcar import FullcarError
 
 def is_plain(x) -> bool:
     """Whether ``x`` is already a C-contiguous 2-D float64 ndarray (what :func:`mat` returns)."""
-    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous
+    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous and x.flags.aligned
 
 
 def is_float_matrix(x) -> bool:
-    """Whether ``x`` is a 2-D float64 ndarray of any memory layout (slices,
-    transposes, Fortran order): what the engine's bindings read directly."""
-    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2
+    """Whether ``x`` is an aligned 2-D float64 ndarray of any memory layout
+    (slices, transposes, Fortran order): what the engine's bindings read
+    directly (a misaligned view, e.g. a field of a packed record array, is
+    copied by :func:`mat` first)."""
+    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.aligned
 
 
 def mat(x, name: str, rows: int | None = None, cols: int | None = None) -> np.ndarray:
