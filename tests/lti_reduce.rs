@@ -201,6 +201,25 @@ fn c2d_matches_rk4_of_forced_zoh_steps() {
     }
 }
 
+/// `c2d_ab` gives c2d's `(Ad, Bd)` bit for bit, and names the bad input.
+#[test]
+fn c2d_ab_is_c2ds_state_equation_and_checks_its_inputs() {
+    let a = mat![[0.0, 1.0, 0.0], [-25.0, -0.6, 1.0], [0.0, 0.0, -3.0]];
+    let b = mat![[0.0, 0.0], [1.0, -0.5], [0.0, 2.0]];
+    let sys = StateSpace::new(a.clone(), b.clone(), Mat::identity(3, 3), Mat::zeros(3, 2)).unwrap();
+    let ds = c2d(&sys, 0.05).unwrap();
+    let (ad, bd) = c2d_ab(a.as_ref(), b.as_ref(), 0.05).unwrap();
+    assert_eq!((ad, bd), (ds.a.clone(), ds.b.clone()));
+    let err = |r: fullcar::Result<(Mat<f64>, Mat<f64>)>| r.unwrap_err().to_string();
+    assert!(err(c2d_ab(a.as_ref(), b.as_ref(), 0.0)).contains("dt_s"));
+    assert!(err(c2d_ab(a.as_ref(), b.as_ref(), f64::NAN)).contains("dt_s"));
+    assert!(err(c2d_ab(a.as_ref(), Mat::<f64>::zeros(2, 2).as_ref(), 0.05)).contains("B must be 3x2"));
+    assert!(err(c2d_ab(Mat::<f64>::zeros(3, 2).as_ref(), b.as_ref(), 0.05)).contains("A"));
+    let mut bad = b.clone();
+    bad[(1, 1)] = f64::INFINITY;
+    assert!(err(c2d_ab(a.as_ref(), bad.as_ref(), 0.05)).contains("B"));
+}
+
 // --------------------------------------------------------------- freqresp
 
 #[test]

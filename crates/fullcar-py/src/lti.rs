@@ -169,6 +169,15 @@ fn c2d<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, dt:
     ss_tuple(py, &r)
 }
 
+/// Zero-order-hold discretisation of the state equation alone: (Ad, Bd)
+/// (the caller keeps C and D: no conversions of the output matrices).
+#[pyfunction]
+fn c2d_ab<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, dt: f64) -> PyResult<(Out2<'py>, Out2<'py>)> {
+    let (a, b) = (mat(&a), mat(&b));
+    let (ad, bd) = detached(py, || lti::c2d_ab(a.as_ref(), b.as_ref(), dt))?;
+    Ok((to_py(py, &ad), to_py(py, &bd)))
+}
+
 /// Frequency response, complex array of shape (ny, nu, len(omega)).
 #[pyfunction]
 fn freqresp<'py>(
@@ -239,6 +248,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(balred, m)?)?;
     m.add_function(wrap_pyfunction!(minreal, m)?)?;
     m.add_function(wrap_pyfunction!(c2d, m)?)?;
+    m.add_function(wrap_pyfunction!(c2d_ab, m)?)?;
     m.add_function(wrap_pyfunction!(freqresp, m)?)?;
     m.add_function(wrap_pyfunction!(forced_response, m)?)?;
     m.add_function(wrap_pyfunction!(poles, m)?)?;

@@ -140,6 +140,14 @@ def test_c2d_matches_scipy():
     ad, bd, cd, dd, _ = sig.cont2discrete((sys.A, sys.B, sys.C, sys.D), 0.01, method="zoh")
     assert rel(d.A, ad) < 1e-12 and rel(d.B, bd) < 1e-12
     assert d.dt == 0.01
+    # C and D unchanged, and copies: editing the result leaves the model alone
+    np.testing.assert_array_equal(d.C, sys.C)
+    np.testing.assert_array_equal(d.D, sys.D)
+    d.C[0, 0] += 1.0
+    assert d.C[0, 0] != sys.C[0, 0]
+    # a discrete system is refused (python-control does the same)
+    with pytest.raises(ValueError, match="continuous-time"):
+        fullcar.c2d(d, 0.01)
 
 
 def test_minreal_removes_a_duplicated_state():

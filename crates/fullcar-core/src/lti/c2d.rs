@@ -7,7 +7,7 @@
 //! written here on faer; nalgebra's exponential is not used.
 
 use super::check;
-use super::dense::{continuous, norm1, validate};
+use super::dense::{continuous, mat_by_cols, norm1, validate};
 use super::StateSpace;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
@@ -85,13 +85,18 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     for (theta, b) in THETA {
         if norm <= theta {
             // U = A * sum_k b_{2k+1} A^{2k},  V = sum_k b_{2k} A^{2k}
+            // even and odd parts accumulated in place (no temporary per term)
             let mut odd = Mat::<f64>::zeros(n, n);
             let mut even = Mat::<f64>::zeros(n, n);
-            let mut pow = eye.clone();
-            for k in 0..b.len() / 2 {
-                even += Scale(b[2 * k]) * &pow;
-                odd += Scale(b[2 * k + 1]) * &pow;
-                pow = &pow * &a2;
+            let (mut pow, mut next) = (eye.clone(), Mat::<f64>::zeros(n, n));
+            let last = b.len() / 2 - 1;
+            for k in 0..=last {
+                add_scaled(&mut even, b[2 * k], &pow);
+                add_scaled(&mut odd, b[2 * k + 1], &pow);
+                if k < last {
+                    faer::linalg::matmul::matmul(next.as_mut(), faer::Accum::Replace, pow.as_ref(), a2.as_ref(), 1.0, faer::Par::Seq);
+                    std::mem::swap(&mut pow, &mut next);
+                }
             }
             let u = a * &odd;
             return pade_quotient(&u, &even, 0);
@@ -113,6 +118,14 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
 }
 
 /// `r = (V - U)^-1 (V + U)`, squared `s` times.
+/// `dst += k src`, column by column.
+fn add_scaled(dst: &mut Mat<f64>, k: f64, src: &Mat<f64>) {
+    for j in 0..dst.ncols() {
+        let s = src.col_as_slice(j);
+        dst.col_as_slice_mut(j).iter_mut().zip(s).for_each(|(d, x)| *d += k * x);
+    }
+}
+
 fn pade_quotient(u: &Mat<f64>, v: &Mat<f64>, s: i32) -> Result<Mat<f64>> {
     let p = v + u;
     let q = v - u;
@@ -144,25 +157,52 @@ fn pade_quotient(u: &Mat<f64>, v: &Mat<f64>, s: i32) -> Result<Mat<f64>> {
 /// assert_eq!(d.dt_s, Some(0.1));
 /// ```
 pub fn c2d(sys: &StateSpace, dt_s: f64) -> Result<StateSpace> {
-    if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(Error::invalid("dt_s", "must be finite and > 0", dt_s));
-    }
+    check_dt(dt_s)?;
     continuous(sys)?;
     validate(sys)?;
-    let (n, m) = (sys.nx(), sys.nu());
-    let big = Mat::from_fn(n + m, n + m, |i, j| {
-        if i >= n {
-            0.0
-        } else if j < n {
-            sys.a[(i, j)] * dt_s
-        } else {
-            sys.b[(i, j - n)] * dt_s
-        }
+    let (ad, bd) = c2d_ab(sys.a.as_ref(), sys.b.as_ref(), dt_s)?;
+    let mut out = sys.clone();
+    (out.a, out.b, out.dt_s) = (ad, bd, Some(dt_s));
+    Ok(out)
+}
+
+/// [`c2d`] of the state equation alone: `(Ad, Bd)` from `A` (`n x n`) and
+/// `B` (`n x m`), for callers that keep `C` and `D` themselves (the Python
+/// binding: no copies of the output matrices).
+///
+/// Errors: `dt_s` not finite and > 0 ([`Error::InvalidParameter`]), shapes
+/// ([`Error::Dimension`]), non-finite entries ([`Error::NonFinite`]), and
+/// those of [`expm`].
+///
+/// ```
+/// use faer::mat;
+/// use fullcar_core::lti::c2d_ab;
+/// let (ad, bd) = c2d_ab(mat![[-1.0]].as_ref(), mat![[1.0]].as_ref(), 0.1).unwrap();
+/// assert!((ad[(0, 0)] - (-0.1f64).exp()).abs() < 1e-15);
+/// assert!((bd[(0, 0)] - (1.0 - (-0.1f64).exp())).abs() < 1e-15);
+/// ```
+pub fn c2d_ab(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, Mat<f64>)> {
+    check_dt(dt_s)?;
+    let n = check::square("A", a)?;
+    check::shape("B", b, n, b.ncols())?;
+    check::finite("A", a)?;
+    check::finite("B", b)?;
+    let m = b.ncols();
+    // [[A, B], [0, 0]] dt, column by column
+    let big = mat_by_cols(n + m, n + m, |j, col| {
+        let (top, _) = col.split_at_mut(n);
+        let src = if j < n { a.col(j) } else { b.col(j - n) };
+        top.iter_mut().zip(src.iter()).for_each(|(x, v)| *x = v * dt_s);
     });
     let e = expm(big.as_ref())?;
-    let mut out = sys.clone();
-    out.a = e.as_ref().submatrix(0, 0, n, n).to_owned();
-    out.b = e.as_ref().submatrix(0, n, n, m).to_owned();
-    out.dt_s = Some(dt_s);
-    Ok(out)
+    Ok((e.as_ref().submatrix(0, 0, n, n).to_owned(), e.as_ref().submatrix(0, n, n, m).to_owned()))
+}
+
+/// The sample time must be finite and positive.
+fn check_dt(dt_s: f64) -> Result<()> {
+    if dt_s.is_finite() && dt_s > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid("dt_s", "must be finite and > 0", dt_s))
+    }
 }

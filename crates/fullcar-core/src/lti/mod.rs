@@ -39,7 +39,7 @@ mod output_blocks;
 pub(crate) use output_blocks::{OutputBlocks, BLOCK};
 
 pub use balred::{balred, hsvd, BalredMethod, BalredResult, ReductionOrder, HSV_RANK_TOL, STABILITY_MARGIN};
-pub use c2d::{c2d, expm};
+pub use c2d::{c2d, c2d_ab, expm};
 pub use ctrb::{
     ctrb, is_detectable, is_stabilizable, numerical_rank, obsv, uncontrollable_modes, unobservable_modes,
     PBH_DEFAULT_TOL,

@@ -59,10 +59,13 @@ def forced_response(sys, T, U=0.0, X0=0.0, hold: str = "foh") -> TimeResponse:
 def c2d(sys, dt: float) -> StateSpace:
     """Zero-order-hold discretisation with sample time ``dt`` (matrix exponential, Higham 2005)."""
     s = as_ss(sys)
+    if s.dt is not None:
+        raise ValueError(f"c2d needs a continuous-time system, got one with dt = {s.dt}")
     dt = real(dt, "dt")
-    a, b, c, d = _fullcar.c2d(*s._abcd(), dt)
+    # Only (A, B) change: C and D are copied here, not converted twice.
+    a, b = _fullcar.c2d_ab(s.A, s.B, dt)
     # The core returns conforming finite arrays: no second validation.
-    return StateSpace._from_core(a, b, c, d, s.state_names, s.input_names, s.output_names, dt=dt)
+    return StateSpace._from_core(a, b, s.C.copy(), s.D.copy(), s.state_names, s.input_names, s.output_names, dt=dt)
 
 
 def freqresp(sys, omega) -> np.ndarray:
