@@ -161,14 +161,6 @@ fn minreal<'py>(
     Ok((ss_tuple(py, &r.sys)?, r.tol_used, complex_to_py(py, &r.removed_uncontrollable), complex_to_py(py, &r.removed_unobservable)))
 }
 
-/// Zero-order-hold discretisation: (Ad, Bd, C, D).
-#[pyfunction]
-fn c2d<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, dt: f64) -> PyResult<Bound<'py, PyTuple>> {
-    let sys = guarded(|| ss(&a, &b, &c, &d))?;
-    let r = detached(py, || lti::c2d(&sys, dt))?;
-    ss_tuple(py, &r)
-}
-
 /// Zero-order-hold discretisation of the state equation alone: (Ad, Bd)
 /// (the caller keeps C and D: no conversions of the output matrices).
 #[pyfunction]
@@ -247,7 +239,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hsvd, m)?)?;
     m.add_function(wrap_pyfunction!(balred, m)?)?;
     m.add_function(wrap_pyfunction!(minreal, m)?)?;
-    m.add_function(wrap_pyfunction!(c2d, m)?)?;
     m.add_function(wrap_pyfunction!(c2d_ab, m)?)?;
     m.add_function(wrap_pyfunction!(freqresp, m)?)?;
     m.add_function(wrap_pyfunction!(forced_response, m)?)?;

@@ -7,7 +7,7 @@
 //! written here on faer; nalgebra's exponential is not used.
 
 use super::check;
-use super::dense::{continuous, mat_by_cols, norm1, validate};
+use super::dense::{continuous, mat_by_cols, mul, norm1, validate};
 use super::StateSpace;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
@@ -94,7 +94,7 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
                 add_scaled(&mut even, b[2 * k], &pow);
                 add_scaled(&mut odd, b[2 * k + 1], &pow);
                 if k < last {
-                    faer::linalg::matmul::matmul(next.as_mut(), faer::Accum::Replace, pow.as_ref(), a2.as_ref(), 1.0, faer::Par::Seq);
+                    mul(next.as_mut(), pow.as_ref(), a2.as_ref());
                     std::mem::swap(&mut pow, &mut next);
                 }
             }
@@ -117,7 +117,6 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     pade_quotient(&u, &v, s)
 }
 
-/// `r = (V - U)^-1 (V + U)`, squared `s` times.
 /// `dst += k src`, column by column.
 fn add_scaled(dst: &mut Mat<f64>, k: f64, src: &Mat<f64>) {
     for j in 0..dst.ncols() {
@@ -126,6 +125,7 @@ fn add_scaled(dst: &mut Mat<f64>, k: f64, src: &Mat<f64>) {
     }
 }
 
+/// `r = (V - U)^-1 (V + U)`, squared `s` times.
 fn pade_quotient(u: &Mat<f64>, v: &Mat<f64>, s: i32) -> Result<Mat<f64>> {
     let p = v + u;
     let q = v - u;
@@ -160,7 +160,7 @@ pub fn c2d(sys: &StateSpace, dt_s: f64) -> Result<StateSpace> {
     check_dt(dt_s)?;
     continuous(sys)?;
     validate(sys)?;
-    let (ad, bd) = c2d_ab(sys.a.as_ref(), sys.b.as_ref(), dt_s)?;
+    let (ad, bd) = zoh(sys.a.as_ref(), sys.b.as_ref(), dt_s)?;
     let mut out = sys.clone();
     (out.a, out.b, out.dt_s) = (ad, bd, Some(dt_s));
     Ok(out)
@@ -187,7 +187,12 @@ pub fn c2d_ab(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<
     check::shape("B", b, n, b.ncols())?;
     check::finite("A", a)?;
     check::finite("B", b)?;
-    let m = b.ncols();
+    zoh(a, b, dt_s)
+}
+
+/// `(Ad, Bd)` of already validated `A`, `B`, `dt_s`.
+fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, Mat<f64>)> {
+    let (n, m) = (a.nrows(), b.ncols());
     // [[A, B], [0, 0]] dt, column by column
     let big = mat_by_cols(n + m, n + m, |j, col| {
         let (top, _) = col.split_at_mut(n);

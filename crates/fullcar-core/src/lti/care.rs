@@ -48,7 +48,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::hamiltonian;
 use crate::lti::check;
-use crate::lti::dense::{fro, mat_by_cols};
+use crate::lti::dense::{fro, mat_by_cols, mul_add};
 use crate::lti::lyap::BalancedSchur;
 use crate::lti::dare::doubling;
 use crate::lti::riccati::{
@@ -160,12 +160,12 @@ impl Equation for Care {
         // products into place; the residual and its symmetric part in one
         // pass (fewer temporaries: each costs an aligned allocation)
         let mut xbn = p.n.clone();
-        mul_add(xbn.as_mut(), x, p.b.as_ref());
+        mul_add(xbn.as_mut(), x, p.b.as_ref(), 1.0);
         let k = p.r_solve(xbn.transpose());
         let mut quad = Mat::<f64>::zeros(n, n);
-        mul_add(quad.as_mut(), xbn.as_ref(), k.as_ref());
+        mul_add(quad.as_mut(), xbn.as_ref(), k.as_ref(), 1.0);
         let mut at_x = Mat::<f64>::zeros(n, n);
-        mul_add(at_x.as_mut(), p.a.transpose(), x);
+        mul_add(at_x.as_mut(), p.a.transpose(), x, 1.0);
         // Res = A'X + X'A - quad + Q, then (Res + Res') / 2
         let r = |i: usize, j: usize| ((at_x[(i, j)] + at_x[(j, i)]) - quad[(i, j)]) + p.q[(i, j)];
         let res = mat_by_cols(n, n, |j, col| col.iter_mut().enumerate().for_each(|(i, c)| *c = 0.5 * (r(i, j) + r(j, i))));
@@ -198,11 +198,6 @@ impl Equation for Care {
     fn stable(&self, l: Complex64) -> bool {
         l.re < 0.0
     }
-}
-
-/// `dst += lhs rhs` (sequential, into place).
-fn mul_add(dst: faer::MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
-    faer::linalg::matmul::matmul(dst, faer::Accum::Add, lhs, rhs, 1.0, faer::Par::Seq);
 }
 
 /// Laub's Schur method on the Hamiltonian of `p` (already scaled).
@@ -314,12 +309,11 @@ fn cayley(p: &Problem) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
         return Err(refused("the Cayley matrix V"));
     }
     let two_g = 2.0 * gamma;
-    let mut vm = Mat::zeros(n, 2 * n);
-    sys.solution(0, vm.as_mut());
+    let vm = sys.rhs(); // [V^-1, V^-1 G A_g^-T]: not overwritten any more
     let e0 = Mat::from_fn(n, n, |i, j| two_g * vm[(i, j)] + if i == j { 1.0 } else { 0.0 });
     let g0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * vm[(j, n + i)]).as_ref());
     // H0 = V^-T Q_N A_g^-1 by two products
-    let h0 = vm.as_ref().submatrix(0, 0, n, n).transpose() * (&p.q_n * &agi);
+    let h0 = vm.submatrix(0, 0, n, n).transpose() * (&p.q_n * &agi);
     let h0 = check::symmetrize(Mat::from_fn(n, n, |i, j| two_g * h0[(i, j)]).as_ref());
     Ok((e0, g0, h0))
 }

@@ -35,7 +35,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::check;
-use crate::lti::dense::fro;
+use crate::lti::dense::{fro, mul};
 use crate::lti::lyap::dlyap;
 use crate::lti::riccati::{
     eigenvalues, ratio, solve, Equation, Eval, Problem, RiccatiMethod, RiccatiSolution, BOUNDARY_TOL,
@@ -222,11 +222,6 @@ pub(crate) fn doubling(
         "structure-preserving doubling did not converge (last relative change {change:e}): \
          the symplectic pencil has eigenvalues on or near the unit circle"
     )))
-}
-
-/// `dst = lhs rhs` (sequential, into place).
-fn mul(dst: faer::MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
-    faer::linalg::matmul::matmul(dst, faer::Accum::Replace, lhs, rhs, 1.0, faer::Par::Seq);
 }
 
 /// `m += (d + d') / 2`.

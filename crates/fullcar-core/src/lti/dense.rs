@@ -2,7 +2,7 @@
 //! real-to-complex conversion, eigenvalues with typed errors). Crate-private.
 
 use crate::error::{Error, Result};
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 use num_complex::Complex64;
 
 /// The `rows x cols` matrix whose column `j` is written by `fill(j, col)`
@@ -24,6 +24,16 @@ pub(crate) fn mat_by_cols(rows: usize, cols: usize, mut fill: impl FnMut(usize, 
         }
     }
     m
+}
+
+/// `dst = lhs rhs` (sequential, into place).
+pub(crate) fn mul(dst: MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
+    faer::linalg::matmul::matmul(dst, faer::Accum::Replace, lhs, rhs, 1.0, faer::Par::Seq);
+}
+
+/// `dst += alpha lhs rhs` (sequential, into place).
+pub(crate) fn mul_add(dst: MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>, alpha: f64) {
+    faer::linalg::matmul::matmul(dst, faer::Accum::Add, lhs, rhs, alpha, faer::Par::Seq);
 }
 
 /// The entries of `m` column by column in one vector (column-major, no

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::state_scaling;
 use crate::lti::check;
-use crate::lti::dense::{col_major_vec, fro, mat_by_cols};
+use crate::lti::dense::{col_major_vec, fro, mat_by_cols, mul_add};
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
 use faer::{Mat, MatRef, Side};
@@ -407,7 +407,7 @@ pub(crate) fn solve<E: Equation>(
 /// `A - B K` (one product into a copy of `A`).
 fn closed_loop(p: &Problem, k: &Mat<f64>) -> Mat<f64> {
     let mut acl = p.a.clone();
-    faer::linalg::matmul::matmul(acl.as_mut(), faer::Accum::Add, p.b.as_ref(), k.as_ref(), -1.0, faer::Par::Seq);
+    mul_add(acl.as_mut(), p.b.as_ref(), k.as_ref(), -1.0);
     acl
 }
 

@@ -53,7 +53,7 @@ use super::result::SimResult;
 use super::run::RoadSource;
 use super::settings::{Integrator, SimSettings};
 use crate::error::{Error, Result};
-use super::closed_loop::{diverged, DIVERGENCE_LIMIT};
+use super::closed_loop::{beyond_limit, diverged, DIVERGENCE_LIMIT};
 use crate::lti::c2d;
 use crate::lti::check::slice_all_within;
 use faer::Mat;
@@ -284,7 +284,7 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[usize])
             if all_within && failed[l].is_none() {
                 continue;
             }
-            if failed[l].is_none() && (0..nx).any(|i| !(x[i][l].abs() <= DIVERGENCE_LIMIT)) {
+            if failed[l].is_none() && (0..nx).any(|i| beyond_limit(x[i][l])) {
                 let lane: Vec<f64> = (0..nx).map(|i| x[i][l]).collect();
                 failed[l] = Some(diverged(t + dt, &sys0.state_names, &lane));
             }

@@ -52,10 +52,15 @@ use crate::lti::{c2d, select_rows, ColMajor, StateSpace};
 /// small units (micrometres, pascals) could reach it in a normal run.
 pub const DIVERGENCE_LIMIT: f64 = 1e9;
 
+/// Whether a state value is beyond [`DIVERGENCE_LIMIT`] or not finite.
+pub(crate) fn beyond_limit(v: f64) -> bool {
+    !(v.abs() <= DIVERGENCE_LIMIT)
+}
+
 /// The divergence error at time `t_s`: the first state beyond
 /// [`DIVERGENCE_LIMIT`] or not finite.
 pub(crate) fn diverged(t_s: f64, names: &[String], x: &[f64]) -> Error {
-    let i = x.iter().position(|v| !(v.abs() <= DIVERGENCE_LIMIT)).unwrap_or(0);
+    let i = x.iter().position(|v| beyond_limit(*v)).unwrap_or(0);
     let v = x.get(i).copied().unwrap_or(f64::NAN);
     let why = if v.is_finite() { format!(" (|x| > {DIVERGENCE_LIMIT:e}: the closed loop is unstable)") } else { String::new() };
     Error::Numerical(format!(

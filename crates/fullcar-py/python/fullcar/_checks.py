@@ -11,7 +11,7 @@ from ._fullcar import FullcarError
 
 def is_plain(x) -> bool:
     """Whether ``x`` is already a C-contiguous 2-D float64 ndarray (what :func:`mat` returns)."""
-    return type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 2 and x.flags.c_contiguous and x.flags.aligned
+    return is_float_matrix(x) and x.flags.c_contiguous
 
 
 def is_float_matrix(x) -> bool:
