@@ -440,3 +440,86 @@ fn block_sampled_road_gives_the_step_by_step_loops_bits() {
         assert!(nonzero > 500, "the bump must excite the law: {nonzero} steps");
     }
 }
+
+/// Under ZOH without limits a static-gain law runs lean (`simulate` steps
+/// the states alone and forms the commands, inputs and outputs a block at a
+/// time): every series must be the bits of stepping `ClosedLoop` with the
+/// law itself, for every actuator model (14, 18 and 22 states), the passive
+/// law and state feedback, from an initial state, with all outputs and
+/// with a selection; and an unstable loop must fail at the same step with
+/// the same message.
+#[test]
+fn lean_runs_give_the_stepped_loops_bits_and_errors() {
+    use fullcar::control::Controller;
+    use fullcar::sim::ClosedLoop;
+    let actuators = [Actuator::Ideal, Actuator::FirstOrder { bandwidth_hz: 10.0 }, Actuator::ElectroHydraulic(Default::default())];
+    for act in actuators {
+        let p = plant(act);
+        let nx = p.sys.nx();
+        let k = Mat::from_fn(4, nx, |i, j| match j {
+            0 => 2e4 + 1e3 * i as f64,
+            7 => 3e4,
+            _ => 0.0,
+        });
+        let x0: Vec<f64> = (0..nx).map(|j| if j < 2 { 0.01 } else { 0.0 }).collect();
+        let laws: [(&str, Box<dyn Fn() -> Box<dyn Controller>>); 2] =
+            [("passive", Box::new(|| Box::new(Passive))), ("k", Box::new(|| Box::new(StateFeedback::new("k", k.clone()))))];
+        for (name, law) in &laws {
+            for outputs in [None, Some(vec!["heave_accel".to_string(), "susp_defl_*".to_string()])] {
+                let s = SimSettings { duration_s: 1.2345, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: outputs.clone() };
+                let rows = s.output_rows(&p.sys.output_names).unwrap();
+                let mut a = law();
+                let got = simulate(&p, a.as_mut(), &TestBump, &ActuatorLimits::default(), &s, Some(&x0)).unwrap();
+                let mut b = law();
+                let mut cl = ClosedLoop::new(&p, b.as_mut(), ActuatorLimits::default(), Integrator::Zoh, 1e-3, Some(&x0)).unwrap();
+                let steps = s.steps();
+                assert_eq!((got.time_s.len(), got.outputs.len()), (steps + 1, rows.len()));
+                let (mut h, mut r) = ([0.0; 4], [0.0; 4]);
+                for step in 0..=steps {
+                    let t = step as f64 * 1e-3;
+                    TestBump.sample(t, &mut h, &mut r);
+                    let u = cl.control(t, &h, &r).to_vec();
+                    let at = format!("{act:?} {name} {outputs:?} step {step}");
+                    assert_eq!(got.time_s[step], t, "{at}");
+                    for c in 0..4 {
+                        assert_eq!(got.road[c][step], h[c], "{at}: road {c}");
+                        assert_eq!(got.commands[c][step].to_bits(), u[c].to_bits(), "{at}: command {c}");
+                    }
+                    let (x, w) = (cl.state(), cl.inputs());
+                    for (series, &i) in got.outputs.iter().zip(&rows) {
+                        let mut y = 0.0;
+                        for (j, xj) in x.iter().enumerate().filter(|(j, _)| p.sys.c[(i, *j)] != 0.0) {
+                            y += p.sys.c[(i, j)] * xj;
+                        }
+                        for (j, wj) in w.iter().enumerate().filter(|(j, _)| p.sys.d[(i, *j)] != 0.0) {
+                            y += p.sys.d[(i, j)] * wj;
+                        }
+                        assert_eq!(series[step].to_bits(), y.to_bits(), "{at}: output {i}");
+                    }
+                    if step < steps {
+                        cl.advance(t, &TestBump).unwrap();
+                    }
+                }
+                if *name == "k" {
+                    assert!(got.commands[0].iter().any(|v| v.abs() > 1.0), "the law must act");
+                }
+            }
+        }
+        // Positive heave feedback: the lean run and the stepped loop fail
+        // at the same step with the same message (or both run through).
+        let kd = Mat::from_fn(4, nx, |_, j| if j == 0 { -1e5 } else { 0.0 });
+        let s = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
+        let lean = simulate(&p, &mut StateFeedback::new("u", kd.clone()), &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).err().map(|e| e.to_string());
+        let mut law = StateFeedback::new("u", kd);
+        let mut cl = ClosedLoop::new(&p, &mut law, ActuatorLimits::default(), Integrator::Zoh, 1e-3, Some(&x0)).unwrap();
+        let stepped = (0..s.steps()).find_map(|step| {
+            let t = step as f64 * 1e-3;
+            cl.control(t, &[0.0; 4], &[0.0; 4]);
+            cl.advance(t, &FlatRoad).err().map(|e| e.to_string())
+        });
+        if matches!(act, Actuator::Ideal) {
+            assert!(lean.as_deref().is_some_and(|e| e.contains("simulation diverged at t = ")), "{lean:?}");
+        }
+        assert_eq!(lean, stepped, "{act:?}");
+    }
+}

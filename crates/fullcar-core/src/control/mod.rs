@@ -89,7 +89,11 @@ pub trait Controller: Send {
     /// be stepped in lockstep by [`sim::batch`](crate::sim::batch), and
     /// under ZOH the loop steps with `Ad - Bd_u K` itself (see
     /// [`ClosedLoop::new`](crate::sim::ClosedLoop::new)): `update` must then
-    /// compute exactly `u = -K x`.
+    /// compute exactly `u = -K x`. Under ZOH without actuator limits,
+    /// [`simulate`](crate::sim::simulate) does not call `update` (nor
+    /// `applied`) at all: it steps the states alone and forms `-K x` for the
+    /// log a block of samples at a time (the same bits as `StateFeedback`'s
+    /// product).
     fn static_gain(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
         None

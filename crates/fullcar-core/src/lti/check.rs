@@ -33,17 +33,23 @@ pub(crate) fn all_finite(m: MatRef<'_, f64>) -> bool {
 
 /// Whether every entry of `s` has `|x| <= bound` (false for NaN and
 /// infinities): the simulation loop's divergence test, branch-free.
+/// `bound` must be non-negative and not NaN.
+///
+/// Non-negative floats order as their bit patterns, and NaN's patterns lie
+/// above infinity's, so `|x| <= bound` is `bits(|x|) <= bits(bound)`: the
+/// difference `bits(bound) - bits(|x|)` is negative exactly for an entry
+/// beyond, and the sign of the OR of all differences tells (three integer
+/// operations an entry, which the compiler vectorises).
 #[inline]
 pub(crate) fn slice_all_within(s: &[f64], bound: f64) -> bool {
-    let chunks = s.chunks_exact(4);
-    let tail = chunks.remainder().iter().fold(true, |ok, x| ok & (x.abs() <= bound));
-    let mut ok = [true; 4];
-    for ch in chunks {
-        for (o, x) in ok.iter_mut().zip(ch) {
-            *o &= x.abs() <= bound;
-        }
+    debug_assert!(bound >= 0.0, "the bound must be non-negative and not NaN");
+    const MAGNITUDE: u64 = !(1 << 63);
+    let limit = (bound.to_bits() & MAGNITUDE) as i64;
+    let mut beyond = 0i64;
+    for x in s {
+        beyond |= limit - (x.to_bits() & MAGNITUDE) as i64;
     }
-    tail & ok[0] & ok[1] & ok[2] & ok[3]
+    beyond >= 0
 }
 
 /// [`all_finite`] for a slice.

@@ -6,22 +6,81 @@
 //! Up to 32 rows, even and odd columns go to two register accumulators
 //! (summed at the end), which halves the dependent chain of additions per
 //! entry; larger matrices accumulate in `y` column by column. The order of
-//! every sum is fixed, so a given input gives the same bits on every target. On
-//! x86-64 CPUs with AVX (chosen once per matrix at run time) the fixed
-//! strides run as explicit 4-lane intrinsics and the rest as the portable
-//! code compiled for AVX; separate multiplies and adds in the portable
-//! order, no FMA, hence the same bits as the portable path.
+//! every sum is fixed, so a given input gives the same bits on every target.
+//!
+//! The kernel is chosen once per matrix, when it is built ([`Path`]): on
+//! x86-64 CPUs with AVX-512F the strides that are whole 8-lane registers
+//! (8, 16, 24, 32) run as explicit 8-lane intrinsics, with AVX the fixed
+//! strides as 4-lane intrinsics, and the rest as the portable code (compiled
+//! for AVX where the CPU has it). Every path does the same separate
+//! multiplies and adds in the portable order, no FMA, hence the same bits
+//! as the portable path (tested). A product is one indirect call into its
+//! kernel, with no dispatch on the stride per call.
 
 /// A column-major copy of a faer matrix for the hot loop; each column is
 /// padded with zeros to `stride` rows so that small products run with the
 /// accumulators in registers (fixed-size kernels for strides 4 to 32).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(crate) struct ColMajor {
     rows: usize,
     cols: usize,
     stride: usize,
     data: Vec<f64>,
-    wide: bool,
+    path: Path,
+    /// `y = M x` and `y += M x` for this stride on `path`.
+    kernels: Kernels,
+}
+
+impl Default for ColMajor {
+    fn default() -> Self {
+        Self::from_faer_on(faer::Mat::<f64>::zeros(0, 0).as_ref(), Path::Portable)
+    }
+}
+
+/// Which code a [`ColMajor`] product runs (chosen from the CPU's features).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Path {
+    /// Plain Rust, any target.
+    Portable,
+    /// 4-lane AVX intrinsics for the fixed strides.
+    Avx,
+    /// 8-lane AVX-512F intrinsics for strides 8, 16, 24, 32 (AVX for 4
+    /// and 12).
+    Avx512,
+}
+
+impl Path {
+    /// The widest path this CPU runs.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx") {
+                return Path::Avx512;
+            }
+            if std::is_x86_feature_detected!("avx") {
+                return Path::Avx;
+            }
+        }
+        Path::Portable
+    }
+
+    /// Every path this CPU runs, narrowest first (for tests and benches).
+    #[cfg(test)]
+    pub fn available() -> Vec<Self> {
+        let widest = Self::detect();
+        [Path::Portable, Path::Avx, Path::Avx512].into_iter().filter(|p| *p as u8 <= widest as u8).collect()
+    }
+}
+
+/// A product kernel: `y = M x` or `y += M x`. `unsafe` because an AVX or
+/// AVX-512 kernel may be called only on a CPU with those features
+/// ([`Path::detect`] decides).
+type Kernel = unsafe fn(&ColMajor, &[f64], &mut [f64]);
+
+#[derive(Debug, Clone, Copy)]
+struct Kernels {
+    to: Kernel,
+    add: Kernel,
 }
 
 /// Strides with a fixed-size kernel (larger matrices use the generic loop).
@@ -29,149 +88,290 @@ const STRIDES: [usize; 6] = [4, 8, 12, 16, 24, 32];
 
 impl ColMajor {
     pub fn from_faer(m: faer::MatRef<'_, f64>) -> Self {
+        Self::from_faer_on(m, Path::detect())
+    }
+
+    /// [`from_faer`](Self::from_faer) on a given path (at most
+    /// [`Path::detect`]'s: a wider one falls back to it).
+    pub fn from_faer_on(m: faer::MatRef<'_, f64>, path: Path) -> Self {
+        let path = if path as u8 > Path::detect() as u8 { Path::detect() } else { path };
         let (rows, cols) = (m.nrows(), m.ncols());
         let stride = STRIDES.iter().copied().find(|&s| s >= rows).unwrap_or(rows.max(1));
         let data = (0..cols)
             .flat_map(|j| (0..stride).map(move |i| (i, j)))
             .map(|(i, j)| if i < rows { m[(i, j)] } else { 0.0 })
             .collect();
-        Self { rows, cols, stride, data, wide: has_avx() }
+        Self { rows, cols, stride, data, path, kernels: kernels(stride, path) }
     }
 
     /// `y = M x` (overwrites `y`).
     #[inline]
     pub fn mul_to(&self, x: &[f64], y: &mut [f64]) {
-        self.mul::<false>(x, y);
+        // SAFETY: the kernel was chosen for this CPU (`kernels`).
+        unsafe { (self.kernels.to)(self, x, y) }
     }
 
     /// `y += M x`.
     #[inline]
     pub fn mul_add(&self, x: &[f64], y: &mut [f64]) {
-        self.mul::<true>(x, y);
+        // SAFETY: as in `mul_to`.
+        unsafe { (self.kernels.add)(self, x, y) }
     }
+}
 
-    /// `y += M x` (`ADD`) or `y = M x`, on AVX when the CPU has it.
-    #[inline]
-    fn mul<const ADD: bool>(&self, x: &[f64], y: &mut [f64]) {
+impl ColMajor {
+    /// `Y = M X` for `n` samples at once, source-major: `x[j * x_stride +
+    /// k]` is entry `j` of sample `k`, and row `i` of the result goes to
+    /// `y[i * y_stride + k]`, `k < n`. The loops run along the samples; each
+    /// entry is the same sum as [`mul_to`](Self::mul_to)'s for that sample
+    /// (even and odd columns accumulated from zero in column order, then
+    /// added), so the same bits.
+    pub fn mul_samples(&self, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
         #[cfg(target_arch = "x86_64")]
-        if self.wide {
-            // SAFETY: `wide` is set only when the CPU reports AVX.
-            unsafe { mul_avx::<ADD>(self, x, y) };
+        if self.path != Path::Portable {
+            // SAFETY: a path other than the portable one is chosen only
+            // on a CPU with AVX.
+            unsafe { mul_samples_avx(self, x, x_stride, n, y, y_stride) };
             return;
         }
-        dispatch::<ADD>(self, x, y);
+        mul_samples_kernel(self, x, x_stride, n, y, y_stride);
     }
 }
 
-fn has_avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// The AVX path: the fixed strides by explicit 4-lane intrinsics (the
-/// same multiplies and adds in the same order as [`fixed`], so the same
-/// bits; written out because the compiler shuffles and spills `fixed`'s
-/// array accumulators instead of keeping them in registers), the rest as
-/// the portable code compiled for AVX.
+/// [`mul_samples_kernel`] by explicit 4-lane intrinsics, 8 samples at a
+/// time (two registers per accumulator); the same multiplies and adds in
+/// the same order, so the same bits.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-fn mul_avx<const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
-    match m.stride {
-        4 => avx::fixed::<1, ADD>(m, x, y),
-        8 => avx::fixed::<2, ADD>(m, x, y),
-        12 => avx::fixed::<3, ADD>(m, x, y),
-        16 => avx::fixed::<4, ADD>(m, x, y),
-        24 => avx::fixed::<6, ADD>(m, x, y),
-        32 => avx::fixed::<8, ADD>(m, x, y),
-        _ => dispatch::<ADD>(m, x, y),
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-mod avx {
-    use super::ColMajor;
+fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
     use std::arch::x86_64::*;
-
-    /// [`super::fixed`] for stride `4 V` with `V` AVX registers per
-    /// accumulator (a function per stride: each with the small frame it
-    /// needs).
-    #[inline(never)]
-    #[target_feature(enable = "avx")]
-    pub(super) fn fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
-        let s = 4 * V;
-        let x = &x[..m.cols];
-        let data = &m.data[..m.cols * s];
-        let (mut even, mut odd) = ([_mm256_setzero_pd(); V], [_mm256_setzero_pd(); V]);
-        let mut pairs = data.chunks_exact(2 * s).zip(x.chunks_exact(2));
-        for (c, xj) in &mut pairs {
-            let (x0, x1) = (_mm256_set1_pd(xj[0]), _mm256_set1_pd(xj[1]));
-            for v in 0..V {
-                // SAFETY: `c` holds 2 s = 8 V entries, so 4 v + 3 and s + 4 v + 3 are in bounds.
-                let (a0, a1) = unsafe { (_mm256_loadu_pd(c.as_ptr().add(4 * v)), _mm256_loadu_pd(c.as_ptr().add(s + 4 * v))) };
-                even[v] = _mm256_add_pd(even[v], _mm256_mul_pd(a0, x0));
-                odd[v] = _mm256_add_pd(odd[v], _mm256_mul_pd(a1, x1));
-            }
-        }
-        if m.cols % 2 == 1 {
-            let (c, x0) = (&data[(m.cols - 1) * s..], _mm256_set1_pd(x[m.cols - 1]));
-            for v in 0..V {
-                // SAFETY: the last column holds s = 4 V entries.
-                let a0 = unsafe { _mm256_loadu_pd(c.as_ptr().add(4 * v)) };
-                even[v] = _mm256_add_pd(even[v], _mm256_mul_pd(a0, x0));
-            }
-        }
-        // `y` by whole registers where 4 rows fit, the last rows through a
-        // scratch register's worth.
-        let y = &mut y[..m.rows];
-        for v in 0..V {
-            let sum = _mm256_add_pd(even[v], odd[v]);
-            let at = 4 * v;
-            if at + 4 <= y.len() {
-                let p = y[at..at + 4].as_mut_ptr();
-                // SAFETY: `p` points at 4 entries of `y`.
+    if m.rows == 0 || n == 0 {
+        return;
+    }
+    // Every column's samples and every row's results in bounds (else a
+    // caller's bug: panic here, before any unchecked access).
+    if m.cols > 0 {
+        let _ = &x[..(m.cols - 1) * x_stride + n];
+    }
+    let _ = &mut y[..(m.rows - 1) * y_stride + n];
+    let whole = n - n % 8;
+    for i in 0..m.rows {
+        let mut k = 0;
+        while k < whole {
+            let (mut e0, mut e1, mut o0, mut o1) = (_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd());
+            let mut j = 0;
+            while j + 1 < m.cols {
+                let (a0, a1) = (_mm256_set1_pd(m.data[j * m.stride + i]), _mm256_set1_pd(m.data[(j + 1) * m.stride + i]));
+                // SAFETY: columns j and j + 1 hold samples k..k + 8 < n (checked above).
                 unsafe {
-                    let out = if ADD { _mm256_add_pd(_mm256_loadu_pd(p), sum) } else { sum };
-                    _mm256_storeu_pd(p, out);
+                    let (p0, p1) = (x.as_ptr().add(j * x_stride + k), x.as_ptr().add((j + 1) * x_stride + k));
+                    e0 = _mm256_add_pd(e0, _mm256_mul_pd(a0, _mm256_loadu_pd(p0)));
+                    e1 = _mm256_add_pd(e1, _mm256_mul_pd(a0, _mm256_loadu_pd(p0.add(4))));
+                    o0 = _mm256_add_pd(o0, _mm256_mul_pd(a1, _mm256_loadu_pd(p1)));
+                    o1 = _mm256_add_pd(o1, _mm256_mul_pd(a1, _mm256_loadu_pd(p1.add(4))));
                 }
-            } else if at < y.len() {
-                let mut tail = [0.0; 4];
-                // SAFETY: `tail` holds 4 entries.
-                unsafe { _mm256_storeu_pd(tail.as_mut_ptr(), sum) };
-                for (yi, si) in y[at..].iter_mut().zip(&tail) {
-                    if ADD {
-                        *yi += si;
-                    } else {
-                        *yi = *si;
-                    }
+                j += 2;
+            }
+            if j < m.cols {
+                let a0 = _mm256_set1_pd(m.data[j * m.stride + i]);
+                // SAFETY: as above.
+                unsafe {
+                    let p0 = x.as_ptr().add(j * x_stride + k);
+                    e0 = _mm256_add_pd(e0, _mm256_mul_pd(a0, _mm256_loadu_pd(p0)));
+                    e1 = _mm256_add_pd(e1, _mm256_mul_pd(a0, _mm256_loadu_pd(p0.add(4))));
+                }
+            }
+            // SAFETY: row i holds results k..k + 8 < n (checked above).
+            unsafe {
+                let p = y.as_mut_ptr().add(i * y_stride + k);
+                _mm256_storeu_pd(p, _mm256_add_pd(e0, o0));
+                _mm256_storeu_pd(p.add(4), _mm256_add_pd(e1, o1));
+            }
+            k += 8;
+        }
+        for kk in whole..n {
+            y[i * y_stride + kk] = sample_row(m, i, x, x_stride, kk);
+        }
+    }
+}
+
+/// Row `i` of `M x` for sample `k` of a source-major block.
+#[inline(always)]
+fn sample_row(m: &ColMajor, i: usize, x: &[f64], x_stride: usize, k: usize) -> f64 {
+    let (mut e, mut o) = (0.0, 0.0);
+    for j in 0..m.cols {
+        let v = m.data[j * m.stride + i] * x[j * x_stride + k];
+        if j % 2 == 0 {
+            e += v;
+        } else {
+            o += v;
+        }
+    }
+    e + o
+}
+
+/// The portable `mul_samples`: sample by sample.
+fn mul_samples_kernel(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
+    for i in 0..m.rows {
+        for k in 0..n {
+            y[i * y_stride + k] = sample_row(m, i, x, x_stride, k);
+        }
+    }
+}
+
+/// The kernels for `stride` on `path` (which the CPU must run).
+fn kernels(stride: usize, path: Path) -> Kernels {
+    macro_rules! pick {
+        ($f:ident $(, $g:literal)?) => {
+            Kernels { to: $f::<$($g,)? false>, add: $f::<$($g,)? true> }
+        };
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if path == Path::Avx512 {
+            match stride {
+                8 => return pick!(avx512_fixed, 1),
+                16 => return pick!(avx512_fixed, 2),
+                24 => return pick!(avx512_fixed, 3),
+                32 => return pick!(avx512_fixed, 4),
+                _ => {}
+            }
+        }
+        if path != Path::Portable {
+            return match stride {
+                4 => pick!(avx_fixed, 1),
+                8 => pick!(avx_fixed, 2),
+                12 => pick!(avx_fixed, 3),
+                16 => pick!(avx_fixed, 4),
+                24 => pick!(avx_fixed, 6),
+                32 => pick!(avx_fixed, 8),
+                _ => pick!(avx_generic),
+            };
+        }
+    }
+    let _ = path;
+    match stride {
+        4 => pick!(fixed, 4),
+        8 => pick!(fixed, 8),
+        12 => pick!(fixed, 12),
+        16 => pick!(fixed, 16),
+        24 => pick!(fixed, 24),
+        32 => pick!(fixed, 32),
+        _ => pick!(generic_kernel),
+    }
+}
+
+/// [`fixed`] for stride `4 V` by `V` 4-lane AVX registers per accumulator
+/// (the same multiplies and adds in the same order, so the same bits;
+/// written out because the compiler shuffles and spills `fixed`'s array
+/// accumulators instead of keeping them in registers).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn avx_fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    use std::arch::x86_64::*;
+    let s = 4 * V;
+    let x = &x[..m.cols];
+    let data = &m.data[..m.cols * s];
+    let (mut even, mut odd) = ([_mm256_setzero_pd(); V], [_mm256_setzero_pd(); V]);
+    let mut pairs = data.chunks_exact(2 * s).zip(x.chunks_exact(2));
+    for (c, xj) in &mut pairs {
+        let (x0, x1) = (_mm256_set1_pd(xj[0]), _mm256_set1_pd(xj[1]));
+        for v in 0..V {
+            // SAFETY: `c` holds 2 s = 8 V entries, so 4 v + 3 and s + 4 v + 3 are in bounds.
+            let (a0, a1) = unsafe { (_mm256_loadu_pd(c.as_ptr().add(4 * v)), _mm256_loadu_pd(c.as_ptr().add(s + 4 * v))) };
+            even[v] = _mm256_add_pd(even[v], _mm256_mul_pd(a0, x0));
+            odd[v] = _mm256_add_pd(odd[v], _mm256_mul_pd(a1, x1));
+        }
+    }
+    if m.cols % 2 == 1 {
+        let (c, x0) = (&data[(m.cols - 1) * s..], _mm256_set1_pd(x[m.cols - 1]));
+        for v in 0..V {
+            // SAFETY: the last column holds s = 4 V entries.
+            let a0 = unsafe { _mm256_loadu_pd(c.as_ptr().add(4 * v)) };
+            even[v] = _mm256_add_pd(even[v], _mm256_mul_pd(a0, x0));
+        }
+    }
+    // `y` by whole registers where 4 rows fit, the last rows through a
+    // scratch register's worth.
+    let y = &mut y[..m.rows];
+    for v in 0..V {
+        let sum = _mm256_add_pd(even[v], odd[v]);
+        let at = 4 * v;
+        if at + 4 <= y.len() {
+            let p = y[at..at + 4].as_mut_ptr();
+            // SAFETY: `p` points at 4 entries of `y`.
+            unsafe {
+                let out = if ADD { _mm256_add_pd(_mm256_loadu_pd(p), sum) } else { sum };
+                _mm256_storeu_pd(p, out);
+            }
+        } else if at < y.len() {
+            let mut tail = [0.0; 4];
+            // SAFETY: `tail` holds 4 entries.
+            unsafe { _mm256_storeu_pd(tail.as_mut_ptr(), sum) };
+            for (yi, si) in y[at..].iter_mut().zip(&tail) {
+                if ADD {
+                    *yi += si;
+                } else {
+                    *yi = *si;
                 }
             }
         }
     }
 }
 
-/// `y += M x` (`ADD`) or `y = M x`.
-#[inline(always)]
-fn dispatch<const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
-    match m.stride {
-        4 => fixed::<4, ADD>(m, x, y),
-        8 => fixed::<8, ADD>(m, x, y),
-        12 => fixed::<12, ADD>(m, x, y),
-        16 => fixed::<16, ADD>(m, x, y),
-        24 => fixed::<24, ADD>(m, x, y),
-        32 => fixed::<32, ADD>(m, x, y),
-        _ => {
-            if !ADD {
-                y[..m.rows].fill(0.0);
-            }
-            generic(m, x, y)
+/// [`fixed`] for stride `8 V` by `V` 8-lane AVX-512 registers per
+/// accumulator (the same multiplies and adds in the same order, so the
+/// same bits); the last register's rows are stored under a mask.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn avx512_fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    use std::arch::x86_64::*;
+    let s = 8 * V;
+    let x = &x[..m.cols];
+    let data = &m.data[..m.cols * s];
+    let (mut even, mut odd) = ([_mm512_setzero_pd(); V], [_mm512_setzero_pd(); V]);
+    let mut pairs = data.chunks_exact(2 * s).zip(x.chunks_exact(2));
+    for (c, xj) in &mut pairs {
+        let (x0, x1) = (_mm512_set1_pd(xj[0]), _mm512_set1_pd(xj[1]));
+        for v in 0..V {
+            // SAFETY: `c` holds 2 s = 16 V entries, so 8 v + 7 and s + 8 v + 7 are in bounds.
+            let (a0, a1) = unsafe { (_mm512_loadu_pd(c.as_ptr().add(8 * v)), _mm512_loadu_pd(c.as_ptr().add(s + 8 * v))) };
+            even[v] = _mm512_add_pd(even[v], _mm512_mul_pd(a0, x0));
+            odd[v] = _mm512_add_pd(odd[v], _mm512_mul_pd(a1, x1));
         }
     }
+    if m.cols % 2 == 1 {
+        let (c, x0) = (&data[(m.cols - 1) * s..], _mm512_set1_pd(x[m.cols - 1]));
+        for v in 0..V {
+            // SAFETY: the last column holds s = 8 V entries.
+            let a0 = unsafe { _mm512_loadu_pd(c.as_ptr().add(8 * v)) };
+            even[v] = _mm512_add_pd(even[v], _mm512_mul_pd(a0, x0));
+        }
+    }
+    let y = &mut y[..m.rows];
+    for v in 0..V {
+        let at = 8 * v;
+        if at >= y.len() {
+            break;
+        }
+        let n = (y.len() - at).min(8);
+        let mask: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
+        let sum = _mm512_add_pd(even[v], odd[v]);
+        // SAFETY: the mask covers the `n` entries of `y` from `at` (masked
+        // lanes are neither read nor written).
+        unsafe {
+            let p = y.as_mut_ptr().add(at);
+            let out = if ADD { _mm512_add_pd(_mm512_maskz_loadu_pd(mask, p), sum) } else { sum };
+            _mm512_mask_storeu_pd(p, mask, out);
+        }
+    }
+}
+
+/// The portable loop for any stride, compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn avx_generic<const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+    generic_kernel::<ADD>(m, x, y);
 }
 
 /// Stride `S` known at compile time: two accumulators (even and odd
@@ -201,8 +401,11 @@ fn fixed<const S: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]
 
 /// Any size: one accumulator, `y` itself (no scratch, so no allocation).
 #[inline(always)]
-fn generic(m: &ColMajor, x: &[f64], y: &mut [f64]) {
+fn generic_kernel<const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
     let y = &mut y[..m.rows];
+    if !ADD {
+        y.fill(0.0);
+    }
     for (col, &xj) in m.data.chunks_exact(m.stride).zip(&x[..m.cols]) {
         for (yi, a) in y.iter_mut().zip(col) {
             *yi += a * xj;
@@ -230,35 +433,81 @@ mod tests {
     }
 
     #[test]
-    fn wide_and_portable_paths_agree_bit_for_bit() {
-        // (Without AVX both runs take the portable path; the check against
-        // the definition below still applies.)
-        // Every fixed stride (4, 8, 12, 16, 24, 32) with odd and even column counts, and the generic loop.
-        let shapes = [(14, 14), (14, 8), (4, 14), (5, 3), (11, 9), (12, 4), (27, 5), (32, 33), (40, 7), (1, 1), (22, 30), (0, 3), (3, 0)];
+    fn every_path_agrees_with_the_portable_one_bit_for_bit() {
+        // (On a CPU without AVX only the portable path runs; the check
+        // against the definition below still applies.)
+        // Every fixed stride (4, 8, 12, 16, 24, 32) with odd and even column
+        // counts, rows that fill the last register and rows that do not, and
+        // the generic loop.
+        let shapes = [
+            (14, 14), (14, 8), (4, 14), (5, 3), (11, 9), (12, 4), (27, 5), (32, 33), (40, 7), (1, 1), (22, 30), (0, 3), (3, 0),
+            (8, 5), (16, 16), (15, 2), (24, 7), (17, 6), (9, 1),
+        ];
+        let paths = Path::available();
+        println!("paths on this CPU: {paths:?}");
         for (rows, cols) in shapes {
             let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 7 + j * 13) % 11) as f64 / 3.0 - 1.7);
             let x: Vec<f64> = (0..cols).map(|j| (j as f64 * 0.37).sin()).collect();
-            let mut k = ColMajor::from_faer(m.as_ref());
-            let mut y_wide = vec![0.25; rows];
-            k.mul_add(&x, &mut y_wide);
-            k.wide = false;
-            let mut y_port = vec![0.25; rows];
-            k.mul_add(&x, &mut y_port);
-            assert_eq!(y_wide, y_port, "{rows}x{cols}");
-            let (mut z_wide, mut z_port) = (vec![7.0; rows], vec![-3.0; rows]);
-            k.wide = has_avx();
-            k.mul_to(&x, &mut z_wide);
-            k.wide = false;
-            k.mul_to(&x, &mut z_port);
-            assert_eq!(z_wide, z_port, "mul_to {rows}x{cols}");
+            let portable = ColMajor::from_faer_on(m.as_ref(), Path::Portable);
+            // Guards around `y` catch a store past its end.
+            let run = |k: &ColMajor, add: bool| {
+                let mut y = vec![0.25; rows + 9];
+                if add {
+                    k.mul_add(&x, &mut y[..rows]);
+                } else {
+                    y[..rows].fill(7.0);
+                    k.mul_to(&x, &mut y[..rows]);
+                }
+                assert!(y[rows..].iter().all(|v| *v == 0.25), "{rows}x{cols}: written past the end");
+                y.truncate(rows);
+                y
+            };
+            let (want_add, want_to) = (run(&portable, true), run(&portable, false));
+            for &path in &paths {
+                let k = ColMajor::from_faer_on(m.as_ref(), path);
+                assert_eq!(k.path, path);
+                assert_eq!(run(&k, true), want_add, "mul_add {rows}x{cols} on {path:?}");
+                assert_eq!(run(&k, false), want_to, "mul_to {rows}x{cols} on {path:?}");
+            }
             for i in 0..rows {
                 let want = (0..cols).map(|j| m[(i, j)] * x[j]).sum::<f64>();
-                assert!((z_port[i] - want).abs() < 1e-13, "mul_to {rows}x{cols} row {i}");
-            }
-            for i in 0..rows {
-                let want = 0.25 + (0..cols).map(|j| m[(i, j)] * x[j]).sum::<f64>();
-                assert!((y_port[i] - want).abs() < 1e-13, "{rows}x{cols} row {i}");
+                assert!((want_to[i] - want).abs() < 1e-13, "mul_to {rows}x{cols} row {i}");
+                assert!((want_add[i] - 0.25 - want).abs() < 1e-13, "mul_add {rows}x{cols} row {i}");
             }
         }
+    }
+
+    /// `mul_samples` over a block gives `mul_to`'s bits sample by sample,
+    /// on every path, for odd and even column counts.
+    #[test]
+    fn a_block_of_samples_gives_the_per_sample_bits() {
+        for (rows, cols) in [(4, 14), (4, 22), (3, 5), (1, 1), (14, 14), (2, 0)] {
+            let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 5 + j * 3) % 7) as f64 / 3.0 - 0.9);
+            let (n, xs, ys) = (37, 40, 41);
+            let x: Vec<f64> = (0..cols * xs).map(|v| (v as f64 * 0.731).sin() * 1e3).collect();
+            for path in Path::available() {
+                let k = ColMajor::from_faer_on(m.as_ref(), path);
+                let mut y = vec![f64::NAN; rows * ys];
+                k.mul_samples(&x, xs, n, &mut y, ys);
+                for s in 0..n {
+                    let xk: Vec<f64> = (0..cols).map(|j| x[j * xs + s]).collect();
+                    let mut want = vec![0.0; rows];
+                    k.mul_to(&xk, &mut want);
+                    for i in 0..rows {
+                        assert_eq!(y[i * ys + s].to_bits(), want[i].to_bits(), "{rows}x{cols} on {path:?}: row {i}, sample {s}");
+                    }
+                }
+                // Nothing past the block in each row.
+                assert!((0..rows).all(|i| y[i * ys + n..(i + 1) * ys].iter().all(|v| v.is_nan())));
+            }
+        }
+    }
+
+    #[test]
+    fn the_widest_path_is_the_default() {
+        let m = faer::Mat::from_fn(14, 14, |i, j| (i + j) as f64);
+        assert_eq!(ColMajor::from_faer(m.as_ref()).path, Path::detect());
+        // A path wider than the CPU's falls back to the CPU's.
+        assert_eq!(ColMajor::from_faer_on(m.as_ref(), Path::Avx512).path, Path::detect());
     }
 }

@@ -153,7 +153,9 @@ impl OutputBlocks {
         let acc = &mut self.acc[..n];
         for (i, terms) in self.terms.iter().enumerate() {
             acc.fill(0.0);
-            accumulate(terms, &self.sources, acc);
+            for &(slot, a) in terms {
+                axpy(a, &self.sources[slot * BLOCK..slot * BLOCK + n], acc);
+            }
             sink.write(i, self.flushed, acc);
         }
         self.flushed += n;
@@ -161,31 +163,56 @@ impl OutputBlocks {
     }
 }
 
-/// `acc += sum a * source` over `terms`, 4 lanes wide where the CPU has AVX
-/// (chosen at run time; separate multiplies and adds, so the same bits).
-fn accumulate(terms: &[(usize, f64)], sources: &[f64], acc: &mut [f64]) {
+impl OutputBlocks {
+    /// Writes the outputs of `n <= BLOCK` samples given source-major:
+    /// `source(j)` holds the `n` values of state `j` (`j < nx`) or of input
+    /// `j - nx`; only the sources some output uses are asked for. The same
+    /// sums as [`push`](Self::push) and [`flush`](Self::flush) (the same
+    /// bits). No sample may be staged by `push` (the caller uses one way or
+    /// the other for a run).
+    pub fn write_samples<'s>(&mut self, n: usize, source: impl Fn(usize) -> &'s [f64], sink: &mut impl OutputSink) {
+        debug_assert!(self.fill == 0 && n <= BLOCK, "write_samples after push, or more than a block");
+        let nx = self.nx;
+        let (states, inputs) = (&self.used_states, &self.used_inputs);
+        // The source of a slot, read in place (no copy into `sources`).
+        let row = |slot: usize| match states.get(slot) {
+            Some(&j) => &source(j)[..n],
+            None => &source(nx + inputs[slot - states.len()])[..n],
+        };
+        let acc = &mut self.acc[..n];
+        for (i, terms) in self.terms.iter().enumerate() {
+            acc.fill(0.0);
+            for &(slot, a) in terms {
+                axpy(a, row(slot), acc);
+            }
+            sink.write(i, self.flushed, acc);
+        }
+        self.flushed += n;
+    }
+}
+
+/// `acc += a * v`, 4 lanes wide where the CPU has AVX (the same bits).
+#[inline]
+fn axpy(a: f64, v: &[f64], acc: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx") {
         // SAFETY: the CPU reports AVX.
-        unsafe { accumulate_avx(terms, sources, acc) };
+        unsafe { axpy_avx(a, v, acc) };
         return;
     }
-    accumulate_kernel(terms, sources, acc);
+    axpy_kernel(a, v, acc);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-fn accumulate_avx(terms: &[(usize, f64)], sources: &[f64], acc: &mut [f64]) {
-    accumulate_kernel(terms, sources, acc);
+fn axpy_avx(a: f64, v: &[f64], acc: &mut [f64]) {
+    axpy_kernel(a, v, acc);
 }
 
 #[inline(always)]
-fn accumulate_kernel(terms: &[(usize, f64)], sources: &[f64], acc: &mut [f64]) {
-    let n = acc.len();
-    for &(s, a) in terms {
-        for (y, v) in acc.iter_mut().zip(&sources[s * BLOCK..s * BLOCK + n]) {
-            *y += a * v;
-        }
+fn axpy_kernel(a: f64, v: &[f64], acc: &mut [f64]) {
+    for (y, x) in acc.iter_mut().zip(v) {
+        *y += a * x;
     }
 }
 
@@ -256,6 +283,43 @@ mod tests {
                 let want: f64 = (0..nx).map(|j| c[(i, j)] * xs[k][j]).sum::<f64>() + (0..nw).map(|j| d[(i, j)] * ws[k][j]).sum::<f64>();
                 assert!((series[i][k] - want).abs() <= 1e-12 * (1.0 + want.abs()), "y{i}[{k}] = {} want {want}", series[i][k]);
             }
+        }
+    }
+
+    /// Samples written source-major in chunks of uneven length give the
+    /// same series, bit for bit, as the same samples pushed one by one.
+    #[test]
+    fn source_major_chunks_give_the_pushed_bits() {
+        let (nx, nw, ny) = (5, 3, 4);
+        let c = Mat::from_fn(ny, nx, |i, j| if (i * 3 + j) % 4 != 1 { 0.3 * i as f64 - 0.7 * j as f64 + 0.1 } else { 0.0 });
+        let d = Mat::from_fn(ny, nw, |i, j| if j == i % nw { 1.5 - j as f64 } else { 0.0 });
+        let samples = 2 * BLOCK + 11;
+        let src = |j: usize, k: usize| ((j * 131 + k * 17) as f64 * 0.013).sin() * (1.0 + j as f64);
+        let mut pushed = OutputBlocks::new(c.as_ref(), d.as_ref());
+        let mut want = vec![Vec::new(); ny];
+        for k in 0..samples {
+            let x: Vec<f64> = (0..nx).map(|j| src(j, k)).collect();
+            let w: Vec<f64> = (0..nw).map(|j| src(nx + j, k)).collect();
+            pushed.push(&x, &w, &mut want);
+        }
+        pushed.flush(&mut want);
+        let mut chunked = OutputBlocks::new(c.as_ref(), d.as_ref());
+        let mut got = vec![Vec::new(); ny];
+        let mut k0 = 0;
+        for n in [1, 64, BLOCK, 3].into_iter().cycle() {
+            let n = n.min(samples - k0);
+            if n == 0 {
+                break;
+            }
+            let rows: Vec<Vec<f64>> = (0..nx + nw).map(|j| (k0..k0 + n).map(|k| src(j, k)).collect()).collect();
+            chunked.write_samples(n, |j| &rows[j], &mut got);
+            k0 += n;
+        }
+        chunked.flush(&mut got);
+        assert_eq!(got.len(), ny);
+        for i in 0..ny {
+            assert_eq!(got[i].len(), samples);
+            assert!(got[i].iter().zip(&want[i]).all(|(a, b)| a.to_bits() == b.to_bits()), "output {i}");
         }
     }
 }

@@ -80,7 +80,7 @@ enum Stepper {
     /// [`ClosedLoop::new`]). Valid only for the step right after
     /// [`ClosedLoop::control`]; a further `advance` with the command held
     /// takes the plain step on `ad`.
-    Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor, bw: ColMajor },
+    Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor, bw: ColMajor, minus_k: ColMajor },
     Rk4 { a: ColMajor, b: ColMajor },
 }
 
@@ -90,6 +90,8 @@ pub struct ClosedLoop<'a> {
     plant: &'a Plant,
     controller: &'a mut dyn Controller,
     limits: ActuatorLimits,
+    /// `limits.is_active()`: without limits the command is the law's.
+    limits_active: bool,
     dt_s: f64,
     stepper: Stepper,
     /// The rows of `C` and `D` the controller reads (all, or its
@@ -179,6 +181,7 @@ impl<'a> ClosedLoop<'a> {
                     bd: ColMajor::from_faer(d.b.as_ref()),
                     bu: ColMajor::from_faer(bu.as_ref()),
                     bw: ColMajor::from_faer(bw.as_ref()),
+                    minus_k: ColMajor::from_faer((-&k).as_ref()),
                 }
             }
             (Integrator::Zoh, None) => {
@@ -213,6 +216,7 @@ impl<'a> ClosedLoop<'a> {
             plant,
             controller,
             limits,
+            limits_active: limits.is_active(),
             dt_s,
             stepper,
             c: ColMajor::from_faer(c.as_ref()),
@@ -253,11 +257,13 @@ impl<'a> ClosedLoop<'a> {
             }
         }
         self.controller.update(t_s, &self.x, &self.y, &mut self.u);
-        copy_short(&mut self.u_law, &self.u);
-        let clipped = self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
-        self.limited = clipped > 0;
+        if self.limits_active {
+            copy_short(&mut self.u_law, &self.u);
+            let clipped = self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
+            self.limited = clipped > 0;
+            self.clipped += clipped;
+        }
         self.fresh = true;
-        self.clipped += clipped;
         self.controller.applied(&self.u);
         p.assemble(self.canonical, &self.u, heights, rates, &mut self.w);
         &self.u
@@ -297,7 +303,7 @@ impl<'a> ClosedLoop<'a> {
         match &self.stepper {
             Stepper::Folded { acl, bu, bw, .. } if self.fresh => {
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                p.road_values(&h, &r, &mut self.w_road);
+                road_values(p, self.canonical, &h, &r, &mut self.w_road);
                 bw.mul_to(&self.w_road, &mut self.xt);
                 acl.mul_add(&self.x, &mut self.xt);
                 if self.limited {
@@ -356,6 +362,50 @@ impl<'a> ClosedLoop<'a> {
         Ok(())
     }
 
+    /// The gain `-K` of a law that [`advance_folded`](Self::advance_folded)
+    /// can step without the law: under ZOH a static gain folded into the
+    /// step, no limits (so the command is the law's `-K x`), and the full
+    /// car's input layout (`Plant::is_canonical`). `simulate` then steps the
+    /// states alone and forms the commands a block of samples at a time
+    /// from the logged states (`-K x`, the same bits as the law's product).
+    pub(crate) fn lean_gain(&self) -> Option<&ColMajor> {
+        match &self.stepper {
+            Stepper::Folded { minus_k, .. } if !self.limits_active && self.canonical => Some(minus_k),
+            _ => None,
+        }
+    }
+
+    /// The folded ZOH step `x+ = Bd_w w_road + (Ad - Bd_u K) x` from
+    /// `t_s` to `t_s + dt` with the road's heights and rates at the step's
+    /// midpoint, without a [`control`](Self::control) call: valid when
+    /// [`lean_gain`](Self::lean_gain) is `Some` (the command is then `-K x`
+    /// whatever the law's state). The same bits as `control` + `advance`.
+    ///
+    /// Errors: no folded law without limits; a state beyond
+    /// [`DIVERGENCE_LIMIT`] or not finite (as [`advance`](Self::advance)).
+    #[inline]
+    pub(crate) fn advance_folded(&mut self, t_s: f64, heights_mid: &[f64; 4], rates_mid: &[f64; 4]) -> Result<()> {
+        let lean = self.lean_gain().is_some();
+        match &self.stepper {
+            Stepper::Folded { acl, bw, .. } if lean => {
+                road_values(self.plant, self.canonical, heights_mid, rates_mid, &mut self.w_road);
+                bw.mul_to(&self.w_road, &mut self.xt);
+                acl.mul_add(&self.x, &mut self.xt);
+                std::mem::swap(&mut self.x, &mut self.xt);
+            }
+            _ => {
+                return Err(Error::InapplicableParameter {
+                    field: "sim.integrator".into(),
+                    reason: "the lean step needs a static gain under zoh, no limits and the full car's input layout".into(),
+                })
+            }
+        }
+        if !slice_all_within(&self.x, DIVERGENCE_LIMIT) {
+            return Err(diverged(t_s + self.dt_s, &self.plant.sys.state_names, &self.x));
+        }
+        Ok(())
+    }
+
     /// The state `x_k` (plant state order).
     pub fn state(&self) -> &[f64] {
         &self.x
@@ -375,6 +425,20 @@ impl<'a> ClosedLoop<'a> {
     /// How many command samples the limits have clipped so far.
     pub fn clipped_commands(&self) -> usize {
         self.clipped
+    }
+}
+
+/// The road inputs' values (`Plant::road_values`): for the full car's
+/// layout (`canonical`) the heights, then the rates if the plant has them.
+#[inline(always)]
+fn road_values(p: &Plant, canonical: bool, heights: &[f64; 4], rates: &[f64; 4], out: &mut [f64]) {
+    if canonical {
+        copy_short(&mut out[..4], heights);
+        if out.len() == 8 {
+            copy_short(&mut out[4..], rates);
+        }
+    } else {
+        p.road_values(heights, rates, out);
     }
 }
 

@@ -5,7 +5,10 @@
 //! states).
 
 use super::result::SimResult;
-use crate::lti::{select_rows, OutputBlocks, StateSpace, BLOCK};
+use crate::lti::{select_rows, ColMajor, OutputBlocks, StateSpace, BLOCK};
+
+/// Most samples [`Recorder::record_states`] takes at once.
+pub(crate) const CHUNK: usize = 64;
 
 /// Collects one run's log.
 pub(crate) struct Recorder {
@@ -22,6 +25,10 @@ pub(crate) struct Recorder {
     fill: usize,
     /// One lane's state (`record_lane`'s scratch).
     lane_x: Vec<f64>,
+    /// `record_states`' scratch: a chunk source-major (`rows[j * CHUNK +
+    /// k]`: the states, then the inputs).
+    rows: Vec<f64>,
+    nx: usize,
 }
 
 impl Recorder {
@@ -41,6 +48,8 @@ impl Recorder {
             plain: vec![0.0; (1 + n_commands + 4) * BLOCK],
             fill: 0,
             lane_x: Vec::with_capacity(sys.nx()),
+            rows: vec![0.0; (sys.nx() + sys.nu()) * CHUNK],
+            nx: sys.nx(),
         }
     }
 
@@ -77,6 +86,49 @@ impl Recorder {
             self.flush_plain();
         }
         self.blocks.push(x, w, &mut self.outputs);
+    }
+
+    /// Records up to [`CHUNK`] samples of a loop whose command is the
+    /// static law `u = minus_k x` and whose inputs are laid out as the full
+    /// car's (`Plant::is_canonical`: commands, heights, then rates if the
+    /// plant has them): sample `k` at `times_s[k]` with state
+    /// `xs[k * nx..]` and the road's heights and rates at
+    /// `heights[k * stride]`, `rates[k * stride]`. The commands are formed
+    /// here for the chunk at once (the same bits as the law's product per
+    /// sample), then everything is logged as [`record`](Self::record)
+    /// would. A run uses this or `record`, not both.
+    pub fn record_states(&mut self, times_s: &[f64], xs: &[f64], heights: &[[f64; 4]], rates: &[[f64; 4]], stride: usize, minus_k: &ColMajor) {
+        debug_assert!(self.fill == 0, "record_states after record");
+        let (n, nx, nc) = (times_s.len(), self.nx, self.commands.len());
+        debug_assert!(n <= CHUNK && xs.len() >= n * nx);
+        let nw = self.rows.len() / CHUNK - nx;
+        let (states, inputs) = self.rows.split_at_mut(nx * CHUNK);
+        for (k, x) in xs.chunks_exact(nx).take(n).enumerate() {
+            for (j, v) in x.iter().enumerate() {
+                states[j * CHUNK + k] = *v;
+            }
+        }
+        let (commands, road) = inputs.split_at_mut(nc * CHUNK);
+        minus_k.mul_samples(states, CHUNK, n, commands, CHUNK);
+        for k in 0..n {
+            for c in 0..4 {
+                road[c * CHUNK + k] = heights[k * stride][c];
+            }
+            if nw == nc + 8 {
+                for c in 0..4 {
+                    road[(4 + c) * CHUNK + k] = rates[k * stride][c];
+                }
+            }
+        }
+        self.time_s.extend_from_slice(times_s);
+        for (c, series) in self.commands.iter_mut().enumerate() {
+            series.extend_from_slice(&commands[c * CHUNK..c * CHUNK + n]);
+        }
+        for (c, series) in self.road.iter_mut().enumerate() {
+            series.extend_from_slice(&road[c * CHUNK..c * CHUNK + n]);
+        }
+        let rows = &self.rows;
+        self.blocks.write_samples(n, |j| &rows[j * CHUNK..j * CHUNK + n], &mut self.outputs);
     }
 
     /// Moves the buffered samples of the plain series to the series.

@@ -3,7 +3,7 @@
 use super::closed_loop::ClosedLoop;
 use super::limits::ActuatorLimits;
 use super::plant::Plant;
-use super::record::Recorder;
+use super::record::{Recorder, CHUNK};
 use super::result::SimResult;
 use super::settings::{Integrator, SimSettings};
 use crate::control::Controller;
@@ -48,8 +48,9 @@ impl RoadSource for Road {
     }
 }
 
-/// Steps per block of road samples in the loop (two samples a step under ZOH).
-const ROAD_BLOCK: usize = 64;
+/// Steps per block of road samples in the loop (two samples a step under
+/// ZOH); also the chunk of states the lean loop logs at once.
+const ROAD_BLOCK: usize = CHUNK;
 
 /// Simulates `plant` under `controller` over `road` from `x0` (zero if `None`).
 ///
@@ -66,6 +67,14 @@ const ROAD_BLOCK: usize = 64;
 /// ([`RoadSource::sample_many`] at `t_k`, and `t_k + dt/2` under ZOH,
 /// ascending); a source must therefore not depend on the order of its
 /// calls.
+///
+/// Under ZOH, a static-gain law (`Controller::static_gain`: LQR and other
+/// state feedback, passive) without actuator limits on the full car's
+/// input layout runs lean: the loop steps the states alone (`x+ = Bd_w
+/// w_road + (Ad - Bd_u K) x`) and forms the commands `-K x`, the inputs
+/// and the outputs a block of samples at a time when it logs them; the
+/// law's `update` is not called. The results are the same bits as
+/// stepping [`ClosedLoop`] (tested).
 pub fn simulate(
     plant: &Plant,
     controller: &mut dyn Controller,
@@ -86,6 +95,10 @@ pub fn simulate(
     let zoh = settings.integrator == Integrator::Zoh;
     let per_step = if zoh { 2 } else { 1 };
     let (mut times, mut h, mut r) = ([0.0; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK]);
+    // The lean loop (see `ClosedLoop::lean_gain`): the block's states and times.
+    let lean = if zoh { cl.lean_gain().cloned() } else { None };
+    let nx = plant.sys.nx();
+    let (mut xs, mut times_k) = (vec![0.0; if lean.is_some() { ROAD_BLOCK * nx } else { 0 }], [0.0; ROAD_BLOCK]);
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
         let n = ROAD_BLOCK.min(steps + 1 - k0);
         for (i, slot) in times[..per_step * n].chunks_exact_mut(per_step).enumerate() {
@@ -98,6 +111,24 @@ pub fn simulate(
         // The last step has no midpoint to sample.
         let m = if zoh && k0 + n > steps { 2 * n - 1 } else { per_step * n };
         road.sample_many(&times[..m], &mut h[..m], &mut r[..m]);
+        if let Some(minus_k) = &lean {
+            // The states alone; the commands (`-K x`), inputs and outputs
+            // are formed for the block when it is logged.
+            for i in 0..n {
+                let (k, at) = (k0 + i, 2 * i);
+                for (d, v) in xs[i * nx..(i + 1) * nx].iter_mut().zip(cl.state()) {
+                    *d = *v;
+                }
+                if k < steps {
+                    cl.advance_folded(times[at], &h[at + 1], &r[at + 1])?;
+                }
+            }
+            for (i, t) in times_k[..n].iter_mut().enumerate() {
+                *t = times[2 * i];
+            }
+            rec.record_states(&times_k[..n], &xs, &h, &r, 2, minus_k);
+            continue;
+        }
         for i in 0..n {
             let (k, at) = (k0 + i, per_step * i);
             let t = times[at];
