@@ -141,6 +141,89 @@ impl ColMajor {
 /// [`mul_samples_kernel`] by explicit 4-lane intrinsics, 8 samples at a
 /// time (two registers per accumulator); the same multiplies and adds in
 /// the same order, so the same bits.
+/// `y = M1 x1 + M2 x2` with the bits of `m1.mul_to(x1, y)` followed by
+/// `m2.mul_add(x2, y)`, and whether every entry of `y` then has `|y_i| <=
+/// bound` (false for NaN; `bound` non-negative): one step of a closed loop
+/// with its divergence test. On AVX-512 with equal rows and a stride of
+/// whole 8-lane registers it is one kernel (both products and the test in
+/// registers); otherwise the two products and
+/// [`slice_all_within`](super::check::slice_all_within).
+pub(crate) fn mul2_to_within(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if m1.path == Path::Avx512 && m2.path == Path::Avx512 && m1.rows == m2.rows && m1.stride == m2.stride {
+        // SAFETY: `Path::Avx512` is chosen only on a CPU with AVX-512F.
+        let fused = unsafe {
+            match m1.stride {
+                8 => Some(avx512_mul2_within::<1>(m1, x1, m2, x2, y, bound)),
+                16 => Some(avx512_mul2_within::<2>(m1, x1, m2, x2, y, bound)),
+                24 => Some(avx512_mul2_within::<3>(m1, x1, m2, x2, y, bound)),
+                32 => Some(avx512_mul2_within::<4>(m1, x1, m2, x2, y, bound)),
+                _ => None,
+            }
+        };
+        if let Some(within) = fused {
+            return within;
+        }
+    }
+    m1.mul_to(x1, y);
+    m2.mul_add(x2, y);
+    super::check::slice_all_within(&y[..m1.rows], bound)
+}
+
+/// The even and odd column sums of `M x` for stride `8 V` (as
+/// [`avx512_fixed`] forms them).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn avx512_sums<const V: usize>(m: &ColMajor, x: &[f64]) -> [std::arch::x86_64::__m512d; V] {
+    use std::arch::x86_64::*;
+    let s = 8 * V;
+    let x = &x[..m.cols];
+    let data = &m.data[..m.cols * s];
+    let (mut even, mut odd) = ([_mm512_setzero_pd(); V], [_mm512_setzero_pd(); V]);
+    for (c, xj) in data.chunks_exact(2 * s).zip(x.chunks_exact(2)) {
+        let (x0, x1) = (_mm512_set1_pd(xj[0]), _mm512_set1_pd(xj[1]));
+        for v in 0..V {
+            // SAFETY: `c` holds 2 s = 16 V entries.
+            let (a0, a1) = unsafe { (_mm512_loadu_pd(c.as_ptr().add(8 * v)), _mm512_loadu_pd(c.as_ptr().add(s + 8 * v))) };
+            even[v] = _mm512_add_pd(even[v], _mm512_mul_pd(a0, x0));
+            odd[v] = _mm512_add_pd(odd[v], _mm512_mul_pd(a1, x1));
+        }
+    }
+    if m.cols % 2 == 1 {
+        let (c, x0) = (&data[(m.cols - 1) * s..], _mm512_set1_pd(x[m.cols - 1]));
+        for v in 0..V {
+            // SAFETY: the last column holds s = 8 V entries.
+            let a0 = unsafe { _mm512_loadu_pd(c.as_ptr().add(8 * v)) };
+            even[v] = _mm512_add_pd(even[v], _mm512_mul_pd(a0, x0));
+        }
+    }
+    std::array::from_fn(|v| _mm512_add_pd(even[v], odd[v]))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn avx512_mul2_within<const V: usize>(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
+    use std::arch::x86_64::*;
+    let (first, second) = (avx512_sums::<V>(m1, x1), avx512_sums::<V>(m2, x2));
+    let y = &mut y[..m1.rows];
+    let limit = _mm512_set1_pd(bound);
+    let mut within = true;
+    for v in 0..V {
+        let at = 8 * v;
+        if at >= y.len() {
+            break;
+        }
+        let n = (y.len() - at).min(8);
+        let mask: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
+        let out = _mm512_add_pd(first[v], second[v]);
+        within &= _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(mask, _mm512_abs_pd(out), limit) == mask;
+        // SAFETY: the mask covers the `n` entries of `y` from `at`.
+        unsafe { _mm512_mask_storeu_pd(y.as_mut_ptr().add(at), mask, out) };
+    }
+    within
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
@@ -326,37 +409,15 @@ fn avx_fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [
 #[target_feature(enable = "avx512f")]
 fn avx512_fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mut [f64]) {
     use std::arch::x86_64::*;
-    let s = 8 * V;
-    let x = &x[..m.cols];
-    let data = &m.data[..m.cols * s];
-    let (mut even, mut odd) = ([_mm512_setzero_pd(); V], [_mm512_setzero_pd(); V]);
-    let mut pairs = data.chunks_exact(2 * s).zip(x.chunks_exact(2));
-    for (c, xj) in &mut pairs {
-        let (x0, x1) = (_mm512_set1_pd(xj[0]), _mm512_set1_pd(xj[1]));
-        for v in 0..V {
-            // SAFETY: `c` holds 2 s = 16 V entries, so 8 v + 7 and s + 8 v + 7 are in bounds.
-            let (a0, a1) = unsafe { (_mm512_loadu_pd(c.as_ptr().add(8 * v)), _mm512_loadu_pd(c.as_ptr().add(s + 8 * v))) };
-            even[v] = _mm512_add_pd(even[v], _mm512_mul_pd(a0, x0));
-            odd[v] = _mm512_add_pd(odd[v], _mm512_mul_pd(a1, x1));
-        }
-    }
-    if m.cols % 2 == 1 {
-        let (c, x0) = (&data[(m.cols - 1) * s..], _mm512_set1_pd(x[m.cols - 1]));
-        for v in 0..V {
-            // SAFETY: the last column holds s = 8 V entries.
-            let a0 = unsafe { _mm512_loadu_pd(c.as_ptr().add(8 * v)) };
-            even[v] = _mm512_add_pd(even[v], _mm512_mul_pd(a0, x0));
-        }
-    }
+    let sums = avx512_sums::<V>(m, x);
     let y = &mut y[..m.rows];
-    for v in 0..V {
+    for (v, sum) in sums.into_iter().enumerate() {
         let at = 8 * v;
         if at >= y.len() {
             break;
         }
         let n = (y.len() - at).min(8);
         let mask: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
-        let sum = _mm512_add_pd(even[v], odd[v]);
         // SAFETY: the mask covers the `n` entries of `y` from `at` (masked
         // lanes are neither read nor written).
         unsafe {
@@ -499,6 +560,36 @@ mod tests {
                 }
                 // Nothing past the block in each row.
                 assert!((0..rows).all(|i| y[i * ys + n..(i + 1) * ys].iter().all(|v| v.is_nan())));
+            }
+        }
+    }
+
+    /// The fused step gives the bits of its two products and the verdict
+    /// of `slice_all_within`, on every path, for values inside, at and
+    /// beyond the bound, NaN and infinities, in every row.
+    #[test]
+    fn the_fused_step_gives_its_two_products_bits_and_verdict() {
+        for (rows, c1, c2) in [(14, 4, 14), (22, 4, 22), (8, 3, 8), (16, 5, 9), (5, 2, 5), (1, 1, 1), (33, 4, 33)] {
+            let m1 = faer::Mat::from_fn(rows, c1, |i, j| ((i * 3 + j * 5) % 7) as f64 - 2.5);
+            let m2 = faer::Mat::from_fn(rows, c2, |i, j| ((i * 11 + j * 2) % 9) as f64 / 4.0 - 1.0);
+            let x1: Vec<f64> = (0..c1).map(|j| (j as f64 * 0.91).cos()).collect();
+            for path in Path::available() {
+                let (k1, k2) = (ColMajor::from_faer_on(m1.as_ref(), path), ColMajor::from_faer_on(m2.as_ref(), path));
+                for (case, x2v) in [(0, 0.3), (1, 1e12), (2, f64::NAN), (3, f64::INFINITY)] {
+                    for bad in 0..c2.min(3) {
+                        let x2: Vec<f64> = (0..c2).map(|j| if j == bad { x2v } else { (j as f64 * 0.37).sin() }).collect();
+                        let mut want = vec![0.5; rows + 4];
+                        k1.mul_to(&x1, &mut want[..rows]);
+                        k2.mul_add(&x2, &mut want[..rows]);
+                        for bound in [1e9, 0.0, want[..rows].iter().fold(0.0f64, |a, v| a.max(v.abs()))] {
+                            let mut got = vec![0.5; rows + 4];
+                            let within = mul2_to_within(&k1, &x1, &k2, &x2, &mut got[..rows], bound);
+                            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                            assert_eq!(bits(&got), bits(&want), "{rows}x({c1}+{c2}) case {case} on {path:?}");
+                            assert_eq!(within, crate::lti::check::slice_all_within(&want[..rows], bound), "{rows}x({c1}+{c2}) case {case} bound {bound} on {path:?}");
+                        }
+                    }
+                }
             }
         }
     }

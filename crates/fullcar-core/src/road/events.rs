@@ -113,7 +113,13 @@ pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, 
     let (heights, rates) = (&mut heights[..n], &mut rates[..n]);
     heights.fill([0.0; 4]);
     rates.fill([0.0; 4]);
+    // The block's time span (a NaN time: no span, every event evaluated).
+    let (first, last, nan) = times_s[..n].iter().fold((f64::INFINITY, f64::NEG_INFINITY, false), |(lo, hi, nan), &t| (lo.min(t), hi.max(t), nan | t.is_nan()));
     for ev in events {
+        // An event no wheel meets anywhere in the block adds nothing.
+        if !nan && !ev.shape.active_between(first, last, rear_delay_s, ev.wheels) {
+            continue;
+        }
         for ((&t, h), r) in times_s.iter().zip(heights.iter_mut()).zip(rates.iter_mut()) {
             let t_wheel = [t, t, t - rear_delay_s, t - rear_delay_s];
             let active = ev.shape.active(&t_wheel, ev.wheels);
@@ -142,6 +148,24 @@ impl Shape {
             Shape::Step { start_s, .. } => mask(wheels, t_wheel, |t| t >= start_s),
             Shape::Sine { start_s, .. } => mask(wheels, t_wheel, |t| !(t < start_s)),
         }
+    }
+}
+
+impl Shape {
+    /// Whether [`active`](Self::active) can hold for a wheel of `wheels`
+    /// at some time of `[first_s, last_s]` (front wheels at `t`, rear ones
+    /// at `t - rear_delay_s`). Exact, not only conservative: `t - start` is
+    /// rounded monotonically in `t`, so its extremes over the block are its
+    /// values at the ends.
+    fn active_between(&self, first_s: f64, last_s: f64, rear_delay_s: f64, wheels: [bool; 4]) -> bool {
+        let front = [first_s, last_s];
+        let rear = [first_s - rear_delay_s, last_s - rear_delay_s];
+        let meets = |[lo, hi]: [f64; 2]| match *self {
+            Shape::Bump { start_s, width_s, .. } => hi - start_s >= 0.0 && lo - start_s <= width_s,
+            Shape::Step { start_s, .. } => hi >= start_s,
+            Shape::Sine { start_s, .. } => !(hi < start_s),
+        };
+        ((wheels[0] || wheels[1]) && meets(front)) || ((wheels[2] || wheels[3]) && meets(rear))
     }
 }
 
@@ -202,7 +226,32 @@ mod tests {
             }
         }
         assert!(active_seen > 1000, "the grid must cross the events ({active_seen} active samples)");
-        // Many samples at once: each as if alone.
+        // Ascending blocks of a run (the simulation's use) across every
+        // edge, in blocks of several lengths: each sample as if alone, and
+        // blocks far from every event skipped without changing a value.
+        let grid: Vec<f64> = (0..1300).map(|i| i as f64 * 1e-3 - 0.05).collect();
+        for len in [1, 7, 64, 128, 1300] {
+            for rear_delay in [0.0, 0.137] {
+                for (block, ts) in grid.chunks(len).enumerate() {
+                    let (mut h, mut r) = (vec![[9.0; 4]; ts.len()], vec![[9.0; 4]; ts.len()]);
+                    eval_events(&events, ts, rear_delay, &mut h, &mut r);
+                    for (i, &t) in ts.iter().enumerate() {
+                        let (hd, rd) = by_definition(&events, &[t, t, t - rear_delay, t - rear_delay]);
+                        for w in 0..4 {
+                            assert!(h[i][w].to_bits() == hd[w].to_bits() && r[i][w].to_bits() == rd[w].to_bits(), "len {len}, block {block}, t = {t}, wheel {w}");
+                        }
+                    }
+                }
+            }
+        }
+        // The span test itself: a bump meets a block exactly when a wheel's
+        // time is inside it at some sample.
+        let bump = Shape::Bump { height_m: 0.05, start_s: 0.5, width_s: 0.25 };
+        for (lo, hi, front, rear) in [(0.0, 0.49, false, false), (0.0, 0.5, true, false), (0.0, 0.64, true, true), (0.75, 0.9, true, true), (0.7500001, 0.9, false, true), (0.76, 0.8, false, true), (0.9, 1.0, false, false)] {
+            assert_eq!(bump.active_between(lo, hi, 0.137, [true, true, false, false]), front, "front {lo}..{hi}");
+            assert_eq!(bump.active_between(lo, hi, 0.137, [false, false, true, true]), rear, "rear {lo}..{hi}");
+        }
+        // Many samples at once, in any order: each as if alone.
         let (mut h, mut r) = (vec![[9.0; 4]; times.len()], vec![[9.0; 4]; times.len()]);
         eval_events(&events, &times, 0.137, &mut h, &mut r);
         for (i, &t) in times.iter().enumerate() {

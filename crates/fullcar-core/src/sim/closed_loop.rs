@@ -39,12 +39,12 @@
 use super::limits::ActuatorLimits;
 use super::plant::{copy_short, Plant};
 use super::rk4::rk4_largest_stable_dt;
-use super::run::RoadSource;
+use super::run::{RoadSource, LEAN_STATES};
 use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
 use crate::lti::check::slice_all_within;
-use crate::lti::{c2d, select_rows, ColMajor, StateSpace};
+use crate::lti::{c2d, mul2_to_within, select_rows, ColMajor, StateSpace};
 
 /// Largest state magnitude a simulation accepts (SI units); beyond it, or
 /// at a non-finite state, the run fails as diverged (see the
@@ -362,48 +362,21 @@ impl<'a> ClosedLoop<'a> {
         Ok(())
     }
 
-    /// The gain `-K` of a law that [`advance_folded`](Self::advance_folded)
-    /// can step without the law: under ZOH a static gain folded into the
-    /// step, no limits (so the command is the law's `-K x`), and the full
-    /// car's input layout (`Plant::is_canonical`). `simulate` then steps the
-    /// states alone and forms the commands a block of samples at a time
-    /// from the logged states (`-K x`, the same bits as the law's product).
-    pub(crate) fn lean_gain(&self) -> Option<&ColMajor> {
+    /// The lean step of this loop, if it has one: under ZOH a static gain
+    /// folded into the step, no limits (so the command is the law's `-K x`
+    /// whatever the law's state) and the full car's input layout
+    /// (`Plant::is_canonical`), at most [`LEAN_STATES`] states. `simulate`
+    /// then steps the states alone
+    /// ([`Lean::step`]) and forms the commands a block of samples at a time
+    /// from the logged states (`-K x`, the same bits as the law's product),
+    /// without calling the law.
+    pub(crate) fn lean(&self) -> Option<Lean<'_>> {
         match &self.stepper {
-            Stepper::Folded { minus_k, .. } if !self.limits_active && self.canonical => Some(minus_k),
+            Stepper::Folded { acl, bw, minus_k, .. } if !self.limits_active && self.canonical && self.x.len() <= LEAN_STATES => {
+                Some(Lean { acl, bw, minus_k, road_inputs: self.w_road.len() })
+            }
             _ => None,
         }
-    }
-
-    /// The folded ZOH step `x+ = Bd_w w_road + (Ad - Bd_u K) x` from
-    /// `t_s` to `t_s + dt` with the road's heights and rates at the step's
-    /// midpoint, without a [`control`](Self::control) call: valid when
-    /// [`lean_gain`](Self::lean_gain) is `Some` (the command is then `-K x`
-    /// whatever the law's state). The same bits as `control` + `advance`.
-    ///
-    /// Errors: no folded law without limits; a state beyond
-    /// [`DIVERGENCE_LIMIT`] or not finite (as [`advance`](Self::advance)).
-    #[inline]
-    pub(crate) fn advance_folded(&mut self, t_s: f64, heights_mid: &[f64; 4], rates_mid: &[f64; 4]) -> Result<()> {
-        let lean = self.lean_gain().is_some();
-        match &self.stepper {
-            Stepper::Folded { acl, bw, .. } if lean => {
-                road_values(self.plant, self.canonical, heights_mid, rates_mid, &mut self.w_road);
-                bw.mul_to(&self.w_road, &mut self.xt);
-                acl.mul_add(&self.x, &mut self.xt);
-                std::mem::swap(&mut self.x, &mut self.xt);
-            }
-            _ => {
-                return Err(Error::InapplicableParameter {
-                    field: "sim.integrator".into(),
-                    reason: "the lean step needs a static gain under zoh, no limits and the full car's input layout".into(),
-                })
-            }
-        }
-        if !slice_all_within(&self.x, DIVERGENCE_LIMIT) {
-            return Err(diverged(t_s + self.dt_s, &self.plant.sys.state_names, &self.x));
-        }
-        Ok(())
     }
 
     /// The state `x_k` (plant state order).
@@ -425,6 +398,39 @@ impl<'a> ClosedLoop<'a> {
     /// How many command samples the limits have clipped so far.
     pub fn clipped_commands(&self) -> usize {
         self.clipped
+    }
+}
+
+/// The folded ZOH step of a static gain without limits (see
+/// [`ClosedLoop::lean`]), for a loop that keeps its own states.
+pub(crate) struct Lean<'c> {
+    acl: &'c ColMajor,
+    bw: &'c ColMajor,
+    /// `-K`, for the commands.
+    pub minus_k: &'c ColMajor,
+    /// 4 (heights) or 8 (heights, rates).
+    road_inputs: usize,
+}
+
+impl Lean<'_> {
+    /// The road's values in the order of `Bd_w`'s columns: the heights,
+    /// then the rates if the plant has them (the full car's layout).
+    #[inline(always)]
+    pub fn road_values<'b>(&self, heights: &'b [f64; 4], rates: &[f64; 4], buf: &'b mut [f64; 8]) -> &'b [f64] {
+        if self.road_inputs == 4 {
+            return heights;
+        }
+        buf[..4].copy_from_slice(heights);
+        buf[4..].copy_from_slice(rates);
+        &buf[..]
+    }
+
+    /// `next = Bd_w w_road + (Ad - Bd_u K) x`, the bits of
+    /// [`ClosedLoop::advance`]'s folded step; `false` if a state of `next`
+    /// is beyond [`DIVERGENCE_LIMIT`] or not finite.
+    #[inline(always)]
+    pub fn step(&self, x: &[f64], w_road: &[f64], next: &mut [f64]) -> bool {
+        mul2_to_within(self.bw, w_road, self.acl, x, next, DIVERGENCE_LIMIT)
     }
 }
 

@@ -88,26 +88,28 @@ impl Recorder {
         self.blocks.push(x, w, &mut self.outputs);
     }
 
+    /// The states of the next [`record_states`](Self::record_states)
+    /// chunk, source-major: entry `j` of sample `k` at `[j * CHUNK + k]`.
+    pub fn chunk_states_mut(&mut self) -> &mut [f64] {
+        &mut self.rows[..self.nx * CHUNK]
+    }
+
     /// Records up to [`CHUNK`] samples of a loop whose command is the
     /// static law `u = minus_k x` and whose inputs are laid out as the full
     /// car's (`Plant::is_canonical`: commands, heights, then rates if the
-    /// plant has them): sample `k` at `times_s[k]` with state
-    /// `xs[k * nx..]` and the road's heights and rates at
-    /// `heights[k * stride]`, `rates[k * stride]`. The commands are formed
-    /// here for the chunk at once (the same bits as the law's product per
-    /// sample), then everything is logged as [`record`](Self::record)
-    /// would. A run uses this or `record`, not both.
-    pub fn record_states(&mut self, times_s: &[f64], xs: &[f64], heights: &[[f64; 4]], rates: &[[f64; 4]], stride: usize, minus_k: &ColMajor) {
+    /// plant has them): sample `k` at `times_s[k]` with its state written
+    /// beforehand into [`chunk_states_mut`](Self::chunk_states_mut) and the
+    /// road's heights and rates at `heights[k * stride]`, `rates[k *
+    /// stride]`. The commands are formed here for the chunk at once (the
+    /// same bits as the law's product per sample), then everything is
+    /// logged as [`record`](Self::record) would. A run uses this or
+    /// `record`, not both.
+    pub fn record_states(&mut self, times_s: &[f64], heights: &[[f64; 4]], rates: &[[f64; 4]], stride: usize, minus_k: &ColMajor) {
         debug_assert!(self.fill == 0, "record_states after record");
         let (n, nx, nc) = (times_s.len(), self.nx, self.commands.len());
-        debug_assert!(n <= CHUNK && xs.len() >= n * nx);
+        debug_assert!(n <= CHUNK);
         let nw = self.rows.len() / CHUNK - nx;
         let (states, inputs) = self.rows.split_at_mut(nx * CHUNK);
-        for (k, x) in xs.chunks_exact(nx).take(n).enumerate() {
-            for (j, v) in x.iter().enumerate() {
-                states[j * CHUNK + k] = *v;
-            }
-        }
         let (commands, road) = inputs.split_at_mut(nc * CHUNK);
         minus_k.mul_samples(states, CHUNK, n, commands, CHUNK);
         for k in 0..n {

@@ -1,6 +1,6 @@
 //! The fixed-step simulation loop.
 
-use super::closed_loop::ClosedLoop;
+use super::closed_loop::{diverged, ClosedLoop, Lean};
 use super::limits::ActuatorLimits;
 use super::plant::Plant;
 use super::record::{Recorder, CHUNK};
@@ -48,6 +48,9 @@ impl RoadSource for Road {
     }
 }
 
+/// Most states the lean loop takes (a full car has 14 to 22).
+pub(crate) const LEAN_STATES: usize = 64;
+
 /// Steps per block of road samples in the loop (two samples a step under
 /// ZOH); also the chunk of states the lean loop logs at once.
 const ROAD_BLOCK: usize = CHUNK;
@@ -89,46 +92,18 @@ pub fn simulate(
     let rows = settings.output_rows(&plant.sys.output_names)?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
     let mut rec = Recorder::new(&plant.sys, &rows, plant.n_commands(), steps + 1);
-    // The road at t_k (and, under ZOH, at the step's midpoint t_k + dt/2),
-    // a block of steps at a time: the same times and values as sampling
-    // step by step. RK4 samples its stages' road itself in `advance`.
     let zoh = settings.integrator == Integrator::Zoh;
-    let per_step = if zoh { 2 } else { 1 };
-    let (mut times, mut h, mut r) = ([0.0; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK], [[0.0; 4]; 2 * ROAD_BLOCK]);
-    // The lean loop (see `ClosedLoop::lean_gain`): the block's states and times.
-    let lean = if zoh { cl.lean_gain().cloned() } else { None };
-    let nx = plant.sys.nx();
-    let (mut xs, mut times_k) = (vec![0.0; if lean.is_some() { ROAD_BLOCK * nx } else { 0 }], [0.0; ROAD_BLOCK]);
+    let mut block = RoadBlock::new(zoh);
+    if zoh {
+        if let Some(lean) = cl.lean() {
+            lean_loop(plant, &lean, road, dt, steps, cl.state(), &mut block, &mut rec)?;
+            return Ok(rec.finish(plant.command_names(), dt, 0));
+        }
+    }
+    let per_step = block.per_step;
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
-        let n = ROAD_BLOCK.min(steps + 1 - k0);
-        for (i, slot) in times[..per_step * n].chunks_exact_mut(per_step).enumerate() {
-            let t = (k0 + i) as f64 * dt;
-            slot[0] = t;
-            if zoh {
-                slot[1] = t + 0.5 * dt;
-            }
-        }
-        // The last step has no midpoint to sample.
-        let m = if zoh && k0 + n > steps { 2 * n - 1 } else { per_step * n };
-        road.sample_many(&times[..m], &mut h[..m], &mut r[..m]);
-        if let Some(minus_k) = &lean {
-            // The states alone; the commands (`-K x`), inputs and outputs
-            // are formed for the block when it is logged.
-            for i in 0..n {
-                let (k, at) = (k0 + i, 2 * i);
-                for (d, v) in xs[i * nx..(i + 1) * nx].iter_mut().zip(cl.state()) {
-                    *d = *v;
-                }
-                if k < steps {
-                    cl.advance_folded(times[at], &h[at + 1], &r[at + 1])?;
-                }
-            }
-            for (i, t) in times_k[..n].iter_mut().enumerate() {
-                *t = times[2 * i];
-            }
-            rec.record_states(&times_k[..n], &xs, &h, &r, 2, minus_k);
-            continue;
-        }
+        let n = block.sample(road, k0, steps, dt);
+        let (times, h, r) = (&block.times, &block.heights, &block.rates);
         for i in 0..n {
             let (k, at) = (k0 + i, per_step * i);
             let t = times[at];
@@ -145,4 +120,78 @@ pub fn simulate(
     }
     let clipped = cl.clipped_commands();
     Ok(rec.finish(plant.command_names(), dt, clipped))
+}
+
+/// The road at `t_k` (and, under ZOH, at the step's midpoint `t_k + dt/2`),
+/// a block of steps at a time: the same times and values as sampling step
+/// by step. RK4 samples its stages' road itself in `advance`.
+struct RoadBlock {
+    /// Samples per step: 2 under ZOH (`t_k`, then the midpoint), else 1.
+    per_step: usize,
+    times: [f64; 2 * ROAD_BLOCK],
+    heights: [[f64; 4]; 2 * ROAD_BLOCK],
+    rates: [[f64; 4]; 2 * ROAD_BLOCK],
+}
+
+impl RoadBlock {
+    fn new(zoh: bool) -> Self {
+        Self { per_step: if zoh { 2 } else { 1 }, times: [0.0; 2 * ROAD_BLOCK], heights: [[0.0; 4]; 2 * ROAD_BLOCK], rates: [[0.0; 4]; 2 * ROAD_BLOCK] }
+    }
+
+    /// Samples the road for steps `k0..k0 + n` of a run of `steps` steps
+    /// (`steps + 1` samples); returns `n`.
+    fn sample(&mut self, road: &dyn RoadSource, k0: usize, steps: usize, dt: f64) -> usize {
+        let (per_step, n) = (self.per_step, ROAD_BLOCK.min(steps + 1 - k0));
+        for (i, slot) in self.times[..per_step * n].chunks_exact_mut(per_step).enumerate() {
+            let t = (k0 + i) as f64 * dt;
+            slot[0] = t;
+            if per_step == 2 {
+                slot[1] = t + 0.5 * dt;
+            }
+        }
+        // The last step has no midpoint to sample.
+        let m = if per_step == 2 && k0 + n > steps { 2 * n - 1 } else { per_step * n };
+        road.sample_many(&self.times[..m], &mut self.heights[..m], &mut self.rates[..m]);
+        n
+    }
+}
+
+/// The lean loop (see [`ClosedLoop::lean`]): the states alone, from `x0`,
+/// a block of steps at a time; the commands (`-K x`), inputs and outputs
+/// are formed for the block when it is logged.
+#[allow(clippy::too_many_arguments)]
+fn lean_loop(plant: &Plant, lean: &Lean<'_>, road: &dyn RoadSource, dt: f64, steps: usize, x0: &[f64], block: &mut RoadBlock, rec: &mut Recorder) -> Result<()> {
+    let nx = x0.len();
+    // The state and the next one in two cache-line aligned buffers (a
+    // step's stores are then not split across lines for the next step's
+    // loads), each state also written into the recorder's chunk.
+    #[repr(align(64))]
+    struct Line([f64; LEAN_STATES]);
+    debug_assert!(nx <= LEAN_STATES, "ClosedLoop::lean admits up to LEAN_STATES states");
+    let (mut cur, mut nxt) = (Box::new(Line([0.0; LEAN_STATES])), Box::new(Line([0.0; LEAN_STATES])));
+    cur.0[..nx].copy_from_slice(x0);
+    let (mut times_k, mut w_road) = ([0.0; ROAD_BLOCK], [0.0; 8]);
+    for k0 in (0..=steps).step_by(ROAD_BLOCK) {
+        let n = block.sample(road, k0, steps, dt);
+        let states = rec.chunk_states_mut();
+        for i in 0..n {
+            for (j, v) in cur.0[..nx].iter().enumerate() {
+                states[j * CHUNK + i] = *v;
+            }
+            if k0 + i == steps {
+                break;
+            }
+            let at = 2 * i;
+            let w = lean.road_values(&block.heights[at + 1], &block.rates[at + 1], &mut w_road);
+            if !lean.step(&cur.0[..nx], w, &mut nxt.0[..nx]) {
+                return Err(diverged(block.times[at] + dt, &plant.sys.state_names, &nxt.0[..nx]));
+            }
+            std::mem::swap(&mut cur, &mut nxt);
+        }
+        for (i, t) in times_k[..n].iter_mut().enumerate() {
+            *t = block.times[2 * i];
+        }
+        rec.record_states(&times_k[..n], &block.heights, &block.rates, 2, lean.minus_k);
+    }
+    Ok(())
 }
