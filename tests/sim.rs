@@ -453,9 +453,21 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
     use fullcar::control::Controller;
     use fullcar::sim::ClosedLoop;
     let actuators = [Actuator::Ideal, Actuator::FirstOrder { bandwidth_hz: 10.0 }, Actuator::ElectroHydraulic(Default::default())];
-    for act in actuators {
-        let p = plant(act);
+    // With tyre damping the plant has road-rate inputs (8 road values).
+    let mut damped = VehicleParams::thesis();
+    damped.tyre_damping_front_ns_per_m = 300.0;
+    damped.tyre_damping_rear_ns_per_m = 250.0;
+    let plants = actuators
+        .iter()
+        .map(|act| (format!("{act:?}"), plant(act.clone())))
+        .chain(std::iter::once(("damped tyres".to_string(), Plant::new(build_model(&damped, ModelKind::Full, &Actuator::Ideal).unwrap()).unwrap())));
+    for (act, p) in plants {
         let nx = p.sys.nx();
+        if act == "damped tyres" {
+            let rate_cols: Vec<usize> = (0..p.sys.nu()).filter(|&j| p.sys.input_names[j].starts_with("road_rate_")).collect();
+            assert_eq!(rate_cols.len(), 4);
+            assert!((0..p.sys.ny()).any(|i| rate_cols.iter().any(|&j| p.sys.d[(i, j)] != 0.0)), "some output must read a road rate");
+        }
         let k = Mat::from_fn(4, nx, |i, j| match j {
             0 => 2e4 + 1e3 * i as f64,
             7 => 3e4,
@@ -465,8 +477,11 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
         let laws: [(&str, Box<dyn Fn() -> Box<dyn Controller>>); 2] =
             [("passive", Box::new(|| Box::new(Passive))), ("k", Box::new(|| Box::new(StateFeedback::new("k", k.clone()))))];
         for (name, law) in &laws {
-            for outputs in [None, Some(vec!["heave_accel".to_string(), "susp_defl_*".to_string()])] {
-                let s = SimSettings { duration_s: 1.2345, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: outputs.clone() };
+            // A run ending inside a block, runs shorter than a block, and runs
+            // whose sample count or step count is a whole number of blocks.
+            let runs = [(1.2345, None), (0.010, None), (0.063, None), (0.064, None), (0.127, None), (0.128, None), (1.2345, Some(vec!["heave_accel".to_string(), "susp_defl_*".to_string()]))];
+            for (duration_s, outputs) in runs {
+                let s = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: outputs.clone() };
                 let rows = s.output_rows(&p.sys.output_names).unwrap();
                 let mut a = law();
                 let got = simulate(&p, a.as_mut(), &TestBump, &ActuatorLimits::default(), &s, Some(&x0)).unwrap();
@@ -479,7 +494,7 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
                     let t = step as f64 * 1e-3;
                     TestBump.sample(t, &mut h, &mut r);
                     let u = cl.control(t, &h, &r).to_vec();
-                    let at = format!("{act:?} {name} {outputs:?} step {step}");
+                    let at = format!("{act} {name} {duration_s} s {outputs:?} step {step}");
                     assert_eq!(got.time_s[step], t, "{at}");
                     for c in 0..4 {
                         assert_eq!(got.road[c][step], h[c], "{at}: road {c}");
@@ -500,7 +515,7 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
                         cl.advance(t, &TestBump).unwrap();
                     }
                 }
-                if *name == "k" {
+                if *name == "k" && duration_s > 1.0 {
                     assert!(got.commands[0].iter().any(|v| v.abs() > 1.0), "the law must act");
                 }
             }
@@ -517,9 +532,9 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
             cl.control(t, &[0.0; 4], &[0.0; 4]);
             cl.advance(t, &FlatRoad).err().map(|e| e.to_string())
         });
-        if matches!(act, Actuator::Ideal) {
+        if act == "Ideal" {
             assert!(lean.as_deref().is_some_and(|e| e.contains("simulation diverged at t = ")), "{lean:?}");
         }
-        assert_eq!(lean, stepped, "{act:?}");
+        assert_eq!(lean, stepped, "{act}");
     }
 }

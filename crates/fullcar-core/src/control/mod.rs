@@ -36,7 +36,9 @@ use crate::sim::Plant;
 use faer::Mat;
 use std::collections::BTreeMap;
 
-/// A discrete-time control law called once per simulation step.
+/// A discrete-time control law called once per simulation step (a static
+/// gain without limits under ZOH excepted: see
+/// [`static_gain`](Controller::static_gain)).
 pub trait Controller: Send {
     /// Short name used in tables and logs (`passive`, `lqr`, ...).
     fn name(&self) -> &str;
@@ -89,11 +91,13 @@ pub trait Controller: Send {
     /// be stepped in lockstep by [`sim::batch`](crate::sim::batch), and
     /// under ZOH the loop steps with `Ad - Bd_u K` itself (see
     /// [`ClosedLoop::new`](crate::sim::ClosedLoop::new)): `update` must then
-    /// compute exactly `u = -K x`. Under ZOH without actuator limits,
+    /// compute exactly `u = -K x`. Under ZOH without actuator limits, on
+    /// the full car's input layout and up to 64 states,
     /// [`simulate`](crate::sim::simulate) does not call `update` (nor
     /// `applied`) at all: it steps the states alone and forms `-K x` for the
     /// log a block of samples at a time (the same bits as `StateFeedback`'s
-    /// product).
+    /// product); `reset`, `static_gain`, `reads_outputs` and
+    /// `measured_outputs` are still called once when the run starts.
     fn static_gain(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
         None

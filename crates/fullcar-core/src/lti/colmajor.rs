@@ -31,14 +31,9 @@ pub(crate) struct ColMajor {
     kernels: Kernels,
 }
 
-impl Default for ColMajor {
-    fn default() -> Self {
-        Self::from_faer_on(faer::Mat::<f64>::zeros(0, 0).as_ref(), Path::Portable)
-    }
-}
-
 /// Which code a [`ColMajor`] product runs (chosen from the CPU's features).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) enum Path {
     /// Plain Rust, any target.
     Portable,
@@ -64,7 +59,7 @@ impl Path {
         Path::Portable
     }
 
-    /// Every path this CPU runs, narrowest first (for tests and benches).
+    /// Every path this CPU runs, narrowest first (for the tests).
     #[cfg(test)]
     pub fn available() -> Vec<Self> {
         let widest = Self::detect();
@@ -126,9 +121,18 @@ impl ColMajor {
     /// entry is the same sum as [`mul_to`](Self::mul_to)'s for that sample
     /// (even and odd columns accumulated from zero in column order, then
     /// added), so the same bits.
+    ///
+    /// Panics (a caller's bug) if a row of `x` or `y` is shorter than `n`
+    /// or the buffers are too short for their rows.
     pub fn mul_samples(&self, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
+        assert!(n <= x_stride && n <= y_stride, "mul_samples: {n} samples in rows of {x_stride} and {y_stride}");
+        let need = |rows: usize, stride: usize| rows.checked_sub(1).map_or(Some(0), |r| r.checked_mul(stride).and_then(|v| v.checked_add(n)));
+        assert!(
+            need(self.cols, x_stride).is_some_and(|v| v <= x.len()) && need(self.rows, y_stride).is_some_and(|v| v <= y.len()),
+            "mul_samples: buffers too short"
+        );
         #[cfg(target_arch = "x86_64")]
-        if self.path != Path::Portable {
+        if self.path != Path::Portable && self.stride <= 32 {
             // SAFETY: a path other than the portable one is chosen only
             // on a CPU with AVX.
             unsafe { mul_samples_avx(self, x, x_stride, n, y, y_stride) };
@@ -138,9 +142,6 @@ impl ColMajor {
     }
 }
 
-/// [`mul_samples_kernel`] by explicit 4-lane intrinsics, 8 samples at a
-/// time (two registers per accumulator); the same multiplies and adds in
-/// the same order, so the same bits.
 /// `y = M1 x1 + M2 x2` with the bits of `m1.mul_to(x1, y)` followed by
 /// `m2.mul_add(x2, y)`, and whether every entry of `y` then has `|y_i| <=
 /// bound` (false for NaN; `bound` non-negative): one step of a closed loop
@@ -224,19 +225,18 @@ fn avx512_mul2_within<const V: usize>(m1: &ColMajor, x1: &[f64], m2: &ColMajor, 
     within
 }
 
+/// [`mul_samples_kernel`] for strides up to 32 by explicit 4-lane intrinsics, 8 samples at a
+/// time (two registers per accumulator); the same multiplies and adds in
+/// the same order, so the same bits.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
     use std::arch::x86_64::*;
+    // Every column's samples and every row's results are in bounds
+    // (checked by `mul_samples`).
     if m.rows == 0 || n == 0 {
         return;
     }
-    // Every column's samples and every row's results in bounds (else a
-    // caller's bug: panic here, before any unchecked access).
-    if m.cols > 0 {
-        let _ = &x[..(m.cols - 1) * x_stride + n];
-    }
-    let _ = &mut y[..(m.rows - 1) * y_stride + n];
     let whole = n - n % 8;
     for i in 0..m.rows {
         let mut k = 0;
@@ -245,7 +245,7 @@ fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [
             let mut j = 0;
             while j + 1 < m.cols {
                 let (a0, a1) = (_mm256_set1_pd(m.data[j * m.stride + i]), _mm256_set1_pd(m.data[(j + 1) * m.stride + i]));
-                // SAFETY: columns j and j + 1 hold samples k..k + 8 < n (checked above).
+                // SAFETY: columns j and j + 1 hold samples k..k + 8 <= n (checked by `mul_samples`).
                 unsafe {
                     let (p0, p1) = (x.as_ptr().add(j * x_stride + k), x.as_ptr().add((j + 1) * x_stride + k));
                     e0 = _mm256_add_pd(e0, _mm256_mul_pd(a0, _mm256_loadu_pd(p0)));
@@ -264,7 +264,7 @@ fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [
                     e1 = _mm256_add_pd(e1, _mm256_mul_pd(a0, _mm256_loadu_pd(p0.add(4))));
                 }
             }
-            // SAFETY: row i holds results k..k + 8 < n (checked above).
+            // SAFETY: row i holds results k..k + 8 <= n (checked by `mul_samples`).
             unsafe {
                 let p = y.as_mut_ptr().add(i * y_stride + k);
                 _mm256_storeu_pd(p, _mm256_add_pd(e0, o0));
@@ -278,9 +278,19 @@ fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [
     }
 }
 
-/// Row `i` of `M x` for sample `k` of a source-major block.
+/// Row `i` of `M x` for sample `k` of a source-major block, summed as the
+/// product kernels sum it (even and odd columns up to stride 32, else one
+/// sum).
 #[inline(always)]
 fn sample_row(m: &ColMajor, i: usize, x: &[f64], x_stride: usize, k: usize) -> f64 {
+    if m.stride > 32 {
+        // `generic_kernel`'s order: one sum in column order.
+        let mut y = 0.0;
+        for j in 0..m.cols {
+            y += m.data[j * m.stride + i] * x[j * x_stride + k];
+        }
+        return y;
+    }
     let (mut e, mut o) = (0.0, 0.0);
     for j in 0..m.cols {
         let v = m.data[j * m.stride + i] * x[j * x_stride + k];
@@ -542,7 +552,7 @@ mod tests {
     /// on every path, for odd and even column counts.
     #[test]
     fn a_block_of_samples_gives_the_per_sample_bits() {
-        for (rows, cols) in [(4, 14), (4, 22), (3, 5), (1, 1), (14, 14), (2, 0)] {
+        for (rows, cols) in [(4, 14), (4, 22), (3, 5), (1, 1), (14, 14), (2, 0), (33, 6), (40, 5)] {
             let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 5 + j * 3) % 7) as f64 / 3.0 - 0.9);
             let (n, xs, ys) = (37, 40, 41);
             let x: Vec<f64> = (0..cols * xs).map(|v| (v as f64 * 0.731).sin() * 1e3).collect();

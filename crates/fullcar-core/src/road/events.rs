@@ -106,8 +106,9 @@ impl Shape {
 /// The hot path of a simulation's road: per event, the loop over the
 /// samples first tests, for all four wheels at once, whether any wheel is
 /// inside it (outside, an event adds nothing), and only then evaluates
-/// [`Shape::eval`] on those wheels. Every sample is the sum over the events
-/// in their order, whatever the number of samples.
+/// [`Shape::eval`] on those wheels; an event no wheel meets anywhere in the
+/// block's time span is skipped for the whole block. Every sample is the
+/// sum over the events in their order, whatever the number of samples.
 pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, heights: &mut [[f64; 4]], rates: &mut [[f64; 4]]) {
     let n = times_s.len().min(heights.len()).min(rates.len());
     let (heights, rates) = (&mut heights[..n], &mut rates[..n]);
@@ -154,9 +155,12 @@ impl Shape {
 impl Shape {
     /// Whether [`active`](Self::active) can hold for a wheel of `wheels`
     /// at some time of `[first_s, last_s]` (front wheels at `t`, rear ones
-    /// at `t - rear_delay_s`). Exact, not only conservative: `t - start` is
-    /// rounded monotonically in `t`, so its extremes over the block are its
-    /// values at the ends.
+    /// at `t - rear_delay_s`). It never says no for a block with a sample
+    /// an event meets: `t - start` (and `(t - delay) - start`) rounds
+    /// monotonically in `t`, so its extremes over the block are its values
+    /// at the ends. (It may say yes for a block whose samples all straddle
+    /// a bump narrower than their spacing: those samples are then
+    /// evaluated and add nothing.)
     fn active_between(&self, first_s: f64, last_s: f64, rear_delay_s: f64, wheels: [bool; 4]) -> bool {
         let front = [first_s, last_s];
         let rear = [first_s - rear_delay_s, last_s - rear_delay_s];
@@ -250,6 +254,19 @@ mod tests {
         for (lo, hi, front, rear) in [(0.0, 0.49, false, false), (0.0, 0.5, true, false), (0.0, 0.64, true, true), (0.75, 0.9, true, true), (0.7500001, 0.9, false, true), (0.76, 0.8, false, true), (0.9, 1.0, false, false)] {
             assert_eq!(bump.active_between(lo, hi, 0.137, [true, true, false, false]), front, "front {lo}..{hi}");
             assert_eq!(bump.active_between(lo, hi, 0.137, [false, false, true, true]), rear, "rear {lo}..{hi}");
+        }
+        // Blocks that end or start exactly on an edge (front and rear,
+        // rear delay 0.137 s), and an unsorted block without NaN.
+        let edges: [&[f64]; 6] = [&[0.3, 0.4, 0.5], &[0.75, 0.8], &[0.6, 0.637], &[0.887, 0.9], &[0.69, 0.7], &[0.9, 0.3, 0.55, 0.1, 0.8]];
+        for ts in edges {
+            let (mut h, mut r) = (vec![[9.0; 4]; ts.len()], vec![[9.0; 4]; ts.len()]);
+            eval_events(&events, ts, 0.137, &mut h, &mut r);
+            for (i, &t) in ts.iter().enumerate() {
+                let (hd, rd) = by_definition(&events, &[t, t, t - 0.137, t - 0.137]);
+                for w in 0..4 {
+                    assert!(h[i][w].to_bits() == hd[w].to_bits() && r[i][w].to_bits() == rd[w].to_bits(), "{ts:?}: t = {t}, wheel {w}");
+                }
+            }
         }
         // Many samples at once, in any order: each as if alone.
         let (mut h, mut r) = (vec![[9.0; 4]; times.len()], vec![[9.0; 4]; times.len()]);

@@ -1,6 +1,8 @@
 //! One closed loop (plant, controller, limits) advanced sample by sample.
 //!
-//! [`simulate`](super::simulate) is a loop over [`ClosedLoop`]; the type is
+//! [`simulate`](super::simulate) is a loop over [`ClosedLoop`] (or, for a
+//! static gain without limits under ZOH, over its lean step: see
+//! [`simulate`](super::simulate)); the type is
 //! public for callers that own the loop themselves (co-simulation,
 //! hardware in the loop, a road that is only known as the run goes). A step
 //! is two calls:
@@ -136,8 +138,11 @@ impl<'a> ClosedLoop<'a> {
     ///
     /// Under ZOH, a law with a static gain (`Controller::static_gain`: state
     /// feedback, passive) is folded into the step: `Ad - Bd_u K` is formed
-    /// once, the law still computes its command every step (for the log and
-    /// the limits) and a step the limits changed adds `Bd_u (u - u_law)`.
+    /// once, the law still computes its command at every `control` call
+    /// (for the caller, the log and the limits) and a step the limits
+    /// changed adds `Bd_u (u - u_law)`. (`simulate` without limits steps
+    /// such a loop lean and does not call the law: see
+    /// [`simulate`](super::simulate).)
     /// That is the same recursion in exact arithmetic with a shorter
     /// dependent chain per step; results agree with the unfolded step to
     /// rounding.
@@ -486,4 +491,54 @@ fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{Passive, StateFeedback};
+    use crate::model::{build_model, ModelKind};
+    use crate::params::{Actuator, VehicleParams};
+
+    fn plant(kind: ModelKind, act: Actuator) -> Plant {
+        Plant::new(build_model(&VehicleParams::thesis(), kind, &act).expect("model")).expect("plant")
+    }
+
+    /// `simulate` runs lean exactly when the loop says so: static gains
+    /// under ZOH without limits on the full car (every actuator model); not
+    /// with limits, under RK4, for laws without a static gain, or for a
+    /// plant without the full car's input layout.
+    #[test]
+    fn the_lean_step_is_offered_exactly_where_it_holds() {
+        let limited = ActuatorLimits { force_limit_n: Some(500.0), rate_limit_n_per_s: None };
+        for act in [Actuator::Ideal, Actuator::FirstOrder { bandwidth_hz: 10.0 }, Actuator::ElectroHydraulic(Default::default())] {
+            let p = plant(ModelKind::Full, act);
+            let k = faer::Mat::from_fn(4, p.sys.nx(), |i, j| if i == j % 4 { 1e3 } else { 0.0 });
+            let mut sf = StateFeedback::new("k", k);
+            let lean = |law: &mut dyn Controller, limits: ActuatorLimits, integrator: Integrator| {
+                // (RK4 at a step stable for the stiff actuators.)
+                let dt = if integrator == Integrator::Rk4 { 1e-5 } else { 1e-3 };
+                ClosedLoop::new(&p, law, limits, integrator, dt, None).expect("loop").lean().is_some()
+            };
+            assert!(lean(&mut sf, ActuatorLimits::default(), Integrator::Zoh), "{act:?}");
+            assert!(lean(&mut Passive, ActuatorLimits::default(), Integrator::Zoh), "{act:?}");
+            assert!(!lean(&mut sf, limited, Integrator::Zoh), "{act:?}: limits");
+            assert!(!lean(&mut sf, ActuatorLimits::default(), Integrator::Rk4), "{act:?}: rk4");
+        }
+        // Tyre damping: road rates as inputs, still the full car's layout.
+        let mut damped = VehicleParams::thesis();
+        damped.tyre_damping_front_ns_per_m = 300.0;
+        let pd = Plant::new(build_model(&damped, ModelKind::Full, &Actuator::Ideal).expect("model")).expect("plant");
+        assert_eq!(pd.road_rate_inputs.len(), 4);
+        assert!(ClosedLoop::new(&pd, &mut Passive, ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_some());
+        // A law without a static gain (a PID per corner reads outputs).
+        let p = plant(ModelKind::Full, Actuator::Ideal);
+        let s = crate::scenario::Scenario::load("single-bump-up").expect("scenario");
+        let mut pid = crate::control::ControllerSpec::of_kind("pid").build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("pid");
+        assert!(pid.controller.static_gain(&p).is_none());
+        assert!(ClosedLoop::new(&p, pid.controller.as_mut(), ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_none());
+        // The quarter car has one road input: not the full car's layout.
+        let q = plant(ModelKind::Quarter, Actuator::Ideal);
+        assert!(ClosedLoop::new(&q, &mut Passive, ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_none());
+    }
 }

@@ -16,6 +16,9 @@
 //! No allocation happens inside the loop: every buffer is sized first.
 //! [`ClosedLoop`] is one step of this loop (steps 1-2 and 4) for callers
 //! that drive the loop themselves; [`simulate`] adds the road and the log.
+//! For a static gain without limits under ZOH (LQR, passive) `simulate`
+//! skips steps 1-2: the command is `-K x`, formed from the logged states a
+//! block of samples at a time, with the same bits (see [`simulate`]).
 //!
 //! A run fails as diverged (an error naming the time and the state) as
 //! soon as a state is not finite or its magnitude exceeds

@@ -63,7 +63,8 @@ const ROAD_BLOCK: usize = CHUNK;
 /// A state beyond [`DIVERGENCE_LIMIT`](super::DIVERGENCE_LIMIT) (1e9) in
 /// magnitude or not finite stops the run with the time and the state's
 /// name (a plant in small units, such as micrometres or pascals, could
-/// reach it in a normal run: the limit is meant for SI units). The loop is [`ClosedLoop`] stepped `steps` times, logged
+/// reach it in a normal run: the limit is meant for SI units). The loop is
+/// [`ClosedLoop`] stepped `steps` times (or its lean step, below), logged
 /// by the recorder (outputs formed in blocks of samples; only those
 /// `settings.outputs` selects, every output by default). The road is
 /// sampled ahead of the loop, up to 64 steps at a time
