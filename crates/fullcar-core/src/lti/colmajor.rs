@@ -119,18 +119,14 @@ impl ColMajor {
     /// k]` is entry `j` of sample `k`, and row `i` of the result goes to
     /// `y[i * y_stride + k]`, `k < n`. The loops run along the samples; each
     /// entry is the same sum as [`mul_to`](Self::mul_to)'s for that sample
-    /// (even and odd columns accumulated from zero in column order, then
-    /// added), so the same bits.
+    /// (up to stride 32 even and odd columns accumulated from zero in
+    /// column order, then added; beyond, one sum in column order), so the
+    /// same bits.
     ///
     /// Panics (a caller's bug) if a row of `x` or `y` is shorter than `n`
     /// or the buffers are too short for their rows.
     pub fn mul_samples(&self, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
-        assert!(n <= x_stride && n <= y_stride, "mul_samples: {n} samples in rows of {x_stride} and {y_stride}");
-        let need = |rows: usize, stride: usize| rows.checked_sub(1).map_or(Some(0), |r| r.checked_mul(stride).and_then(|v| v.checked_add(n)));
-        assert!(
-            need(self.cols, x_stride).is_some_and(|v| v <= x.len()) && need(self.rows, y_stride).is_some_and(|v| v <= y.len()),
-            "mul_samples: buffers too short"
-        );
+        check_samples(self, x, x_stride, n, y, y_stride);
         #[cfg(target_arch = "x86_64")]
         if self.path != Path::Portable && self.stride <= 32 {
             // SAFETY: a path other than the portable one is chosen only
@@ -140,6 +136,18 @@ impl ColMajor {
         }
         mul_samples_kernel(self, x, x_stride, n, y, y_stride);
     }
+}
+
+/// Panics unless every row of `x` (one per column of `m`) and of `y` (one
+/// per row) holds `n` samples within its buffer: the precondition of the
+/// unchecked loads and stores of `mul_samples_avx`.
+fn check_samples(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &[f64], y_stride: usize) {
+    assert!(n <= x_stride && n <= y_stride, "mul_samples: {n} samples in rows of {x_stride} and {y_stride}");
+    let need = |rows: usize, stride: usize| rows.checked_sub(1).map_or(Some(0), |r| r.checked_mul(stride).and_then(|v| v.checked_add(n)));
+    assert!(
+        need(m.cols, x_stride).is_some_and(|v| v <= x.len()) && need(m.rows, y_stride).is_some_and(|v| v <= y.len()),
+        "mul_samples: buffers too short"
+    );
 }
 
 /// `y = M1 x1 + M2 x2` with the bits of `m1.mul_to(x1, y)` followed by
@@ -232,8 +240,9 @@ fn avx512_mul2_within<const V: usize>(m1: &ColMajor, x1: &[f64], m2: &ColMajor, 
 #[target_feature(enable = "avx")]
 fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
     use std::arch::x86_64::*;
-    // Every column's samples and every row's results are in bounds
-    // (checked by `mul_samples`).
+    // Every column's samples and every row's results in bounds (checked
+    // here, so that the unchecked accesses below hold for any caller).
+    check_samples(m, x, x_stride, n, y, y_stride);
     if m.rows == 0 || n == 0 {
         return;
     }
@@ -245,7 +254,7 @@ fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [
             let mut j = 0;
             while j + 1 < m.cols {
                 let (a0, a1) = (_mm256_set1_pd(m.data[j * m.stride + i]), _mm256_set1_pd(m.data[(j + 1) * m.stride + i]));
-                // SAFETY: columns j and j + 1 hold samples k..k + 8 <= n (checked by `mul_samples`).
+                // SAFETY: columns j and j + 1 hold samples k..k + 8 <= n (`check_samples`).
                 unsafe {
                     let (p0, p1) = (x.as_ptr().add(j * x_stride + k), x.as_ptr().add((j + 1) * x_stride + k));
                     e0 = _mm256_add_pd(e0, _mm256_mul_pd(a0, _mm256_loadu_pd(p0)));
@@ -264,7 +273,7 @@ fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [
                     e1 = _mm256_add_pd(e1, _mm256_mul_pd(a0, _mm256_loadu_pd(p0.add(4))));
                 }
             }
-            // SAFETY: row i holds results k..k + 8 <= n (checked by `mul_samples`).
+            // SAFETY: row i holds results k..k + 8 <= n (`check_samples`).
             unsafe {
                 let p = y.as_mut_ptr().add(i * y_stride + k);
                 _mm256_storeu_pd(p, _mm256_add_pd(e0, o0));
@@ -601,6 +610,28 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// A block that does not fit its buffers is refused before any
+    /// unchecked access, on every path.
+    #[test]
+    fn a_block_too_long_for_its_buffers_panics() {
+        let m = faer::Mat::from_fn(4, 14, |i, j| (i + j) as f64);
+        for path in Path::available() {
+            let k = ColMajor::from_faer_on(m.as_ref(), path);
+            let short = |n: usize, xs: usize, x_len: usize, ys: usize, y_len: usize| {
+                std::panic::catch_unwind(|| {
+                    let (x, mut y) = (vec![1.0; x_len], vec![0.0; y_len]);
+                    k.mul_samples(&x, xs, n, &mut y, ys);
+                })
+                .is_err()
+            };
+            assert!(!short(16, 16, 14 * 16, 16, 4 * 16), "{path:?}: fits");
+            assert!(short(16, 16, 14 * 16 - 1, 16, 4 * 16), "{path:?}: x one short");
+            assert!(short(16, 16, 14 * 16, 16, 3 * 16 + 15), "{path:?}: y one short");
+            assert!(short(17, 16, 14 * 17, 16, 4 * 17), "{path:?}: n beyond the stride");
+            assert!(short(2, usize::MAX / 4, 64, 2, 8), "{path:?}: overflowing stride");
         }
     }
 
