@@ -126,7 +126,7 @@ impl ColMajor {
     /// Panics (a caller's bug) if a row of `x` or `y` is shorter than `n`
     /// or the buffers are too short for their rows.
     pub fn mul_samples(&self, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
-        check_samples(self, x, x_stride, n, y, y_stride);
+        // (Each kernel checks the bounds first: `check_samples`.)
         #[cfg(target_arch = "x86_64")]
         if self.path != Path::Portable && self.stride <= 32 {
             // SAFETY: a path other than the portable one is chosen only
@@ -139,8 +139,10 @@ impl ColMajor {
 }
 
 /// Panics unless every row of `x` (one per column of `m`) and of `y` (one
-/// per row) holds `n` samples within its buffer: the precondition of the
-/// unchecked loads and stores of `mul_samples_avx`.
+/// per row) holds `n` samples within its buffer, without overlapping the
+/// next row: the precondition of the unchecked loads and stores of
+/// `mul_samples_avx` (and what the portable kernel needs for its rows not
+/// to overlap silently).
 fn check_samples(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &[f64], y_stride: usize) {
     assert!(n <= x_stride && n <= y_stride, "mul_samples: {n} samples in rows of {x_stride} and {y_stride}");
     let need = |rows: usize, stride: usize| rows.checked_sub(1).map_or(Some(0), |r| r.checked_mul(stride).and_then(|v| v.checked_add(n)));
@@ -210,6 +212,19 @@ fn avx512_sums<const V: usize>(m: &ColMajor, x: &[f64]) -> [std::arch::x86_64::_
     std::array::from_fn(|v| _mm512_add_pd(even[v], odd[v]))
 }
 
+/// The mask of the 8-lane register holding entries `at..` of a vector of
+/// `len > at` entries (all lanes, or those up to `len`).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn lanes_from(at: usize, len: usize) -> std::arch::x86_64::__mmask8 {
+    let n = (len - at).min(8);
+    if n == 8 {
+        0xff
+    } else {
+        (1u8 << n) - 1
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn avx512_mul2_within<const V: usize>(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
@@ -223,11 +238,10 @@ fn avx512_mul2_within<const V: usize>(m1: &ColMajor, x1: &[f64], m2: &ColMajor, 
         if at >= y.len() {
             break;
         }
-        let n = (y.len() - at).min(8);
-        let mask: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
+        let mask = lanes_from(at, y.len());
         let out = _mm512_add_pd(first[v], second[v]);
         within &= _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(mask, _mm512_abs_pd(out), limit) == mask;
-        // SAFETY: the mask covers the `n` entries of `y` from `at`.
+        // SAFETY: the mask covers the entries of `y` from `at`.
         unsafe { _mm512_mask_storeu_pd(y.as_mut_ptr().add(at), mask, out) };
     }
     within
@@ -314,6 +328,7 @@ fn sample_row(m: &ColMajor, i: usize, x: &[f64], x_stride: usize, k: usize) -> f
 
 /// The portable `mul_samples`: sample by sample.
 fn mul_samples_kernel(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
+    check_samples(m, x, x_stride, n, y, y_stride);
     for i in 0..m.rows {
         for k in 0..n {
             y[i * y_stride + k] = sample_row(m, i, x, x_stride, k);
@@ -435,9 +450,8 @@ fn avx512_fixed<const V: usize, const ADD: bool>(m: &ColMajor, x: &[f64], y: &mu
         if at >= y.len() {
             break;
         }
-        let n = (y.len() - at).min(8);
-        let mask: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
-        // SAFETY: the mask covers the `n` entries of `y` from `at` (masked
+        let mask = lanes_from(at, y.len());
+        // SAFETY: the mask covers the entries of `y` from `at` (masked
         // lanes are neither read nor written).
         unsafe {
             let p = y.as_mut_ptr().add(at);

@@ -150,20 +150,12 @@ impl OutputBlocks {
                 *d = row[j];
             }
         }
-        let acc = &mut self.acc[..n];
-        for (i, terms) in self.terms.iter().enumerate() {
-            acc.fill(0.0);
-            for &(slot, a) in terms {
-                axpy(a, &self.sources[slot * BLOCK..slot * BLOCK + n], acc);
-            }
-            sink.write(i, self.flushed, acc);
-        }
+        let sources = &self.sources;
+        write_outputs(&self.terms, |slot| &sources[slot * BLOCK..slot * BLOCK + n], &mut self.acc[..n], self.flushed, sink);
         self.flushed += n;
         self.fill = 0;
     }
-}
 
-impl OutputBlocks {
     /// Writes the outputs of `n <= BLOCK` samples given source-major:
     /// `source(j)` holds the `n` values of state `j` (`j < nx`) or of input
     /// `j - nx`; only the sources some output uses are asked for. The same
@@ -179,15 +171,21 @@ impl OutputBlocks {
             Some(&j) => &source(j)[..n],
             None => &source(nx + inputs[slot - states.len()])[..n],
         };
-        let acc = &mut self.acc[..n];
-        for (i, terms) in self.terms.iter().enumerate() {
-            acc.fill(0.0);
-            for &(slot, a) in terms {
-                axpy(a, row(slot), acc);
-            }
-            sink.write(i, self.flushed, acc);
-        }
+        write_outputs(&self.terms, row, &mut self.acc[..n], self.flushed, sink);
         self.flushed += n;
+    }
+}
+
+/// Every output's samples `start..start + acc.len()` into `sink`: its terms
+/// summed from zero in their order (ascending sources, states first) over
+/// the sources' values `row(slot)`, `acc` the scratch of one output.
+fn write_outputs<'r>(terms: &[Vec<(usize, f64)>], row: impl Fn(usize) -> &'r [f64], acc: &mut [f64], start: usize, sink: &mut impl OutputSink) {
+    for (i, terms) in terms.iter().enumerate() {
+        acc.fill(0.0);
+        for &(slot, a) in terms {
+            axpy(a, row(slot), acc);
+        }
+        sink.write(i, start, acc);
     }
 }
 

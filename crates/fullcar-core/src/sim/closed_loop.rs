@@ -92,8 +92,6 @@ pub struct ClosedLoop<'a> {
     plant: &'a Plant,
     controller: &'a mut dyn Controller,
     limits: ActuatorLimits,
-    /// `limits.is_active()`: without limits the command is the law's.
-    limits_active: bool,
     dt_s: f64,
     stepper: Stepper,
     /// The rows of `C` and `D` the controller reads (all, or its
@@ -221,7 +219,6 @@ impl<'a> ClosedLoop<'a> {
             plant,
             controller,
             limits,
-            limits_active: limits.is_active(),
             dt_s,
             stepper,
             c: ColMajor::from_faer(c.as_ref()),
@@ -262,7 +259,8 @@ impl<'a> ClosedLoop<'a> {
             }
         }
         self.controller.update(t_s, &self.x, &self.y, &mut self.u);
-        if self.limits_active {
+        // Without limits the command is the law's.
+        if self.limits.is_active() {
             copy_short(&mut self.u_law, &self.u);
             let clipped = self.limits.apply(&mut self.u, &self.u_prev, self.dt_s);
             self.limited = clipped > 0;
@@ -308,8 +306,14 @@ impl<'a> ClosedLoop<'a> {
         match &self.stepper {
             Stepper::Folded { acl, bu, bw, .. } if self.fresh => {
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
-                road_values(p, self.canonical, &h, &r, &mut self.w_road);
-                bw.mul_to(&self.w_road, &mut self.xt);
+                let mut buf = [0.0; 8];
+                let w_road = if self.canonical {
+                    canonical_road_values(&h, &r, self.w_road.len(), &mut buf)
+                } else {
+                    p.road_values(&h, &r, &mut self.w_road);
+                    &self.w_road
+                };
+                bw.mul_to(w_road, &mut self.xt);
                 acl.mul_add(&self.x, &mut self.xt);
                 if self.limited {
                     for (d, (u, l)) in self.du.iter_mut().zip(self.u.iter().zip(&self.u_law)) {
@@ -377,7 +381,7 @@ impl<'a> ClosedLoop<'a> {
     /// without calling the law.
     pub(crate) fn lean(&self) -> Option<Lean<'_>> {
         match &self.stepper {
-            Stepper::Folded { acl, bw, minus_k, .. } if !self.limits_active && self.canonical && self.x.len() <= LEAN_STATES => {
+            Stepper::Folded { acl, bw, minus_k, .. } if !self.limits.is_active() && self.canonical && self.x.len() <= LEAN_STATES => {
                 Some(Lean { acl, bw, minus_k, road_inputs: self.w_road.len() })
             }
             _ => None,
@@ -418,16 +422,11 @@ pub(crate) struct Lean<'c> {
 }
 
 impl Lean<'_> {
-    /// The road's values in the order of `Bd_w`'s columns: the heights,
-    /// then the rates if the plant has them (the full car's layout).
+    /// The road's values in the order of `Bd_w`'s columns
+    /// ([`canonical_road_values`]).
     #[inline(always)]
     pub fn road_values<'b>(&self, heights: &'b [f64; 4], rates: &[f64; 4], buf: &'b mut [f64; 8]) -> &'b [f64] {
-        if self.road_inputs == 4 {
-            return heights;
-        }
-        buf[..4].copy_from_slice(heights);
-        buf[4..].copy_from_slice(rates);
-        &buf[..]
+        canonical_road_values(heights, rates, self.road_inputs, buf)
     }
 
     /// `next = Bd_w w_road + (Ad - Bd_u K) x`, the bits of
@@ -439,18 +438,17 @@ impl Lean<'_> {
     }
 }
 
-/// The road inputs' values (`Plant::road_values`): for the full car's
-/// layout (`canonical`) the heights, then the rates if the plant has them.
+/// The road inputs' values (`Plant::road_values`) for the full car's
+/// layout (`Plant::is_canonical`) with `road_inputs` of them: the heights
+/// themselves (4), or the heights then the rates copied into `buf` (8).
 #[inline(always)]
-fn road_values(p: &Plant, canonical: bool, heights: &[f64; 4], rates: &[f64; 4], out: &mut [f64]) {
-    if canonical {
-        copy_short(&mut out[..4], heights);
-        if out.len() == 8 {
-            copy_short(&mut out[4..], rates);
-        }
-    } else {
-        p.road_values(heights, rates, out);
+fn canonical_road_values<'b>(heights: &'b [f64; 4], rates: &[f64; 4], road_inputs: usize, buf: &'b mut [f64; 8]) -> &'b [f64] {
+    if road_inputs == 4 {
+        return heights;
     }
+    buf[..4].copy_from_slice(heights);
+    buf[4..].copy_from_slice(rates);
+    &buf[..]
 }
 
 /// Where a step gets the road: a source it samples, or the midpoint values

@@ -97,16 +97,16 @@ impl Recorder {
     /// Records up to [`CHUNK`] samples of a loop whose command is the
     /// static law `u = minus_k x` and whose inputs are laid out as the full
     /// car's (`Plant::is_canonical`: commands, heights, then rates if the
-    /// plant has them): sample `k` at `times_s[k]` with its state written
-    /// beforehand into [`chunk_states_mut`](Self::chunk_states_mut) and the
-    /// road's heights and rates at `heights[k * stride]`, `rates[k *
-    /// stride]`. The commands are formed here for the chunk at once (the
+    /// plant has them): sample `k < n` at `times_s[k * stride]` with its
+    /// state written beforehand into
+    /// [`chunk_states_mut`](Self::chunk_states_mut) and the road's heights
+    /// and rates at `heights[k * stride]`, `rates[k * stride]`. The commands are formed here for the chunk at once (the
     /// same bits as the law's product per sample), then everything is
     /// logged as [`record`](Self::record) would. A run uses this or
     /// `record`, not both.
-    pub fn record_states(&mut self, times_s: &[f64], heights: &[[f64; 4]], rates: &[[f64; 4]], stride: usize, minus_k: &ColMajor) {
+    pub fn record_states(&mut self, n: usize, times_s: &[f64], heights: &[[f64; 4]], rates: &[[f64; 4]], stride: usize, minus_k: &ColMajor) {
         debug_assert!(self.fill == 0, "record_states after record");
-        let (n, nx, nc) = (times_s.len(), self.nx, self.commands.len());
+        let (nx, nc) = (self.nx, self.commands.len());
         debug_assert!(n <= CHUNK);
         let nw = self.rows.len() / CHUNK - nx;
         let (states, inputs) = self.rows.split_at_mut(nx * CHUNK);
@@ -122,7 +122,7 @@ impl Recorder {
                 }
             }
         }
-        self.time_s.extend_from_slice(times_s);
+        self.time_s.extend(times_s.iter().step_by(stride).take(n));
         for (c, series) in self.commands.iter_mut().enumerate() {
             series.extend_from_slice(&commands[c * CHUNK..c * CHUNK + n]);
         }

@@ -95,11 +95,10 @@ pub fn simulate(
     let mut rec = Recorder::new(&plant.sys, &rows, plant.n_commands(), steps + 1);
     let zoh = settings.integrator == Integrator::Zoh;
     let mut block = RoadBlock::new(zoh);
-    if zoh {
-        if let Some(lean) = cl.lean() {
-            lean_loop(plant, &lean, road, dt, steps, cl.state(), &mut block, &mut rec)?;
-            return Ok(rec.finish(plant.command_names(), dt, 0));
-        }
+    // (Only a ZOH loop has a lean step.)
+    if let Some(lean) = cl.lean() {
+        lean_loop(plant, &lean, road, dt, steps, cl.state(), &mut block, &mut rec)?;
+        return Ok(rec.finish(plant.command_names(), dt, 0));
     }
     let per_step = block.per_step;
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
@@ -171,7 +170,7 @@ fn lean_loop(plant: &Plant, lean: &Lean<'_>, road: &dyn RoadSource, dt: f64, ste
     debug_assert!(nx <= LEAN_STATES, "ClosedLoop::lean admits up to LEAN_STATES states");
     let (mut cur, mut nxt) = (Box::new(Line([0.0; LEAN_STATES])), Box::new(Line([0.0; LEAN_STATES])));
     cur.0[..nx].copy_from_slice(x0);
-    let (mut times_k, mut w_road) = ([0.0; ROAD_BLOCK], [0.0; 8]);
+    let mut w_road = [0.0; 8];
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
         let n = block.sample(road, k0, steps, dt);
         let states = rec.chunk_states_mut();
@@ -189,10 +188,7 @@ fn lean_loop(plant: &Plant, lean: &Lean<'_>, road: &dyn RoadSource, dt: f64, ste
             }
             std::mem::swap(&mut cur, &mut nxt);
         }
-        for (i, t) in times_k[..n].iter_mut().enumerate() {
-            *t = block.times[2 * i];
-        }
-        rec.record_states(&times_k[..n], &block.heights, &block.rates, 2, lean.minus_k);
+        rec.record_states(n, &block.times, &block.heights, &block.rates, 2, lean.minus_k);
     }
     Ok(())
 }
