@@ -22,8 +22,8 @@ use fullcar::lti::{balred, c2d, care, BalredMethod, ReductionOrder};
 use fullcar::model::{build_model, ModelKind};
 use fullcar::params::{Actuator, VehicleParams};
 use fullcar::road::Road;
-use fullcar::scenario::{run_scenario, Scenario};
-use fullcar::sim::{simulate, ClosedLoop, Integrator, Plant, RoadSource, SimSettings};
+use fullcar::scenario::{run_scenario, Scenario, Series};
+use fullcar::sim::{simulate, simulate_into, ClosedLoop, Integrator, Plant, RoadSource, SimResult, SimSettings};
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -179,6 +179,16 @@ fn yardstick(c: &mut Criterion) {
     c.bench_function("engine: simulate LQR closed loop 10 s at 1 kHz (heave_accel logged)", |b| {
         b.iter(|| simulate(&plant, lqr.controller.as_mut(), &s.road, &s.limits, &one, None).expect("sim"))
     });
+    // The same two runs written into the memory of the previous run's
+    // result (`simulate_into`), as the yardstick writes into one buffer: no
+    // series is allocated, so none is faulted in afresh after the
+    // allocator handed the last run's back to the system.
+    for (what, set) in [("49 outputs", &settings), ("heave_accel", &one)] {
+        let mut out = SimResult::default();
+        c.bench_function(&format!("engine: simulate_into LQR closed loop 10 s at 1 kHz ({what} logged, result reused)"), |b| {
+            b.iter(|| simulate_into(&plant, lqr.controller.as_mut(), &s.road, &s.limits, set, None, &mut out).expect("sim"))
+        });
+    }
 }
 
 fn scenarios(c: &mut Criterion) {
@@ -232,11 +242,13 @@ fn sweep(c: &mut Criterion) {
     });
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
-        g.bench_function(format!("batched, {threads} thread(s)"), |b| {
+        // `Series::Drop`, as the Python sweep without signals: each run's
+        // series are summarised and their memory reused by the next run.
+        g.bench_function(format!("batched, series dropped, {threads} thread(s)"), |b| {
             b.iter(|| {
                 pool.install(|| {
                     runs.par_chunks(CHUNK)
-                        .flat_map_iter(|c| fullcar::scenario::run_batch(c).into_iter().map(|r| summary(r.expect("run"))))
+                        .flat_map_iter(|c| fullcar::scenario::run_batch_with(c, Series::Drop).into_iter().map(|r| summary(r.expect("run"))))
                         .collect::<Vec<_>>()
                         .len()
                 })
@@ -267,6 +279,20 @@ fn sweep(c: &mut Criterion) {
                     let mut law = fullcar::control::StateFeedback::new("k", k.clone());
                     let r = simulate(plant, &mut law, &s.road, &s.limits, &settings, None).expect("sim");
                     r.outputs[0][r.outputs[0].len() - 1]
+                })
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("engine only, one by one into a reused result", |b| {
+        let mut out = SimResult::default();
+        b.iter(|| {
+            built
+                .iter()
+                .zip(&runs)
+                .map(|((plant, k), s)| {
+                    let mut law = fullcar::control::StateFeedback::new("k", k.clone());
+                    simulate_into(plant, &mut law, &s.road, &s.limits, &settings, None, &mut out).expect("sim");
+                    out.outputs[0][out.outputs[0].len() - 1]
                 })
                 .sum::<f64>()
         })

@@ -1,38 +1,42 @@
 //! No heap allocation inside the simulation step loop: a counting global
-//! allocator shows that doubling the number of steps adds no allocation.
+//! allocator shows that doubling the number of steps adds no allocation,
+//! and that `simulate_into` writing into an earlier result allocates no
+//! memory that grows with the run.
 
 use fullcar::control::{Controller, ControllerSpec};
 use fullcar::model::build_model;
 use fullcar::scenario::Scenario;
 use fullcar::sim::{simulate, Integrator, Plant, SimSettings};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
 thread_local! {
     // Only allocations of the thread running the simulation count (the
-    // test harness allocates on its own threads).
-    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    // test harness and the other tests allocate on their own threads).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+    static BYTES: Cell<usize> = const { Cell::new(0) };
 }
 
-fn count() {
+fn count(bytes: usize) {
     if COUNTING.with(|c| c.get()) {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        ALLOCS.with(|a| a.set(a.get() + 1));
+        BYTES.with(|b| b.set(b.get() + bytes));
     }
 }
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        count();
+        count(l.size());
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        count();
+        count(n);
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -46,11 +50,11 @@ fn allocations(kind: &str, integrator: Integrator, duration_s: f64) -> usize {
     let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
     let settings = SimSettings { duration_s, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None };
     let c: &mut dyn Controller = built.controller.as_mut();
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = ALLOCS.with(Cell::get);
     COUNTING.with(|f| f.set(true));
     let r = simulate(&plant, c, &s.road, &s.limits, &settings, None);
     COUNTING.with(|f| f.set(false));
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let after = ALLOCS.with(Cell::get);
     let r = r.unwrap();
     drop(r);
     after - before
@@ -66,4 +70,33 @@ fn step_loop_does_not_allocate() {
             assert_eq!(short, long, "{kind} {integ:?}: {short} allocations for 1000 steps, {long} for 2000");
         }
     }
+}
+
+/// Bytes allocated by one run of `duration_s` written into `out`.
+fn bytes_into(out: &mut fullcar::sim::SimResult, duration_s: f64) -> usize {
+    let s = Scenario::load("double-bump-up").unwrap();
+    let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+    let mut built = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
+    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None };
+    let before = BYTES.with(Cell::get);
+    COUNTING.with(|f| f.set(true));
+    let r = fullcar::sim::simulate_into(&plant, built.controller.as_mut(), &s.road, &s.limits, &settings, None, out);
+    COUNTING.with(|f| f.set(false));
+    let after = BYTES.with(Cell::get);
+    r.unwrap();
+    after - before
+}
+
+#[test]
+fn simulate_into_reuses_the_series_memory() {
+    let mut out = fullcar::sim::SimResult::default();
+    // The first run into an empty result allocates its 63 series (49
+    // outputs, 4 commands, 4 road heights, time) of 2,001 samples.
+    let first = bytes_into(&mut out, 2.0);
+    assert!(first >= 63 * 2001 * 8, "{first} bytes");
+    // Later runs as long or shorter allocate the same bytes whatever their length.
+    let (long, short) = (bytes_into(&mut out, 2.0), bytes_into(&mut out, 1.0));
+    assert_eq!(long, short, "{long} bytes for 2,000 steps, {short} for 1,000");
+    assert!(long + 63 * 1000 * 8 < first, "{long} bytes after reuse, {first} the first time");
+    assert_eq!(out.time_s.len(), 1001);
 }

@@ -170,3 +170,37 @@ fn laws_without_a_static_gain_run_as_run_scenario_in_a_batch() {
     }
     assert!(batch[3].as_ref().unwrap_err().to_string().contains("unknown controller kind 'warp'"));
 }
+
+/// `Series::Drop` gives every run's summary, bit for bit, with an empty
+/// result; runs through the shared static gain and through `run_scenario`
+/// (LQG) reuse one another's memory in any order, and a failing run still
+/// fails alone.
+#[test]
+fn dropping_the_series_keeps_every_summary() {
+    use fullcar::scenario::{run_batch_with, Series};
+    let mut runs = runs();
+    runs[3].controller = ControllerSpec::of_kind("lqg");
+    runs[4].sim.duration_s = 0.5;
+    runs[5].sim.outputs = Some(vec!["heave_accel".into(), "susp_defl_*".into()]);
+    let mut bad = runs[0].clone();
+    bad.vehicle.sprung_mass_kg = -5.0;
+    runs.insert(2, bad);
+    let kept = run_batch(&runs);
+    // One thread: every run reuses the memory of the run before it.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let dropped = pool.install(|| run_batch_with(&runs, Series::Drop));
+    assert_eq!(dropped.len(), runs.len());
+    for (i, (k, d)) in kept.iter().zip(&dropped).enumerate() {
+        match (k, d) {
+            (Ok(k), Ok(d)) => {
+                assert_eq!(d.summary, k.summary, "run {i}");
+                assert_eq!((d.controller.as_str(), d.design.is_some()), (k.controller.as_str(), k.design.is_some()), "run {i}");
+                assert_eq!(d.result, fullcar::sim::SimResult::default(), "run {i}");
+                assert!(!k.result.time_s.is_empty());
+            }
+            (Err(k), Err(d)) => assert_eq!(k.to_string(), d.to_string(), "run {i}"),
+            _ => panic!("run {i}: kept {:?}, dropped {:?}", k.is_ok(), d.is_ok()),
+        }
+    }
+    assert!(dropped[2].is_err());
+}

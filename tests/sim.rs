@@ -538,3 +538,52 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
         assert_eq!(lean, stepped, "{act}");
     }
 }
+
+/// `simulate_into` gives `simulate`'s result bit for bit whatever the
+/// result it writes into held before: a longer run with every output, a
+/// quarter car (one command, other outputs), a run that failed; on the
+/// lean path (static gain, no limits) and the stepped one (limits, RK4).
+#[test]
+fn simulate_into_gives_simulates_bits_whatever_it_reuses() {
+    use fullcar::sim::{simulate_into, SimResult};
+    let full = plant(Actuator::Ideal);
+    let quarter = Plant::new(build_model(&VehicleParams::thesis(), ModelKind::Quarter, &Actuator::Ideal).unwrap()).unwrap();
+    let gain = Mat::from_fn(4, 14, |i, j| if j == 0 || j == 1 + i % 3 { 800.0 + 10.0 * (i + j) as f64 } else { 0.0 });
+    let limited = ActuatorLimits { force_limit_n: Some(30.0), ..ActuatorLimits::default() };
+    let few = |integrator, duration_s| SimSettings {
+        duration_s,
+        outputs: Some(vec!["heave_accel".into(), "susp_defl_*".into()]),
+        ..settings(integrator, 1e-3)
+    };
+    let run = |p: &Plant, limits: &ActuatorLimits, s: &SimSettings, out: Option<&mut SimResult>| {
+        let nc = p.n_commands();
+        let mut law = StateFeedback::new("k", Mat::from_fn(nc, p.sys.nx(), |i, j| gain[(i % 4, j % 14)]));
+        match out {
+            Some(out) => simulate_into(p, &mut law, &TestBump, limits, s, None, out).map(|()| out.clone()),
+            None => simulate(p, &mut law, &TestBump, limits, s, None),
+        }
+    };
+    let open = ActuatorLimits::default();
+    // What `out` holds before each run.
+    let longer = run(&full, &open, &settings(Integrator::Zoh, 1e-3), None).unwrap();
+    let quarter_run = run(&quarter, &open, &few(Integrator::Zoh, 0.7), None).unwrap();
+    assert_eq!(quarter_run.commands.len(), 1);
+    let befores = [SimResult::default(), longer, quarter_run];
+    for (limits, integrator) in [(&open, Integrator::Zoh), (&limited, Integrator::Zoh), (&open, Integrator::Rk4)] {
+        for s in [few(integrator, 1.3), settings(integrator, 1e-3)] {
+            let want = run(&full, limits, &s, None).unwrap();
+            for before in &befores {
+                let mut out = before.clone();
+                let got = run(&full, limits, &s, Some(&mut out)).unwrap();
+                assert_eq!(got, want, "{limits:?} {integrator:?} {:?} after a run of {} samples", s.outputs, before.time_s.len());
+            }
+        }
+    }
+    // A failed run leaves `out` empty, and the next run fills it as usual.
+    let mut out = befores[1].clone();
+    let bad = SimSettings { dt_s: -1.0, ..settings(Integrator::Zoh, 1e-3) };
+    assert!(run(&full, &open, &bad, Some(&mut out)).is_err());
+    assert_eq!(out, SimResult::default());
+    let s = few(Integrator::Zoh, 0.5);
+    assert_eq!(run(&full, &open, &s, Some(&mut out)).unwrap(), run(&full, &open, &s, None).unwrap());
+}

@@ -5,7 +5,7 @@ use crate::{detached, guarded};
 use fullcar_core::control::ControllerSpec;
 use fullcar_core::model::{build_model, ModelKind};
 use fullcar_core::params::{ActuatorSpec, VehicleOverrides, VehicleParams};
-use fullcar_core::scenario::{compare as core_compare, run_batch, run_scenario, RunOutput, Scenario, ScenarioSpec, BUILTIN_SCENARIOS};
+use fullcar_core::scenario::{compare as core_compare, run_batch_with, run_scenario, RunOutput, Scenario, ScenarioSpec, Series, BUILTIN_SCENARIOS};
 use fullcar_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -121,7 +121,7 @@ fn simulate<'py>(py: Python<'py>, scenario_spec: &str, controller: Option<&str>,
     Ok(d)
 }
 
-/// Runs many scenarios in parallel, batched (`scenario::run_batch`: shared
+/// Runs many scenarios in parallel, batched (`scenario::run_batch_with`: shared
 /// designs, state-feedback runs on the shared model; GIL released); each entry
 /// is a dict or a `{"error": message}` dict, in input order.
 #[pyfunction]
@@ -131,7 +131,9 @@ fn run_many<'py>(py: Python<'py>, scenario_specs: Vec<String>, signals: bool) ->
         let parsed: Vec<Result<Scenario, String>> =
             scenario_specs.par_iter().map(|s| crate::guarded(|| scenario(s)).map_err(|e| e.to_string())).collect();
         let ok: Vec<Scenario> = parsed.iter().filter_map(|p| p.as_ref().ok().cloned()).collect();
-        let mut runs = run_batch(&ok).into_iter().zip(ok.iter().map(|s| s.name.clone()));
+        // Without signals the runs' series are summarised and their memory reused.
+        let keep = if signals { Series::Keep } else { Series::Drop };
+        let mut runs = run_batch_with(&ok, keep).into_iter().zip(ok.iter().map(|s| s.name.clone()));
         parsed
             .into_iter()
             .map(|p| match p {

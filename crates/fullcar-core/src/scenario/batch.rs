@@ -43,7 +43,7 @@ use crate::error::{catch_panic, Result};
 use crate::metrics::summarize;
 use crate::model::build_model;
 use crate::control::StateFeedback;
-use crate::sim::{simulate, Plant};
+use crate::sim::{simulate_into, Plant, SimResult};
 use faer::Mat;
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
@@ -73,21 +73,39 @@ fn build(s: &Scenario) -> Result<Design> {
     Ok(Design { name: built.controller.name().to_string(), lqr: built.design, plant, gain })
 }
 
-fn output_of(s: &Scenario, d: &Design, result: crate::sim::SimResult) -> Result<RunOutput> {
-    let summary = summarize(&result, &s.vehicle)?;
-    Ok(RunOutput {
-        controller: d.name.clone(),
-        result,
-        summary,
-        design: d.lqr.clone(),
-        controller_stats: None,
-        extra_series: BTreeMap::new(),
-    })
+/// What a batch keeps of each run's time series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Series {
+    /// Every run's full [`SimResult`], as [`run_scenario`](super::run_scenario) returns it.
+    Keep,
+    /// Only the summaries (and the rest of [`RunOutput`]): each run's
+    /// `result` is an empty [`SimResult`]. A run's series are summarised,
+    /// then their memory is reused by the next run on the same thread
+    /// ([`simulate_into`]) instead of being allocated afresh: for sweeps
+    /// that report metrics only.
+    Drop,
 }
 
 /// Runs every scenario (see the [module docs](self)); entry `i` is the
-/// result of `scenarios[i]`.
+/// result of `scenarios[i]`, with its time series ([`Series::Keep`]).
 pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
+    run_batch_with(scenarios, Series::Keep)
+}
+
+/// [`run_batch`], keeping each run's time series or only its summary.
+///
+/// ```
+/// use fullcar_core::scenario::{run_batch, run_batch_with, Scenario, Series};
+/// let runs: Vec<Scenario> = ["single-bump-up", "double-bump-up"].iter().map(|n| Scenario::load(n).unwrap()).collect();
+/// let full = run_batch(&runs);
+/// let lean = run_batch_with(&runs, Series::Drop);
+/// for (a, b) in full.iter().zip(&lean) {
+///     let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
+///     assert_eq!(a.summary, b.summary);
+///     assert!(b.result.time_s.is_empty() && !a.result.time_s.is_empty());
+/// }
+/// ```
+pub fn run_batch_with(scenarios: &[Scenario], series: Series) -> Vec<Result<RunOutput>> {
     // 1. One design per distinct key of a law that can be a static gain,
     // built in parallel (a kind that builds to something else is still
     // run correctly below, by `run_scenario`).
@@ -106,22 +124,43 @@ pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
 
     // 2. Every run on its design, in parallel: a static gain on the shared
     // plant (no rebuild), any other law built and run one by one.
+    // Under `Series::Drop` each job of the pool keeps one result whose
+    // memory its runs reuse.
     scenarios
         .par_iter()
         .zip(&keys)
-        .map(|(s, key)| {
+        .map_init(SimResult::default, |buf, (s, key)| {
+            let one_by_one = |buf: &mut SimResult| {
+                let mut out = catch_panic(|| super::run::run_scenario(s, None))?;
+                if series == Series::Drop {
+                    *buf = std::mem::take(&mut out.result);
+                }
+                Ok(out)
+            };
             if key.is_empty() {
-                return catch_panic(|| super::run::run_scenario(s, None));
+                return one_by_one(buf);
             }
             match design_of[key.as_str()] {
                 Err(e) => Err(e.clone()),
                 Ok(d) => match &d.gain {
                     Some(k) => catch_panic(|| {
                         let mut law = StateFeedback::new(&d.name, k.clone());
-                        let r = simulate(&d.plant, &mut law, &s.road, &s.limits, &s.sim, None)?;
-                        output_of(s, d, r)
+                        simulate_into(&d.plant, &mut law, &s.road, &s.limits, &s.sim, None, buf)?;
+                        let summary = summarize(buf, &s.vehicle)?;
+                        let result = match series {
+                            Series::Keep => std::mem::take(buf),
+                            Series::Drop => SimResult::default(),
+                        };
+                        Ok(RunOutput {
+                            controller: d.name.clone(),
+                            result,
+                            summary,
+                            design: d.lqr.clone(),
+                            controller_stats: None,
+                            extra_series: BTreeMap::new(),
+                        })
                     }),
-                    None => catch_panic(|| super::run::run_scenario(s, None)),
+                    None => one_by_one(buf),
                 },
             }
         })

@@ -41,7 +41,7 @@ mod builtin;
 mod run;
 mod spec;
 
-pub use batch::run_batch;
+pub use batch::{run_batch, run_batch_with, Series};
 pub use builtin::BUILTIN_SCENARIOS;
 pub use run::{compare, run_scenario, ComparisonRow, ComparisonTable, RunOutput, DEFAULT_COMPARISON_METRICS};
 pub use spec::{Scenario, ScenarioSpec, VehicleSpec};

@@ -15,7 +15,8 @@
 //!
 //! No allocation happens inside the loop: every buffer is sized first.
 //! [`ClosedLoop`] is one step of this loop (steps 1-2 and 4) for callers
-//! that drive the loop themselves; [`simulate`] adds the road and the log.
+//! that drive the loop themselves; [`simulate`] adds the road and the log
+//! (and [`simulate_into`] writes the log into the memory of an earlier one).
 //! For a static gain without limits under ZOH (LQR, passive) `simulate`
 //! skips steps 1-2: the command is `-K x`, formed from the logged states a
 //! block of samples at a time, with the same bits (see [`simulate`]).
@@ -43,5 +44,5 @@ pub use limits::ActuatorLimits;
 pub use plant::{Plant, CORNERS};
 pub use result::SimResult;
 pub use rk4::{rk4_largest_stable_dt, rk4_stable};
-pub use run::{simulate, FlatRoad, RoadSource};
+pub use run::{simulate, simulate_into, FlatRoad, RoadSource};
 pub use settings::{Integrator, SimSettings, SimSpec};

@@ -7,6 +7,22 @@
 use super::result::SimResult;
 use crate::lti::{select_rows, ColMajor, OutputBlocks, StateSpace, BLOCK};
 
+/// `v` emptied, with room for `samples` values (its memory kept if it has
+/// that room).
+fn emptied(mut v: Vec<f64>, samples: usize) -> Vec<f64> {
+    v.clear();
+    v.reserve_exact(samples);
+    v
+}
+
+/// `count` empty series with room for `samples` values each, taking the
+/// memory of `old`'s first ones.
+fn series(mut old: Vec<Vec<f64>>, count: usize, samples: usize) -> Vec<Vec<f64>> {
+    old.truncate(count);
+    old.resize_with(count, Vec::new);
+    old.into_iter().map(|v| emptied(v, samples)).collect()
+}
+
 /// Most samples [`Recorder::record_states`] takes at once.
 pub(crate) const CHUNK: usize = 64;
 
@@ -36,15 +52,23 @@ impl Recorder {
     /// (see [`SimSettings::output_rows`](super::SimSettings::output_rows))
     /// with `n_commands` commands.
     pub fn new(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize) -> Self {
-        let series = |count: usize| -> Vec<Vec<f64>> { (0..count).map(|_| Vec::with_capacity(samples)).collect() };
+        Self::reusing(sys, rows, n_commands, samples, SimResult::default())
+    }
+
+    /// [`new`](Self::new), the series taking the memory of `old`'s (emptied
+    /// first, grown only where `old`'s are shorter than `samples`): a loop
+    /// of runs that hands each result back here allocates no series after
+    /// the first run (see [`simulate_into`](super::simulate_into)).
+    pub fn reusing(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize, old: SimResult) -> Self {
         let (c, d) = (select_rows(sys.c.as_ref(), rows), select_rows(sys.d.as_ref(), rows));
+        let [r0, r1, r2, r3] = old.road;
         Self {
             blocks: OutputBlocks::new(c.as_ref(), d.as_ref()),
             output_names: rows.iter().map(|&i| sys.output_names[i].clone()).collect(),
-            time_s: Vec::with_capacity(samples),
-            outputs: series(rows.len()),
-            commands: series(n_commands),
-            road: std::array::from_fn(|_| Vec::with_capacity(samples)),
+            time_s: emptied(old.time_s, samples),
+            outputs: series(old.outputs, rows.len(), samples),
+            commands: series(old.commands, n_commands, samples),
+            road: [r0, r1, r2, r3].map(|r| emptied(r, samples)),
             plain: vec![0.0; (1 + n_commands + 4) * BLOCK],
             fill: 0,
             lane_x: Vec::with_capacity(sys.nx()),

@@ -2,8 +2,10 @@
 
 use crate::error::{Error, Result};
 
-/// Everything a run produced, sampled at every step.
-#[derive(Debug, Clone, PartialEq)]
+/// Everything a run produced, sampled at every step. The default is an
+/// empty result (no samples, no series): a starting point for
+/// [`simulate_into`](super::simulate_into).
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct SimResult {
     /// Step, s.
     pub dt_s: f64,

@@ -79,6 +79,9 @@ const ROAD_BLOCK: usize = CHUNK;
 /// and the outputs a block of samples at a time when it logs them; the
 /// law's `update` is not called. The results are the same bits as
 /// stepping [`ClosedLoop`] (tested).
+///
+/// The result's series are allocated for the run; a loop of many runs
+/// that keeps no result can use [`simulate_into`] instead.
 pub fn simulate(
     plant: &Plant,
     controller: &mut dyn Controller,
@@ -87,18 +90,63 @@ pub fn simulate(
     settings: &SimSettings,
     x0: Option<&[f64]>,
 ) -> Result<SimResult> {
+    let mut out = SimResult::default();
+    simulate_into(plant, controller, road, limits, settings, x0, &mut out)?;
+    Ok(out)
+}
+
+/// [`simulate`], its result written into `out`, whose series' memory it
+/// reuses (nothing of `out`'s previous run is kept; on an error `out` is
+/// left empty). For loops of many runs whose results are read and then
+/// discarded (tuning, sweeps that keep summaries): after the first run no
+/// series is allocated, so the memory of a run is not handed back to the
+/// system and faulted in again for the next one (a 10 s run at 1 kHz
+/// writes ten or more 80 kB series; glibc's allocator returns freed memory
+/// at the top of its heap to the system).
+///
+/// ```
+/// use fullcar_core::control::ControllerSpec;
+/// use fullcar_core::model::build_model;
+/// use fullcar_core::scenario::Scenario;
+/// use fullcar_core::sim::{simulate, simulate_into, Plant, SimResult};
+/// let s = Scenario::load("single-bump-up").unwrap();
+/// let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+/// let mut out = SimResult::default();
+/// let mut peaks = Vec::new();
+/// for kind in ["passive", "lqr"] {
+///     let mut law = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s).unwrap();
+///     simulate_into(&plant, law.controller.as_mut(), &s.road, &s.limits, &s.sim, None, &mut out).unwrap();
+///     peaks.push(out.output("heave_accel").unwrap().iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+///     // The same run, allocated afresh: the same bits.
+///     let fresh = simulate(&plant, law.controller.as_mut(), &s.road, &s.limits, &s.sim, None).unwrap();
+///     assert_eq!(fresh, out);
+/// }
+/// assert!(peaks[1] < peaks[0]);
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_into(
+    plant: &Plant,
+    controller: &mut dyn Controller,
+    road: &dyn RoadSource,
+    limits: &ActuatorLimits,
+    settings: &SimSettings,
+    x0: Option<&[f64]>,
+    out: &mut SimResult,
+) -> Result<()> {
+    let old = std::mem::take(out);
     settings.validate()?;
     let dt = settings.dt_s;
     let steps = settings.steps();
     let rows = settings.output_rows(&plant.sys.output_names)?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
-    let mut rec = Recorder::new(&plant.sys, &rows, plant.n_commands(), steps + 1);
+    let mut rec = Recorder::reusing(&plant.sys, &rows, plant.n_commands(), steps + 1, old);
     let zoh = settings.integrator == Integrator::Zoh;
     let mut block = RoadBlock::new(zoh);
     // (Only a ZOH loop has a lean step.)
     if let Some(lean) = cl.lean() {
         lean_loop(plant, &lean, road, dt, steps, cl.state(), &mut block, &mut rec)?;
-        return Ok(rec.finish(plant.command_names(), dt, 0));
+        *out = rec.finish(plant.command_names(), dt, 0);
+        return Ok(());
     }
     let per_step = block.per_step;
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
@@ -119,7 +167,8 @@ pub fn simulate(
         }
     }
     let clipped = cl.clipped_commands();
-    Ok(rec.finish(plant.command_names(), dt, clipped))
+    *out = rec.finish(plant.command_names(), dt, clipped);
+    Ok(())
 }
 
 /// The road at `t_k` (and, under ZOH, at the step's midpoint `t_k + dt/2`),
