@@ -6,12 +6,13 @@
 //! 2005 (Algorithm 2.3, the 1-norm version without norm estimation),
 //! written here on faer; nalgebra's exponential is not used.
 
+use super::augmented::Augmented;
 use super::check;
-use super::dense::{continuous, mat_by_cols, mul, norm1, validate};
+use super::dense::{continuous, mul, norm1, validate};
 use super::StateSpace;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef, Scale};
+use faer::{Mat, MatMut, MatRef, Scale};
 
 /// Pade coefficients `b_0..b_m` for m = 3, 5, 7, 9 (Higham 2005, Table 2.3
 /// gives the thresholds `theta_m`, these are the classical numerators).
@@ -157,10 +158,7 @@ fn pade_quotient(u: &Mat<f64>, v: &Mat<f64>, s: i32) -> Result<Mat<f64>> {
 /// assert_eq!(d.dt_s, Some(0.1));
 /// ```
 pub fn c2d(sys: &StateSpace, dt_s: f64) -> Result<StateSpace> {
-    check_dt(dt_s)?;
-    continuous(sys)?;
-    validate(sys)?;
-    let (ad, bd) = zoh(sys.a.as_ref(), sys.b.as_ref(), dt_s)?;
+    let (ad, bd) = c2d_state(sys, dt_s)?;
     let mut out = sys.clone();
     (out.a, out.b, out.dt_s) = (ad, bd, Some(dt_s));
     Ok(out)
@@ -190,17 +188,158 @@ pub fn c2d_ab(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<
     zoh(a, b, dt_s)
 }
 
-/// `(Ad, Bd)` of already validated `A`, `B`, `dt_s`.
+/// [`c2d`]'s `(Ad, Bd)` alone, without copying the outputs and names (the
+/// simulation's discretisation); the same checks and errors.
+pub(crate) fn c2d_state(sys: &StateSpace, dt_s: f64) -> Result<(Mat<f64>, Mat<f64>)> {
+    check_dt(dt_s)?;
+    continuous(sys)?;
+    validate(sys)?;
+    zoh(sys.a.as_ref(), sys.b.as_ref(), dt_s)
+}
+
+/// `(Ad, Bd)` of already validated `A`, `B`, `dt_s`: [`expm`]'s algorithm
+/// (the same degree, scaling and squarings) on `M = [[A, B], [0, 0]] dt`,
+/// carried on `M`'s top `n` rows only.
+///
+/// Every power of `M` and every product of the Pade sums keeps `M`'s zero
+/// bottom rows, so a product is `X_1 Y` on the top rows (`X_1` the left
+/// `n x n` block): `n^2 (n + m)` multiply-adds instead of `(n + m)^3`. The
+/// identity terms of the sums are kept apart: `U = b_1 M + M U'`,
+/// `V = b_0 I + V'` with `U'`, `V'` zero below. `V - U` is then block upper
+/// triangular with `b_0 I` in its bottom-right block, so
+/// `R = (V - U)^-1 (V + U)` is `[[Q^-1 P_11, Q^-1 (2 U_12)], [0, I]]`
+/// (`Q = b_0 I + V'_11 - U_11`: one `n x n` elimination with `n + m`
+/// right-hand sides), and a squaring `[[R_11, R_12], [0, I]]^2` is
+/// `[R_11 R_11, R_11 R_12 + R_12]`.
 fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, Mat<f64>)> {
     let (n, m) = (a.nrows(), b.ncols());
-    // [[A, B], [0, 0]] dt, column by column
-    let big = mat_by_cols(n + m, n + m, |j, col| {
-        let (top, _) = col.split_at_mut(n);
+    let w = n + m;
+    if n == 0 {
+        return Ok((Mat::zeros(0, 0), Mat::zeros(0, m)));
+    }
+    // Every `n x w` top-rows matrix lives in one zeroed buffer, column-major.
+    let len = n * w;
+    let mut buf = vec![0.0; 8 * len];
+    let (t, rest) = buf.split_at_mut(len);
+    let (t2, rest) = rest.split_at_mut(len);
+    let (t4, rest) = rest.split_at_mut(len);
+    let (t6, rest) = rest.split_at_mut(len);
+    let (inner, rest) = rest.split_at_mut(len);
+    let (u, rest) = rest.split_at_mut(len);
+    let (v, r) = rest.split_at_mut(len);
+    // The top rows of M.
+    for j in 0..w {
         let src = if j < n { a.col(j) } else { b.col(j - n) };
-        top.iter_mut().zip(src.iter()).for_each(|(x, v)| *x = v * dt_s);
-    });
-    let e = expm(big.as_ref())?;
-    Ok((e.as_ref().submatrix(0, 0, n, n).to_owned(), e.as_ref().submatrix(0, n, n, m).to_owned()))
+        t[j * n..(j + 1) * n].iter_mut().zip(src.iter()).for_each(|(x, v)| *x = v * dt_s);
+    }
+    // ||M||_1: M's column sums are its top rows' (the bottom rows are zero).
+    let norm = t.chunks_exact(n).map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    top_mul(t2, t, t, n);
+    let (s, b0) = match THETA.iter().find(|(theta, _)| norm <= *theta) {
+        Some(&(_, b)) => {
+            // U' = sum_{k >= 1} b_{2k+1} M^{2k} (in `inner`), V' = sum_{k
+            // >= 1} b_{2k} M^{2k} (in `v`), the powers in `t4` (and `t6`).
+            let last = b.len() / 2 - 1;
+            t4.copy_from_slice(t2);
+            for k in 1..=last {
+                axpy(v, b[2 * k], t4);
+                axpy(inner, b[2 * k + 1], t4);
+                if k < last {
+                    top_mul(t6, t4, t2, n);
+                    t4.copy_from_slice(t6);
+                }
+            }
+            // U = b_1 M + M U'
+            top_mul(u, t, inner, n);
+            axpy(u, b[1], t);
+            (0, b[0])
+        }
+        None => {
+            let s = if norm > THETA13 { (norm / THETA13).log2().ceil().max(0.0) as i32 } else { 0 };
+            let scale = 2f64.powi(-s);
+            t.iter_mut().for_each(|x| *x *= scale);
+            t2.iter_mut().for_each(|x| *x *= scale * scale);
+            top_mul(t4, t2, t2, n);
+            top_mul(t6, t4, t2, n);
+            let b = &PADE13;
+            // dst = M^6 (b_hi0 M^6 + b_hi1 M^4 + b_hi2 M^2) + b_lo0 M^6 + b_lo1 M^4 + b_lo2 M^2
+            let sum = |dst: &mut [f64], inner: &mut [f64], hi: [usize; 3], lo: [usize; 3]| {
+                inner.fill(0.0);
+                for (k, p) in [(hi[0], &*t6), (hi[1], &*t4), (hi[2], &*t2)] {
+                    axpy(inner, b[k], p);
+                }
+                top_mul(dst, t6, inner, n);
+                for (k, p) in [(lo[0], &*t6), (lo[1], &*t4), (lo[2], &*t2)] {
+                    axpy(dst, b[k], p);
+                }
+            };
+            // U = M (b_1 I + U'), V = b_0 I + V'
+            sum(r, inner, [13, 11, 9], [7, 5, 3]);
+            top_mul(u, t, r, n);
+            axpy(u, b[1], t);
+            sum(v, inner, [12, 10, 8], [6, 4, 2]);
+            (s, b[0])
+        }
+    };
+    top_pade_quotient(u, v, b0, n, r);
+    for _ in 0..s {
+        // [[R_11, R_12], [0, I]]^2 = [R_11 R, 0] + [0, R_12]
+        top_mul(inner, r, r, n);
+        for (j, (dst, src)) in inner.chunks_exact_mut(n).zip(r.chunks_exact(n)).enumerate() {
+            if j >= n {
+                dst.iter_mut().zip(src).for_each(|(d, x)| *d += x);
+            }
+        }
+        r.copy_from_slice(inner);
+    }
+    if !r.iter().all(|v| v.is_finite()) {
+        return Err(Error::Numerical("matrix exponential overflowed (||A|| too large)".into()));
+    }
+    let r = MatRef::from_column_major_slice(r, n, w);
+    Ok((r.subcols(0, n).to_owned(), r.subcols(n, m).to_owned()))
+}
+
+/// `dst += k src`.
+fn axpy(dst: &mut [f64], k: f64, src: &[f64]) {
+    dst.iter_mut().zip(src).for_each(|(d, x)| *d += k * x);
+}
+
+/// `dst = X_1 Y`: the top rows (`n x w`, column-major) of the product of
+/// two matrices with zero bottom rows given by their top rows `x`, `y`.
+fn top_mul(dst: &mut [f64], x: &[f64], y: &[f64], n: usize) {
+    let w = y.len() / n;
+    let x1 = MatRef::from_column_major_slice(&x[..n * n], n, n);
+    mul(MatMut::from_column_major_slice_mut(dst, n, w), x1, MatRef::from_column_major_slice(y, n, w));
+}
+
+/// `r`: the top rows of `(V - U)^-1 (V + U)` (its bottom rows are
+/// `[0, I]`), `V = b0 I + v`; see [`zoh`].
+fn top_pade_quotient(u: &[f64], v: &[f64], b0: f64, n: usize, r: &mut [f64]) {
+    let w = u.len() / n;
+    let mut sys = Augmented::new(n, w);
+    let (u, v) = (MatRef::from_column_major_slice(u, n, w), MatRef::from_column_major_slice(v, n, w));
+    {
+        let mut q = sys.a_mut();
+        for j in 0..n {
+            for i in 0..n {
+                q[(i, j)] = v[(i, j)] - u[(i, j)];
+            }
+        }
+    }
+    sys.add_to_diagonal(b0);
+    {
+        let mut rhs = sys.rhs_mut();
+        for j in 0..w {
+            for i in 0..n {
+                rhs[(i, j)] = if j < n { v[(i, j)] + u[(i, j)] } else { 2.0 * u[(i, j)] };
+            }
+        }
+        for i in 0..n {
+            rhs[(i, i)] += b0;
+        }
+    }
+    sys.eliminate();
+    sys.solution(0, MatMut::from_column_major_slice_mut(r, n, w));
 }
 
 /// The sample time must be finite and positive.
@@ -209,5 +348,46 @@ fn check_dt(dt_s: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::invalid("dt_s", "must be finite and > 0", dt_s))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::dense::{fro, mat_by_cols};
+
+    /// The top-rows ZOH equals `expm` of the whole block matrix on every
+    /// branch (each Pade degree, degree 13 with and without scaling), for
+    /// shapes from 1 x 0 to the car's 22 x 8.
+    #[test]
+    fn top_rows_zoh_is_expm_of_the_block_matrix() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut branches = std::collections::BTreeSet::new();
+        for (n, m) in [(1, 0), (1, 1), (2, 3), (5, 2), (14, 8), (22, 8), (7, 0)] {
+            let a = Mat::from_fn(n, n, |i, j| rnd() - if i == j { 1.5 } else { 0.0 });
+            let b = Mat::from_fn(n, m, |_, _| rnd());
+            for target_norm in [5e-3, 0.1, 0.5, 1.5, 4.0, 30.0, 400.0] {
+                let big = mat_by_cols(n + m, n + m, |j, col| {
+                    let src = if j < n { a.col(j) } else { b.col(j - n) };
+                    col[..n].iter_mut().zip(src.iter()).for_each(|(x, v)| *x = *v);
+                });
+                let dt = target_norm / norm1(big.as_ref());
+                let e = expm((Scale(dt) * &big).as_ref()).unwrap();
+                let (ad, bd) = zoh(a.as_ref(), b.as_ref(), dt).unwrap();
+                assert!(ad.as_ref().is_all_finite(), "{n}x{m}, ||M||_1 = {target_norm}: {ad:?}");
+                let (ea, eb) = (e.as_ref().submatrix(0, 0, n, n), e.as_ref().submatrix(0, n, n, m));
+                let diff = fro((&ad - ea).as_ref()) + fro((&bd - eb).as_ref());
+                let err = if diff == 0.0 { 0.0 } else { diff / fro(e.as_ref()) };
+                assert!(err < 1e-13, "{n}x{m}, ||M||_1 = {target_norm}: relative difference {err:e}");
+                branches.insert(THETA.iter().position(|(theta, _)| target_norm <= *theta).unwrap_or(4 + usize::from(target_norm > THETA13)));
+            }
+        }
+        assert_eq!(branches.len(), 6, "every branch: {branches:?}");
     }
 }

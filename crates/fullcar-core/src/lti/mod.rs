@@ -40,6 +40,7 @@ pub(crate) use output_blocks::{OutputBlocks, BLOCK};
 
 pub use balred::{balred, hsvd, BalredMethod, BalredResult, ReductionOrder, HSV_RANK_TOL, STABILITY_MARGIN};
 pub use c2d::{c2d, c2d_ab, expm};
+pub(crate) use c2d::c2d_state;
 pub use ctrb::{
     ctrb, is_detectable, is_stabilizable, numerical_rank, obsv, uncontrollable_modes, unobservable_modes,
     PBH_DEFAULT_TOL,

@@ -54,7 +54,7 @@ use super::run::RoadSource;
 use super::settings::{Integrator, SimSettings};
 use crate::error::{Error, Result};
 use super::closed_loop::{beyond_limit, diverged, DIVERGENCE_LIMIT};
-use crate::lti::c2d;
+use crate::lti::c2d_state;
 use crate::lti::check::slice_all_within;
 use faer::Mat;
 
@@ -216,10 +216,10 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[usize])
     let mut ks = Vec::with_capacity(LANES);
     for l in 0..LANES {
         let r = &runs[l.min(n_runs - 1)];
-        match c2d(&r.plant.sys, dt) {
-            Ok(d) => {
-                ads.push(d.a);
-                bds.push(d.b);
+        match c2d_state(&r.plant.sys, dt) {
+            Ok((ad, bd)) => {
+                ads.push(ad);
+                bds.push(bd);
             }
             Err(e) => {
                 if l < n_runs {

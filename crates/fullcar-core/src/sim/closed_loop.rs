@@ -46,7 +46,7 @@ use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
 use crate::lti::check::slice_all_within;
-use crate::lti::{c2d, mul2_to_within, select_rows, ColMajor, StateSpace};
+use crate::lti::{c2d_state, mul2_to_within, select_rows, ColMajor, StateSpace};
 
 /// Largest state magnitude a simulation accepts (SI units); beyond it, or
 /// at a non-finite state, the run fails as diverged (see the
@@ -173,23 +173,23 @@ impl<'a> ClosedLoop<'a> {
         }
         let stepper = match (integrator, gain) {
             (Integrator::Zoh, Some(k)) => {
-                let d = c2d(sys, dt_s)?;
-                let bu = faer::Mat::from_fn(nx, nc, |i, j| d.b[(i, plant.command_inputs[j])]);
+                let (ad, bd) = c2d_state(sys, dt_s)?;
+                let bu = faer::Mat::from_fn(nx, nc, |i, j| bd[(i, plant.command_inputs[j])]);
                 let road = plant.road_columns();
-                let bw = faer::Mat::from_fn(nx, road.len(), |i, j| d.b[(i, road[j])]);
-                let acl = &d.a - &bu * &k;
+                let bw = faer::Mat::from_fn(nx, road.len(), |i, j| bd[(i, road[j])]);
+                let acl = &ad - &bu * &k;
                 Stepper::Folded {
                     acl: ColMajor::from_faer(acl.as_ref()),
-                    ad: ColMajor::from_faer(d.a.as_ref()),
-                    bd: ColMajor::from_faer(d.b.as_ref()),
+                    ad: ColMajor::from_faer(ad.as_ref()),
+                    bd: ColMajor::from_faer(bd.as_ref()),
                     bu: ColMajor::from_faer(bu.as_ref()),
                     bw: ColMajor::from_faer(bw.as_ref()),
                     minus_k: ColMajor::from_faer((-&k).as_ref()),
                 }
             }
             (Integrator::Zoh, None) => {
-                let d = c2d(sys, dt_s)?;
-                Stepper::Zoh { ad: ColMajor::from_faer(d.a.as_ref()), bd: ColMajor::from_faer(d.b.as_ref()) }
+                let (ad, bd) = c2d_state(sys, dt_s)?;
+                Stepper::Zoh { ad: ColMajor::from_faer(ad.as_ref()), bd: ColMajor::from_faer(bd.as_ref()) }
             }
             (Integrator::Rk4, _) => {
                 check_rk4_step(plant, &*controller, dt_s)?;
