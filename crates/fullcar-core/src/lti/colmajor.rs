@@ -152,14 +152,21 @@ fn check_samples(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &[f64], 
     );
 }
 
-/// `y = M1 x1 + M2 x2` with the bits of `m1.mul_to(x1, y)` followed by
-/// `m2.mul_add(x2, y)`, and whether every entry of `y` then has `|y_i| <=
-/// bound` (false for NaN; `bound` non-negative): one step of a closed loop
-/// with its divergence test. On AVX-512 with equal rows and a stride of
-/// whole 8-lane registers it is one kernel (both products and the test in
-/// registers); otherwise the two products and
-/// [`slice_all_within`](super::check::slice_all_within).
-pub(crate) fn mul2_to_within(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
+/// `y[..rows] = M1 x1 + M2 x2` with the bits of `m1.mul_to(x1, y)`
+/// followed by `m2.mul_add(x2, y)`, and whether every one of those entries
+/// then has `|y_i| <= bound` (false for NaN; `bound` non-negative): one
+/// step of a closed loop with its divergence test. `y` holds at least
+/// `m1`'s stride entries (the rows padded to whole registers, see
+/// [`ColMajor`]); `y[rows..stride]` may be overwritten with the padding
+/// rows' values (zero for finite `x1`, `x2`; not part of the verdict), so
+/// that on AVX-512 the results are stored as whole registers (the next
+/// step's loads of `y` are then served from those stores directly, which
+/// masked stores do not allow: about 2 ns a step on the car). On AVX-512
+/// with equal rows and a stride of whole 8-lane registers it is one kernel
+/// (both products and the test in registers); otherwise the two products
+/// and [`slice_all_within`](super::check::slice_all_within).
+pub(crate) fn mul2_to_within_padded(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
+    assert!(y.len() >= m1.stride, "mul2_to_within_padded: y has {} entries, the stride is {}", y.len(), m1.stride);
     #[cfg(target_arch = "x86_64")]
     if m1.path == Path::Avx512 && m2.path == Path::Avx512 && m1.rows == m2.rows && m1.stride == m2.stride {
         // SAFETY: `Path::Avx512` is chosen only on a CPU with AVX-512F.
@@ -176,9 +183,10 @@ pub(crate) fn mul2_to_within(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64
             return within;
         }
     }
+    let y = &mut y[..m1.rows];
     m1.mul_to(x1, y);
     m2.mul_add(x2, y);
-    super::check::slice_all_within(&y[..m1.rows], bound)
+    super::check::slice_all_within(y, bound)
 }
 
 /// The even and odd column sums of `M x` for stride `8 V` (as
@@ -230,19 +238,21 @@ fn lanes_from(at: usize, len: usize) -> std::arch::x86_64::__mmask8 {
 fn avx512_mul2_within<const V: usize>(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
     use std::arch::x86_64::*;
     let (first, second) = (avx512_sums::<V>(m1, x1), avx512_sums::<V>(m2, x2));
-    let y = &mut y[..m1.rows];
+    let rows = m1.rows;
+    // (Checked here too, so that the stores below hold for any caller.)
+    assert!(y.len() >= 8 * V);
     let limit = _mm512_set1_pd(bound);
     let mut within = true;
     for v in 0..V {
         let at = 8 * v;
-        if at >= y.len() {
+        if at >= rows {
             break;
         }
-        let mask = lanes_from(at, y.len());
+        let mask = lanes_from(at, rows);
         let out = _mm512_add_pd(first[v], second[v]);
         within &= _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(mask, _mm512_abs_pd(out), limit) == mask;
-        // SAFETY: the mask covers the entries of `y` from `at`.
-        unsafe { _mm512_mask_storeu_pd(y.as_mut_ptr().add(at), mask, out) };
+        // SAFETY: `y` holds the whole stride (8 V entries).
+        unsafe { _mm512_storeu_pd(y.as_mut_ptr().add(at), out) };
     }
     within
 }
@@ -615,11 +625,18 @@ mod tests {
                         k1.mul_to(&x1, &mut want[..rows]);
                         k2.mul_add(&x2, &mut want[..rows]);
                         for bound in [1e9, 0.0, want[..rows].iter().fold(0.0f64, |a, v| a.max(v.abs()))] {
-                            let mut got = vec![0.5; rows + 4];
-                            let within = mul2_to_within(&k1, &x1, &k2, &x2, &mut got[..rows], bound);
+                            // The rows' bits and verdict; past the stride
+                            // nothing is written, below it only padding.
+                            let stride = k1.stride;
+                            let mut got = vec![0.5; stride + 4];
+                            let within = mul2_to_within_padded(&k1, &x1, &k2, &x2, &mut got[..stride], bound);
                             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                            assert_eq!(bits(&got), bits(&want), "{rows}x({c1}+{c2}) case {case} on {path:?}");
+                            assert_eq!(bits(&got[..rows]), bits(&want[..rows]), "{rows}x({c1}+{c2}) case {case} on {path:?}");
                             assert_eq!(within, crate::lti::check::slice_all_within(&want[..rows], bound), "{rows}x({c1}+{c2}) case {case} bound {bound} on {path:?}");
+                            assert!(got[stride..].iter().all(|&v| v == 0.5), "{rows}x({c1}+{c2}): written past the stride on {path:?}");
+                            if case == 0 {
+                                assert!(got[rows..stride].iter().all(|&v| v == 0.0 || v == 0.5), "{rows}x({c1}+{c2}) on {path:?}: {:?}", &got[rows..stride]);
+                            }
                         }
                     }
                 }

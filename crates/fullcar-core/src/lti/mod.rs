@@ -27,7 +27,7 @@ pub use statespace::{balanced, StateSpace};
 mod balred;
 mod c2d;
 mod colmajor;
-pub(crate) use colmajor::{mul2_to_within, ColMajor};
+pub(crate) use colmajor::{mul2_to_within_padded, ColMajor};
 pub(crate) use dense::select_rows;
 mod ctrb;
 mod dense;

@@ -46,7 +46,7 @@ use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
 use crate::lti::check::slice_all_within;
-use crate::lti::{c2d_state, mul2_to_within, select_rows, ColMajor, StateSpace};
+use crate::lti::{c2d_state, mul2_to_within_padded, select_rows, ColMajor, StateSpace};
 
 /// Largest state magnitude a simulation accepts (SI units); beyond it, or
 /// at a non-finite state, the run fails as diverged (see the
@@ -429,12 +429,14 @@ impl Lean<'_> {
         canonical_road_values(heights, rates, self.road_inputs, buf)
     }
 
-    /// `next = Bd_w w_road + (Ad - Bd_u K) x`, the bits of
-    /// [`ClosedLoop::advance`]'s folded step; `false` if a state of `next`
-    /// is beyond [`DIVERGENCE_LIMIT`] or not finite.
+    /// `next[..n] = Bd_w w_road + (Ad - Bd_u K) x`, the bits of
+    /// [`ClosedLoop::advance`]'s folded step; `false` if a state of it is
+    /// beyond [`DIVERGENCE_LIMIT`] or not finite. `next` holds at least
+    /// [`LEAN_STATES`] entries; those past the `n` states may be
+    /// overwritten (`mul2_to_within_padded`).
     #[inline(always)]
-    pub fn step(&self, x: &[f64], w_road: &[f64], next: &mut [f64]) -> bool {
-        mul2_to_within(self.bw, w_road, self.acl, x, next, DIVERGENCE_LIMIT)
+    pub fn step(&self, x: &[f64], w_road: &[f64], next: &mut [f64; LEAN_STATES]) -> bool {
+        mul2_to_within_padded(self.bw, w_road, self.acl, x, next, DIVERGENCE_LIMIT)
     }
 }
 

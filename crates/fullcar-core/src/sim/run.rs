@@ -232,7 +232,7 @@ fn lean_loop(plant: &Plant, lean: &Lean<'_>, road: &dyn RoadSource, dt: f64, ste
             }
             let at = 2 * i;
             let w = lean.road_values(&block.heights[at + 1], &block.rates[at + 1], &mut w_road);
-            if !lean.step(&cur.0[..nx], w, &mut nxt.0[..nx]) {
+            if !lean.step(&cur.0[..nx], w, &mut nxt.0) {
                 return Err(diverged(block.times[at] + dt, &plant.sys.state_names, &nxt.0[..nx]));
             }
             std::mem::swap(&mut cur, &mut nxt);
