@@ -8,10 +8,15 @@
 //! - the yardstick: a hand-written nalgebra fixed-size loop of the same
 //!   closed loop (`x <- Acl x + Bw w`, road precomputed), the latency limit
 //!   of one dependent matrix-vector chain;
+//! - the engine on the same closed loop, 49 outputs and one logged, each
+//!   allocating its result (`simulate`) and writing into the previous
+//!   run's (`simulate_into`);
 //! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
 //!   and every metric);
 //! - a 1,000-run sweep one by one (every output recorded, and only the two
-//!   the sweep asks about), in parallel, and batched.
+//!   the sweep asks about), in parallel, and batched (series dropped after
+//!   the summary, as the Python sweep does); the engine alone one by one,
+//!   into a reused result, and by the SoA `simulate_batch`.
 //!
 //! `cargo bench --bench core`; speed claims are ratios measured in one run
 //! (see BENCHMARKS.md). `benches/compare.py` compares with python-control.
