@@ -90,13 +90,15 @@ fn bytes_into(out: &mut fullcar::sim::SimResult, duration_s: f64) -> usize {
 #[test]
 fn simulate_into_reuses_the_series_memory() {
     let mut out = fullcar::sim::SimResult::default();
-    // The first run into an empty result allocates its 63 series (49
-    // outputs, 4 commands, 4 road heights, time) of 2,001 samples.
+    // The first run into an empty result allocates its series (49 outputs,
+    // 4 commands, 4 road heights, time) of 2,001 samples.
     let first = bytes_into(&mut out, 2.0);
-    assert!(first >= 63 * 2001 * 8, "{first} bytes");
+    let series = out.outputs.len() + out.commands.len() + 5;
+    assert_eq!(series, 58);
+    assert!(first >= series * 2001 * 8, "{first} bytes");
     // Later runs as long or shorter allocate the same bytes whatever their length.
     let (long, short) = (bytes_into(&mut out, 2.0), bytes_into(&mut out, 1.0));
     assert_eq!(long, short, "{long} bytes for 2,000 steps, {short} for 1,000");
-    assert!(long + 63 * 1000 * 8 < first, "{long} bytes after reuse, {first} the first time");
+    assert!(long + series * 2001 * 8 <= first, "{long} bytes after reuse, {first} the first time");
     assert_eq!(out.time_s.len(), 1001);
 }

@@ -172,9 +172,9 @@ fn laws_without_a_static_gain_run_as_run_scenario_in_a_batch() {
 }
 
 /// `Series::Drop` gives every run's summary, bit for bit, with an empty
-/// result; runs through the shared static gain and through `run_scenario`
-/// (LQG) reuse one another's memory in any order, and a failing run still
-/// fails alone.
+/// result, for static-gain runs after runs of every kind (a longer one,
+/// one through `run_scenario` (LQG), a failed one) whose memory they
+/// reuse; a failing run still fails alone.
 #[test]
 fn dropping_the_series_keeps_every_summary() {
     use fullcar::scenario::{run_batch_with, Series};

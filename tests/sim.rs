@@ -579,10 +579,16 @@ fn simulate_into_gives_simulates_bits_whatever_it_reuses() {
             }
         }
     }
-    // A failed run leaves `out` empty, and the next run fills it as usual.
+    // A refused run leaves `out` as it was; one that diverges leaves it
+    // empty; the next run fills it as usual either way.
     let mut out = befores[1].clone();
     let bad = SimSettings { dt_s: -1.0, ..settings(Integrator::Zoh, 1e-3) };
     assert!(run(&full, &open, &bad, Some(&mut out)).is_err());
+    assert_eq!(out, befores[1]);
+    let mut unstable = StateFeedback::new("unstable", Mat::from_fn(4, 14, |_, j| if j == 0 { -5e7 } else { 0.0 }));
+    let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
+    let err = simulate_into(&full, &mut unstable, &FlatRoad, &open, &settings(Integrator::Zoh, 1e-3), Some(&x0), &mut out).unwrap_err();
+    assert!(err.to_string().contains("diverged"), "{err}");
     assert_eq!(out, SimResult::default());
     let s = few(Integrator::Zoh, 0.5);
     assert_eq!(run(&full, &open, &s, Some(&mut out)).unwrap(), run(&full, &open, &s, None).unwrap());

@@ -82,6 +82,10 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         return Ok(eye);
     }
     let norm = norm1(a);
+    if !norm.is_finite() {
+        // (Finite entries whose column sum overflows: no scaling reaches it.)
+        return Err(overflow());
+    }
     let a2 = a * a;
     for (theta, b) in THETA {
         if norm <= theta {
@@ -134,8 +138,7 @@ fn pade_quotient(u: &Mat<f64>, v: &Mat<f64>, s: i32) -> Result<Mat<f64>> {
     for _ in 0..s {
         r = &r * &r;
     }
-    check::finite("expm result", r.as_ref())
-        .map_err(|_| Error::Numerical("matrix exponential overflowed (||A|| too large)".into()))?;
+    check::finite("expm result", r.as_ref()).map_err(|_| overflow())?;
     Ok(r)
 }
 
@@ -232,8 +235,13 @@ fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, M
         let src = if j < n { a.col(j) } else { b.col(j - n) };
         t[j * n..(j + 1) * n].iter_mut().zip(src.iter()).for_each(|(x, v)| *x = v * dt_s);
     }
+    // `A dt`, `B dt` can overflow for a huge `dt` (as `expm` checks its input).
+    check::finite("A", MatRef::from_column_major_slice(t, n, w))?;
     // ||M||_1: M's column sums are its top rows' (the bottom rows are zero).
     let norm = t.chunks_exact(n).map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    if !norm.is_finite() {
+        return Err(overflow());
+    }
     top_mul(t2, t, t, n);
     let (s, b0) = match THETA.iter().find(|(theta, _)| norm <= *theta) {
         Some(&(_, b)) => {
@@ -293,7 +301,7 @@ fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, M
         r.copy_from_slice(inner);
     }
     if !r.iter().all(|v| v.is_finite()) {
-        return Err(Error::Numerical("matrix exponential overflowed (||A|| too large)".into()));
+        return Err(overflow());
     }
     let r = MatRef::from_column_major_slice(r, n, w);
     Ok((r.subcols(0, n).to_owned(), r.subcols(n, m).to_owned()))
@@ -340,6 +348,11 @@ fn top_pade_quotient(u: &[f64], v: &[f64], b0: f64, n: usize, r: &mut [f64]) {
     }
     sys.eliminate();
     sys.solution(0, MatMut::from_column_major_slice_mut(r, n, w));
+}
+
+/// The error of an exponential that overflows.
+fn overflow() -> Error {
+    Error::Numerical("matrix exponential overflowed (||A|| too large)".into())
 }
 
 /// The sample time must be finite and positive.
@@ -389,5 +402,23 @@ mod tests {
             }
         }
         assert_eq!(branches.len(), 6, "every branch: {branches:?}");
+        // No states: empty Ad, Bd with the inputs' columns.
+        let (ad, bd) = zoh(Mat::<f64>::zeros(0, 0).as_ref(), Mat::<f64>::zeros(0, 3).as_ref(), 0.1).unwrap();
+        assert_eq!((ad.nrows(), ad.ncols(), bd.nrows(), bd.ncols()), (0, 0, 0, 3));
+    }
+
+    /// A step so long that `A dt` overflows, or finite entries whose column
+    /// sum does, is an error at once (not 2^31 squarings of NaN).
+    #[test]
+    fn overflowing_inputs_are_errors_not_endless_squarings() {
+        let a = faer::mat![[-1.0, 1e10], [0.0, -2.0]];
+        let b = faer::mat![[1.0], [1.0]];
+        let err = c2d_ab(a.as_ref(), b.as_ref(), 1e300).unwrap_err();
+        assert!(matches!(err, Error::NonFinite(_)), "{err}");
+        let big = faer::mat![[1e308, 0.0], [1e308, 0.0]];
+        let err = expm(big.as_ref()).unwrap_err();
+        assert!(err.to_string().contains("overflowed"), "{err}");
+        let err = c2d_ab(big.as_ref(), b.as_ref(), 1.0).unwrap_err();
+        assert!(err.to_string().contains("overflowed"), "{err}");
     }
 }

@@ -645,11 +645,22 @@ mod tests {
     }
 
     /// A block that does not fit its buffers is refused before any
-    /// unchecked access, on every path.
+    /// unchecked access, on every path (and so is a fused step's `y`
+    /// shorter than the stride).
     #[test]
     fn a_block_too_long_for_its_buffers_panics() {
         let m = faer::Mat::from_fn(4, 14, |i, j| (i + j) as f64);
+        let sq = faer::Mat::from_fn(14, 14, |i, j| (i * j) as f64 * 1e-3);
         for path in Path::available() {
+            let s = ColMajor::from_faer_on(sq.as_ref(), path);
+            let step = |len: usize| {
+                std::panic::catch_unwind(|| {
+                    let mut y = vec![0.0; len];
+                    mul2_to_within_padded(&s, &[1.0; 14], &s, &[1.0; 14], &mut y, 1e9)
+                })
+                .is_err()
+            };
+            assert!(!step(s.stride) && step(s.stride - 1), "{path:?}: stride {}", s.stride);
             let k = ColMajor::from_faer_on(m.as_ref(), path);
             let short = |n: usize, xs: usize, x_len: usize, ys: usize, y_len: usize| {
                 std::panic::catch_unwind(|| {

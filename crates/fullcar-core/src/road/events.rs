@@ -115,7 +115,7 @@ pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, 
     heights.fill([0.0; 4]);
     rates.fill([0.0; 4]);
     // The block's time span (a NaN time: no span, every event evaluated).
-    let (first, last, nan) = times_s[..n].iter().fold((f64::INFINITY, f64::NEG_INFINITY, false), |(lo, hi, nan), &t| (lo.min(t), hi.max(t), nan | t.is_nan()));
+    let (first, last, nan) = span(&times_s[..n]);
     for ev in events {
         // An event no wheel meets anywhere in the block adds nothing.
         if !nan && !ev.shape.active_between(first, last, rear_delay_s, ev.wheels) {
@@ -136,6 +136,28 @@ pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, 
             }
         }
     }
+}
+
+/// The smallest and largest of `times` and whether one is NaN, in four
+/// independent running extremes (a single running min and max is a chain
+/// of dependent operations as long as the block; min and max are exact in
+/// any order).
+fn span(times: &[f64]) -> (f64, f64, bool) {
+    let (mut lo, mut hi, mut nan) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4], false);
+    let mut chunks = times.chunks_exact(4);
+    for c in &mut chunks {
+        for l in 0..4 {
+            lo[l] = lo[l].min(c[l]);
+            hi[l] = hi[l].max(c[l]);
+            nan |= c[l].is_nan();
+        }
+    }
+    for &t in chunks.remainder() {
+        lo[0] = lo[0].min(t);
+        hi[0] = hi[0].max(t);
+        nan |= t.is_nan();
+    }
+    (lo[0].min(lo[1]).min(lo[2].min(lo[3])), hi[0].max(hi[1]).max(hi[2].max(hi[3])), nan)
 }
 
 impl Shape {
@@ -275,6 +297,26 @@ mod tests {
             let (hd, rd) = by_definition(&events, &[t, t, t - 0.137, t - 0.137]);
             for w in 0..4 {
                 assert!(same(h[i][w], hd[w]) && same(r[i][w], rd[w]), "t = {t}, wheel {w}");
+            }
+        }
+    }
+
+    /// The block span: the sequential fold's extremes and NaN flag for
+    /// every length up to 13 (whole chunks and remainders), any order.
+    #[test]
+    fn span_is_the_plain_fold() {
+        for len in 0..14 {
+            for shift in 0..len.max(1) {
+                let mut ts: Vec<f64> = (0..len).map(|i| (((i + shift) * 7) % 13) as f64 * 0.1 - 0.4).collect();
+                let fold = |ts: &[f64]| ts.iter().fold((f64::INFINITY, f64::NEG_INFINITY, false), |(lo, hi, nan), &t| (lo.min(t), hi.max(t), nan | t.is_nan()));
+                assert_eq!(span(&ts), fold(&ts), "{ts:?}");
+                if len > 0 {
+                    ts[shift % len] = f64::NAN;
+                    let (lo, hi, nan) = span(&ts);
+                    let (flo, fhi, fnan) = fold(&ts);
+                    assert!(nan && fnan, "{ts:?}");
+                    assert!(lo.to_bits() == flo.to_bits() && hi.to_bits() == fhi.to_bits(), "{ts:?}");
+                }
             }
         }
     }

@@ -78,11 +78,13 @@ fn build(s: &Scenario) -> Result<Design> {
 pub enum Series {
     /// Every run's full [`SimResult`], as [`run_scenario`](super::run_scenario) returns it.
     Keep,
-    /// Only the summaries (and the rest of [`RunOutput`]): each run's
-    /// `result` is an empty [`SimResult`]. A run's series are summarised,
-    /// then their memory is reused by the next run on the same thread
-    /// ([`simulate_into`]) instead of being allocated afresh: for sweeps
-    /// that report metrics only.
+    /// Only the summaries (and the rest of [`RunOutput`], including
+    /// `extra_series`): each run's `result` is an empty [`SimResult`]. For
+    /// sweeps that report metrics only. A static-gain run (passive, LQR on
+    /// a shared design) writes its series into the memory of the last run
+    /// of the same pool job ([`simulate_into`]) instead of allocating them;
+    /// runs of other laws go through `run_scenario` and allocate their own,
+    /// whose memory the next static-gain run then reuses.
     Drop,
 }
 

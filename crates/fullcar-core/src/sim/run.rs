@@ -96,8 +96,9 @@ pub fn simulate(
 }
 
 /// [`simulate`], its result written into `out`, whose series' memory it
-/// reuses (nothing of `out`'s previous run is kept; on an error `out` is
-/// left empty). For loops of many runs whose results are read and then
+/// reuses (nothing of `out`'s previous run is kept). A run refused before
+/// it starts (settings, outputs, the plant or the law) leaves `out` as it
+/// was; a run that fails as it goes (divergence) leaves it empty. For loops of many runs whose results are read and then
 /// discarded (tuning, sweeps that keep summaries): after the first run no
 /// series is allocated, so the memory of a run is not handed back to the
 /// system and faulted in again for the next one (a 10 s run at 1 kHz
@@ -133,13 +134,13 @@ pub fn simulate_into(
     x0: Option<&[f64]>,
     out: &mut SimResult,
 ) -> Result<()> {
-    let old = std::mem::take(out);
     settings.validate()?;
     let dt = settings.dt_s;
     let steps = settings.steps();
     let rows = settings.output_rows(&plant.sys.output_names)?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
-    let mut rec = Recorder::reusing(&plant.sys, &rows, plant.n_commands(), steps + 1, old);
+    // (`out` is taken only once the run can start: a refused run leaves it as it was.)
+    let mut rec = Recorder::reusing(&plant.sys, &rows, plant.n_commands(), steps + 1, std::mem::take(out));
     let zoh = settings.integrator == Integrator::Zoh;
     let mut block = RoadBlock::new(zoh);
     // (Only a ZOH loop has a lean step.)
