@@ -128,6 +128,12 @@ impl ColMajor {
     pub fn mul_samples(&self, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
         // (Each kernel checks the bounds first: `check_samples`.)
         #[cfg(target_arch = "x86_64")]
+        if self.path == Path::Avx512 && self.stride <= 32 {
+            // SAFETY: `Path::Avx512` is chosen only on a CPU with AVX-512F.
+            unsafe { mul_samples_avx512(self, x, x_stride, n, y, y_stride) };
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
         if self.path != Path::Portable && self.stride <= 32 {
             // SAFETY: a path other than the portable one is chosen only
             // on a CPU with AVX.
@@ -304,6 +310,60 @@ fn mul_samples_avx(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [
                 _mm256_storeu_pd(p.add(4), _mm256_add_pd(e1, o1));
             }
             k += 8;
+        }
+        for kk in whole..n {
+            y[i * y_stride + kk] = sample_row(m, i, x, x_stride, kk);
+        }
+    }
+}
+
+/// [`mul_samples_avx`] 8 lanes wide: 16 samples at a time (two registers
+/// per accumulator); the same multiplies and adds in the same order, so
+/// the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn mul_samples_avx512(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &mut [f64], y_stride: usize) {
+    use std::arch::x86_64::*;
+    // Every column's samples and every row's results in bounds (checked
+    // here, so that the unchecked accesses below hold for any caller).
+    check_samples(m, x, x_stride, n, y, y_stride);
+    if m.rows == 0 || n == 0 {
+        return;
+    }
+    let whole = n - n % 16;
+    for i in 0..m.rows {
+        let mut k = 0;
+        while k < whole {
+            let (mut e0, mut e1, mut o0, mut o1) = (_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd());
+            let mut j = 0;
+            while j + 1 < m.cols {
+                let (a0, a1) = (_mm512_set1_pd(m.data[j * m.stride + i]), _mm512_set1_pd(m.data[(j + 1) * m.stride + i]));
+                // SAFETY: columns j and j + 1 hold samples k..k + 16 <= n (`check_samples`).
+                unsafe {
+                    let (p0, p1) = (x.as_ptr().add(j * x_stride + k), x.as_ptr().add((j + 1) * x_stride + k));
+                    e0 = _mm512_add_pd(e0, _mm512_mul_pd(a0, _mm512_loadu_pd(p0)));
+                    e1 = _mm512_add_pd(e1, _mm512_mul_pd(a0, _mm512_loadu_pd(p0.add(8))));
+                    o0 = _mm512_add_pd(o0, _mm512_mul_pd(a1, _mm512_loadu_pd(p1)));
+                    o1 = _mm512_add_pd(o1, _mm512_mul_pd(a1, _mm512_loadu_pd(p1.add(8))));
+                }
+                j += 2;
+            }
+            if j < m.cols {
+                let a0 = _mm512_set1_pd(m.data[j * m.stride + i]);
+                // SAFETY: as above.
+                unsafe {
+                    let p0 = x.as_ptr().add(j * x_stride + k);
+                    e0 = _mm512_add_pd(e0, _mm512_mul_pd(a0, _mm512_loadu_pd(p0)));
+                    e1 = _mm512_add_pd(e1, _mm512_mul_pd(a0, _mm512_loadu_pd(p0.add(8))));
+                }
+            }
+            // SAFETY: row i holds results k..k + 16 <= n (`check_samples`).
+            unsafe {
+                let p = y.as_mut_ptr().add(i * y_stride + k);
+                _mm512_storeu_pd(p, _mm512_add_pd(e0, o0));
+                _mm512_storeu_pd(p.add(8), _mm512_add_pd(e1, o1));
+            }
+            k += 16;
         }
         for kk in whole..n {
             y[i * y_stride + kk] = sample_row(m, i, x, x_stride, kk);
@@ -587,9 +647,9 @@ mod tests {
     fn a_block_of_samples_gives_the_per_sample_bits() {
         for (rows, cols) in [(4, 14), (4, 22), (3, 5), (1, 1), (14, 14), (2, 0), (33, 6), (40, 5)] {
             let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 5 + j * 3) % 7) as f64 / 3.0 - 0.9);
-            let (n, xs, ys) = (37, 40, 41);
+            let (xs, ys) = (70, 71);
             let x: Vec<f64> = (0..cols * xs).map(|v| (v as f64 * 0.731).sin() * 1e3).collect();
-            for path in Path::available() {
+            for (path, n) in Path::available().into_iter().flat_map(|p| [(p, 37), (p, 64), (p, 15), (p, 16)]) {
                 let k = ColMajor::from_faer_on(m.as_ref(), path);
                 let mut y = vec![f64::NAN; rows * ys];
                 k.mul_samples(&x, xs, n, &mut y, ys);
