@@ -184,9 +184,10 @@ fn dropping_the_series_keeps_every_summary() {
     runs[5].sim.outputs = Some(vec!["heave_accel".into(), "susp_defl_*".into()]);
     let mut bad = runs[0].clone();
     bad.vehicle.sprung_mass_kg = -5.0;
-    runs.insert(2, bad);
+    runs.insert(1, bad);
     let kept = run_batch(&runs);
-    // One thread: every run reuses the memory of the run before it.
+    // One thread (rayon still splits the batch into a few jobs): a run
+    // reuses the memory of the run before it in its job.
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let dropped = pool.install(|| run_batch_with(&runs, Series::Drop));
     assert_eq!(dropped.len(), runs.len());
@@ -202,5 +203,5 @@ fn dropping_the_series_keeps_every_summary() {
             _ => panic!("run {i}: kept {:?}, dropped {:?}", k.is_ok(), d.is_ok()),
         }
     }
-    assert!(dropped[2].is_err());
+    assert!(dropped[1].is_err());
 }

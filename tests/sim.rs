@@ -585,6 +585,10 @@ fn simulate_into_gives_simulates_bits_whatever_it_reuses() {
     let bad = SimSettings { dt_s: -1.0, ..settings(Integrator::Zoh, 1e-3) };
     assert!(run(&full, &open, &bad, Some(&mut out)).is_err());
     assert_eq!(out, befores[1]);
+    // (Refused by the loop's set-up: an initial state of the wrong length.)
+    let mut law = StateFeedback::new("k", gain.clone());
+    assert!(simulate_into(&full, &mut law, &TestBump, &open, &few(Integrator::Zoh, 0.5), Some(&[0.0; 3]), &mut out).is_err());
+    assert_eq!(out, befores[1]);
     let mut unstable = StateFeedback::new("unstable", Mat::from_fn(4, 14, |_, j| if j == 0 { -5e7 } else { 0.0 }));
     let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
     let err = simulate_into(&full, &mut unstable, &FlatRoad, &open, &settings(Integrator::Zoh, 1e-3), Some(&x0), &mut out).unwrap_err();

@@ -82,10 +82,6 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         return Ok(eye);
     }
     let norm = norm1(a);
-    if !norm.is_finite() {
-        // (Finite entries whose column sum overflows: no scaling reaches it.)
-        return Err(overflow());
-    }
     let a2 = a * a;
     for (theta, b) in THETA {
         if norm <= theta {
@@ -107,7 +103,7 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
             return pade_quotient(&u, &even, 0);
         }
     }
-    let s = if norm > THETA13 { (norm / THETA13).log2().ceil().max(0.0) as i32 } else { 0 };
+    let s = squarings(norm)?;
     let scale = 2f64.powi(-s);
     let a1 = Scale(scale) * a;
     let a2 = Scale(scale * scale) * &a2;
@@ -235,13 +231,11 @@ fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, M
         let src = if j < n { a.col(j) } else { b.col(j - n) };
         t[j * n..(j + 1) * n].iter_mut().zip(src.iter()).for_each(|(x, v)| *x = v * dt_s);
     }
-    // `A dt`, `B dt` can overflow for a huge `dt` (as `expm` checks its input).
-    check::finite("A", MatRef::from_column_major_slice(t, n, w))?;
+    if !t.iter().all(|v| v.is_finite()) {
+        return Err(Error::invalid("dt_s", "makes A dt or B dt overflow", dt_s));
+    }
     // ||M||_1: M's column sums are its top rows' (the bottom rows are zero).
     let norm = t.chunks_exact(n).map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
-    if !norm.is_finite() {
-        return Err(overflow());
-    }
     top_mul(t2, t, t, n);
     let (s, b0) = match THETA.iter().find(|(theta, _)| norm <= *theta) {
         Some(&(_, b)) => {
@@ -263,7 +257,7 @@ fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, M
             (0, b[0])
         }
         None => {
-            let s = if norm > THETA13 { (norm / THETA13).log2().ceil().max(0.0) as i32 } else { 0 };
+            let s = squarings(norm)?;
             let scale = 2f64.powi(-s);
             t.iter_mut().for_each(|x| *x *= scale);
             t2.iter_mut().for_each(|x| *x *= scale * scale);
@@ -350,6 +344,16 @@ fn top_pade_quotient(u: &[f64], v: &[f64], b0: f64, n: usize, r: &mut [f64]) {
     sys.solution(0, MatMut::from_column_major_slice_mut(r, n, w));
 }
 
+/// The squarings `s` of the degree-13 branch: the least `s >= 0` with
+/// `||A||_1 / 2^s <= theta_13`. A norm that is not finite (finite entries
+/// whose column sum overflows) is an overflow: no scaling reaches it.
+fn squarings(norm: f64) -> Result<i32> {
+    if !norm.is_finite() {
+        return Err(overflow());
+    }
+    Ok(if norm > THETA13 { (norm / THETA13).log2().ceil().max(0.0) as i32 } else { 0 })
+}
+
 /// The error of an exponential that overflows.
 fn overflow() -> Error {
     Error::Numerical("matrix exponential overflowed (||A|| too large)".into())
@@ -411,10 +415,13 @@ mod tests {
     /// sum does, is an error at once (not 2^31 squarings of NaN).
     #[test]
     fn overflowing_inputs_are_errors_not_endless_squarings() {
+        assert!(squarings(f64::INFINITY).is_err());
+        assert_eq!(squarings(1e308).unwrap(), 1021);
+        assert_eq!((squarings(THETA13).unwrap(), squarings(2.0 * THETA13).unwrap(), squarings(2.01 * THETA13).unwrap()), (0, 1, 2));
         let a = faer::mat![[-1.0, 1e10], [0.0, -2.0]];
         let b = faer::mat![[1.0], [1.0]];
         let err = c2d_ab(a.as_ref(), b.as_ref(), 1e300).unwrap_err();
-        assert!(matches!(err, Error::NonFinite(_)), "{err}");
+        assert!(matches!(err, Error::InvalidParameter { .. }) && err.to_string().contains("dt_s"), "{err}");
         let big = faer::mat![[1e308, 0.0], [1e308, 0.0]];
         let err = expm(big.as_ref()).unwrap_err();
         assert!(err.to_string().contains("overflowed"), "{err}");

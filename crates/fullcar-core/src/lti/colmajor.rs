@@ -12,7 +12,8 @@
 //! x86-64 CPUs with AVX-512F the strides that are whole 8-lane registers
 //! (8, 16, 24, 32) run as explicit 8-lane intrinsics, with AVX the fixed
 //! strides as 4-lane intrinsics, and the rest as the portable code (compiled
-//! for AVX where the CPU has it). Every path does the same separate
+//! for AVX where the CPU has it); the block product over samples
+//! (`mul_samples`) runs 8 lanes wide on AVX-512F for every stride up to 32. Every path does the same separate
 //! multiplies and adds in the portable order, no FMA, hence the same bits
 //! as the portable path (tested). A product is one indirect call into its
 //! kernel, with no dispatch on the stride per call.
@@ -40,7 +41,7 @@ pub(crate) enum Path {
     /// 4-lane AVX intrinsics for the fixed strides.
     Avx,
     /// 8-lane AVX-512F intrinsics for strides 8, 16, 24, 32 (AVX for 4
-    /// and 12).
+    /// and 12; `mul_samples` 8 lanes wide for every stride up to 32).
     Avx512,
 }
 
@@ -147,7 +148,7 @@ impl ColMajor {
 /// Panics unless every row of `x` (one per column of `m`) and of `y` (one
 /// per row) holds `n` samples within its buffer, without overlapping the
 /// next row: the precondition of the unchecked loads and stores of
-/// `mul_samples_avx` (and what the portable kernel needs for its rows not
+/// `mul_samples_avx` and `mul_samples_avx512` (and what the portable kernel needs for its rows not
 /// to overlap silently).
 fn check_samples(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &[f64], y_stride: usize) {
     assert!(n <= x_stride && n <= y_stride, "mul_samples: {n} samples in rows of {x_stride} and {y_stride}");

@@ -140,8 +140,9 @@ pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, 
 
 /// The smallest and largest of `times` and whether one is NaN, in four
 /// independent running extremes (a single running min and max is a chain
-/// of dependent operations as long as the block; min and max are exact in
-/// any order).
+/// of dependent operations as long as the block; min and max give the
+/// same values in any order, up to the sign of a zero, which the span
+/// tests cannot tell apart).
 fn span(times: &[f64]) -> (f64, f64, bool) {
     let (mut lo, mut hi, mut nan) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4], false);
     let mut chunks = times.chunks_exact(4);
