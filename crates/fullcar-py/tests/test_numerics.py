@@ -117,6 +117,17 @@ def test_hsvd_and_balred_match_python_control():
     assert np.max(np.abs(g - gc)) < 1e-8 * np.max(np.abs(gc))
 
 
+def test_forced_response_refuses_complex_or_text_inputs_instead_of_casting():
+    sys = fullcar.StateSpace([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+    T = np.linspace(0, 1, 11)
+    for U, X0 in [(np.ones(11) + 1j, 0.0), (np.ones(11), 1 + 1j), ("abc", 0.0), (None, 0.0), (np.ones(11), None)]:
+        with pytest.raises(TypeError):
+            fullcar.forced_response(sys, T, U, X0)
+    # real inputs of any numeric dtype still go through
+    r = fullcar.forced_response(sys, T, np.ones(11, dtype=np.int32), 0)
+    assert r.outputs.shape == (1, 11)
+
+
 def test_forced_response_matches_python_control():
     sys = fullcar.model().select(inputs=["road_fl", "road_fr", "road_rl", "road_rr"], outputs=["heave", "pitch", "susp_defl_fl"])
     T = np.linspace(0, 3, 3001)

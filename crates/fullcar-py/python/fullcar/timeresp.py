@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _fullcar
-from ._checks import mat, real, vec
+from ._checks import _as_float_array, mat, real, vec
 from .statesp import StateSpace, as_ss
 
 
@@ -44,13 +44,14 @@ def forced_response(sys, T, U=0.0, X0=0.0, hold: str = "foh") -> TimeResponse:
     s = as_ss(sys)
     T = vec(T, "T")
     nt = T.size
-    Ua = np.asarray(U, dtype=float)
+    # (Complex, text or None: a TypeError, not a silent cast; scalars stay 0-D.)
+    Ua = _as_float_array(U, "U").reshape(np.shape(U))
     if Ua.ndim == 0:
         Ua = np.full((s.ninputs, nt), float(Ua))
     elif Ua.ndim == 1 and s.ninputs == 1:
         Ua = Ua.reshape(1, -1)
     Ua = mat(Ua, "U", rows=s.ninputs, cols=nt)
-    X0a = np.asarray(X0, dtype=float)
+    X0a = _as_float_array(X0, "X0").reshape(np.shape(X0))
     X0a = np.full(s.nstates, float(X0a)) if X0a.ndim == 0 else vec(X0a, "X0")
     states, outputs = _fullcar.forced_response(*s._abcd(), T, Ua, X0a, hold)
     return TimeResponse(T, outputs, states, Ua)
