@@ -275,33 +275,27 @@ fn sweep(c: &mut Criterion) {
         })
         .collect();
     let settings = runs[0].sim.clone();
-    g.bench_function("engine only, one by one", |b| {
-        b.iter(|| {
-            built
-                .iter()
-                .zip(&runs)
-                .map(|((plant, k), s)| {
-                    let mut law = fullcar::control::StateFeedback::new("k", k.clone());
-                    let r = simulate(plant, &mut law, &s.road, &s.limits, &settings, None).expect("sim");
-                    r.outputs[0][r.outputs[0].len() - 1]
-                })
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("engine only, one by one into a reused result", |b| {
-        let mut out = SimResult::default();
-        b.iter(|| {
-            built
-                .iter()
-                .zip(&runs)
-                .map(|((plant, k), s)| {
-                    let mut law = fullcar::control::StateFeedback::new("k", k.clone());
-                    simulate_into(plant, &mut law, &s.road, &s.limits, &settings, None, &mut out).expect("sim");
-                    out.outputs[0][out.outputs[0].len() - 1]
-                })
-                .sum::<f64>()
-        })
-    });
+    // One by one, each run allocating its result (what `simulate` does) or
+    // writing into the previous run's.
+    for (name, reuse) in [("engine only, one by one", false), ("engine only, one by one into a reused result", true)] {
+        g.bench_function(name, |b| {
+            let mut out = SimResult::default();
+            b.iter(|| {
+                built
+                    .iter()
+                    .zip(&runs)
+                    .map(|((plant, k), s)| {
+                        if !reuse {
+                            out = SimResult::default();
+                        }
+                        let mut law = fullcar::control::StateFeedback::new("k", k.clone());
+                        simulate_into(plant, &mut law, &s.road, &s.limits, &settings, None, &mut out).expect("sim");
+                        out.outputs[0][out.outputs[0].len() - 1]
+                    })
+                    .sum::<f64>()
+            })
+        });
+    }
     let batch: Vec<fullcar::sim::batch::BatchRun<'_>> = built
         .iter()
         .zip(&runs)

@@ -122,7 +122,7 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
 fn add_scaled(dst: &mut Mat<f64>, k: f64, src: &Mat<f64>) {
     for j in 0..dst.ncols() {
         let s = src.col_as_slice(j);
-        dst.col_as_slice_mut(j).iter_mut().zip(s).for_each(|(d, x)| *d += k * x);
+        axpy(dst.col_as_slice_mut(j), k, s);
     }
 }
 
@@ -231,11 +231,11 @@ fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, M
         let src = if j < n { a.col(j) } else { b.col(j - n) };
         t[j * n..(j + 1) * n].iter_mut().zip(src.iter()).for_each(|(x, v)| *x = v * dt_s);
     }
-    if !t.iter().all(|v| v.is_finite()) {
+    if !check::slice_all_finite(t) {
         return Err(Error::invalid("dt_s", "makes A dt or B dt overflow", dt_s));
     }
     // ||M||_1: M's column sums are its top rows' (the bottom rows are zero).
-    let norm = t.chunks_exact(n).map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let norm = norm1(MatRef::from_column_major_slice(t, n, w));
     top_mul(t2, t, t, n);
     let (s, b0) = match THETA.iter().find(|(theta, _)| norm <= *theta) {
         Some(&(_, b)) => {
@@ -287,14 +287,10 @@ fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, dt_s: f64) -> Result<(Mat<f64>, M
     for _ in 0..s {
         // [[R_11, R_12], [0, I]]^2 = [R_11 R, 0] + [0, R_12]
         top_mul(inner, r, r, n);
-        for (j, (dst, src)) in inner.chunks_exact_mut(n).zip(r.chunks_exact(n)).enumerate() {
-            if j >= n {
-                dst.iter_mut().zip(src).for_each(|(d, x)| *d += x);
-            }
-        }
+        inner[n * n..].iter_mut().zip(&r[n * n..]).for_each(|(d, x)| *d += x);
         r.copy_from_slice(inner);
     }
-    if !r.iter().all(|v| v.is_finite()) {
+    if !check::slice_all_finite(r) {
         return Err(overflow());
     }
     let r = MatRef::from_column_major_slice(r, n, w);

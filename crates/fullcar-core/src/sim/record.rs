@@ -61,14 +61,13 @@ impl Recorder {
     /// the first run (see [`simulate_into`](super::simulate_into)).
     pub fn reusing(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize, old: SimResult) -> Self {
         let (c, d) = (select_rows(sys.c.as_ref(), rows), select_rows(sys.d.as_ref(), rows));
-        let [r0, r1, r2, r3] = old.road;
         Self {
             blocks: OutputBlocks::new(c.as_ref(), d.as_ref()),
             output_names: rows.iter().map(|&i| sys.output_names[i].clone()).collect(),
             time_s: emptied(old.time_s, samples),
             outputs: series(old.outputs, rows.len(), samples),
             commands: series(old.commands, n_commands, samples),
-            road: [r0, r1, r2, r3].map(|r| emptied(r, samples)),
+            road: old.road.map(|r| emptied(r, samples)),
             plain: vec![0.0; (1 + n_commands + 4) * BLOCK],
             fill: 0,
             lane_x: Vec::with_capacity(sys.nx()),
