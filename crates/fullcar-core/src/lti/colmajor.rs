@@ -100,6 +100,12 @@ impl ColMajor {
         Self { rows, cols, stride, data, path, kernels: kernels(stride, path) }
     }
 
+    /// The rows of each column with their padding: what
+    /// [`mul2_to_within_padded`] may write of `y`.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
     /// `y = M x` (overwrites `y`).
     #[inline]
     pub fn mul_to(&self, x: &[f64], y: &mut [f64]) {

@@ -106,7 +106,8 @@ impl Shape {
 /// The hot path of a simulation's road: per event, the loop over the
 /// samples first tests, for all four wheels at once, whether any wheel is
 /// inside it (outside, an event adds nothing), and only then evaluates
-/// [`Shape::eval`] on those wheels; an event no wheel meets anywhere in the
+/// [`Shape::eval`] on those wheels (once per axle: both wheels of an axle
+/// are at the same time); an event no wheel meets anywhere in the
 /// block's time span is skipped for the whole block. Every sample is the
 /// sum over the events in their order, whatever the number of samples.
 pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, heights: &mut [[f64; 4]], rates: &mut [[f64; 4]]) {
@@ -127,11 +128,18 @@ pub(crate) fn eval_events(events: &[Event], times_s: &[f64], rear_delay_s: f64, 
             if active == [false; 4] {
                 continue;
             }
-            for w in 0..4 {
-                if active[w] {
-                    let (z, v) = ev.shape.eval(t_wheel[w]);
-                    h[w] += z;
-                    r[w] += v;
+            // The two wheels of an axle meet the road at the same time:
+            // the shape is evaluated once per axle (the same value each
+            // wheel's own evaluation gives).
+            for axle in [0, 2] {
+                if active[axle] || active[axle + 1] {
+                    let (z, v) = ev.shape.eval(t_wheel[axle]);
+                    for w in axle..axle + 2 {
+                        if active[w] {
+                            h[w] += z;
+                            r[w] += v;
+                        }
+                    }
                 }
             }
         }

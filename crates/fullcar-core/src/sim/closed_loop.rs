@@ -429,13 +429,19 @@ impl Lean<'_> {
         canonical_road_values(heights, rates, self.road_inputs, buf)
     }
 
+    /// The entries [`step`](Self::step) may write: the states and their
+    /// padding to whole registers.
+    pub fn stride(&self) -> usize {
+        self.acl.stride()
+    }
+
     /// `next[..n] = Bd_w w_road + (Ad - Bd_u K) x`, the bits of
     /// [`ClosedLoop::advance`]'s folded step; `false` if a state of it is
     /// beyond [`DIVERGENCE_LIMIT`] or not finite. `next` holds at least
-    /// [`LEAN_STATES`] entries; those past the `n` states may be
+    /// [`stride`](Self::stride) entries; those past the `n` states may be
     /// overwritten (`mul2_to_within_padded`).
     #[inline(always)]
-    pub fn step(&self, x: &[f64], w_road: &[f64], next: &mut [f64; LEAN_STATES]) -> bool {
+    pub fn step(&self, x: &[f64], w_road: &[f64], next: &mut [f64]) -> bool {
         mul2_to_within_padded(self.bw, w_road, self.acl, x, next, DIVERGENCE_LIMIT)
     }
 }

@@ -8,6 +8,7 @@ use super::result::SimResult;
 use super::settings::{Integrator, SimSettings};
 use crate::control::Controller;
 use crate::error::Result;
+use crate::lti::{transpose, Path};
 use crate::road::Road;
 
 /// Road heights and rates under the four wheels `[fl, fr, rl, rr]`.
@@ -212,33 +213,36 @@ impl RoadBlock {
 #[allow(clippy::too_many_arguments)]
 fn lean_loop(plant: &Plant, lean: &Lean<'_>, road: &dyn RoadSource, dt: f64, steps: usize, x0: &[f64], block: &mut RoadBlock, rec: &mut Recorder) -> Result<()> {
     let nx = x0.len();
-    // The state and the next one in two cache-line aligned buffers (a
-    // step's stores are then not split across lines for the next step's
-    // loads), each state also written into the recorder's chunk.
-    #[repr(align(64))]
-    struct Line([f64; LEAN_STATES]);
-    debug_assert!(nx <= LEAN_STATES, "ClosedLoop::lean admits up to LEAN_STATES states");
-    let (mut cur, mut nxt) = (Box::new(Line([0.0; LEAN_STATES])), Box::new(Line([0.0; LEAN_STATES])));
-    cur.0[..nx].copy_from_slice(x0);
+    // A block's states sample-major, row k the state at step k0 + k: each
+    // step reads its row and stores the next one as whole registers (rows
+    // of whole 64-byte lines, so that no store is split across lines and
+    // the next step's loads are served from those stores). A block's rows
+    // go to the recorder's chunk transposed at once (a store per state and
+    // step into the chunk's rows cost about 4 ns a step); the last row
+    // starts the next block.
+    let row = lean.stride().next_multiple_of(8);
+    let len = (CHUNK + 1) * row;
+    let mut buf = vec![0.0; len + 8];
+    let at = buf.as_ptr().align_offset(64).min(8);
+    let rows = &mut buf[at..at + len];
+    rows[..nx].copy_from_slice(x0);
+    let path = Path::detect();
     let mut w_road = [0.0; 8];
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
         let n = block.sample(road, k0, steps, dt);
-        let states = rec.chunk_states_mut();
-        for i in 0..n {
-            for (j, v) in cur.0[..nx].iter().enumerate() {
-                states[j * CHUNK + i] = *v;
+        // Steps from samples 0..n - 1 of the block (and from its last
+        // sample too unless it ends the run).
+        let stepped = if k0 + n > steps { n - 1 } else { n };
+        for i in 0..stepped {
+            let (done, next) = rows.split_at_mut((i + 1) * row);
+            let w = lean.road_values(&block.heights[2 * i + 1], &block.rates[2 * i + 1], &mut w_road);
+            if !lean.step(&done[i * row..i * row + nx], w, &mut next[..row]) {
+                return Err(diverged(block.times[2 * i] + dt, &plant.sys.state_names, &next[..nx]));
             }
-            if k0 + i == steps {
-                break;
-            }
-            let at = 2 * i;
-            let w = lean.road_values(&block.heights[at + 1], &block.rates[at + 1], &mut w_road);
-            if !lean.step(&cur.0[..nx], w, &mut nxt.0) {
-                return Err(diverged(block.times[at] + dt, &plant.sys.state_names, &nxt.0[..nx]));
-            }
-            std::mem::swap(&mut cur, &mut nxt);
         }
+        transpose(rows, row, n, nx, rec.chunk_states_mut(), CHUNK, path);
         rec.record_states(n, &block.times, &block.heights, &block.rates, 2, lean.minus_k);
+        rows.copy_within(n * row..n * row + nx, 0);
     }
     Ok(())
 }
