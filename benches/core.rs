@@ -16,7 +16,9 @@
 //! - a 1,000-run sweep one by one (every output recorded, and only the two
 //!   the sweep asks about), in parallel, and batched (series dropped after
 //!   the summary, as the Python sweep does); the engine alone one by one,
-//!   into a reused result, and by the SoA `simulate_batch`.
+//!   into a reused result, and by the SoA `simulate_batch` (the lean lanes
+//!   for these unlimited static-gain runs), every output recorded and only
+//!   the sweep's two.
 //!
 //! `cargo bench --bench core`; speed claims are ratios measured in one run
 //! (see BENCHMARKS.md). `benches/compare.py` compares with python-control.
@@ -274,45 +276,49 @@ fn sweep(c: &mut Criterion) {
             (plant, k)
         })
         .collect();
-    let settings = runs[0].sim.clone();
-    // One by one, each run allocating its result (what `simulate` does) or
-    // writing into the previous run's.
-    for (name, reuse) in [("engine only, one by one", false), ("engine only, one by one into a reused result", true)] {
-        g.bench_function(name, |b| {
-            let mut out = SimResult::default();
+    // Every output recorded, and only the sweep's two (as above).
+    let all = runs[0].sim.clone();
+    let two = lean[0].sim.clone();
+    for (what, settings) in [("", &all), (", heave_accel + susp_defl_* recorded", &two)] {
+        // One by one, each run allocating its result (what `simulate` does) or
+        // writing into the previous run's.
+        for (name, reuse) in [("engine only, one by one", false), ("engine only, one by one into a reused result", true)] {
+            g.bench_function(format!("{name}{what}"), |b| {
+                let mut out = SimResult::default();
+                b.iter(|| {
+                    built
+                        .iter()
+                        .zip(&runs)
+                        .map(|((plant, k), s)| {
+                            if !reuse {
+                                out = SimResult::default();
+                            }
+                            let mut law = fullcar::control::StateFeedback::new("k", k.clone());
+                            simulate_into(plant, &mut law, &s.road, &s.limits, settings, None, &mut out).expect("sim");
+                            out.outputs[0][out.outputs[0].len() - 1]
+                        })
+                        .sum::<f64>()
+                })
+            });
+        }
+        let batch: Vec<fullcar::sim::batch::BatchRun<'_>> = built
+            .iter()
+            .zip(&runs)
+            .map(|((plant, gain), s)| fullcar::sim::batch::BatchRun { plant, gain, road: &s.road, limits: s.limits })
+            .collect();
+        g.bench_function(format!("engine only, simulate_batch{what}"), |b| {
             b.iter(|| {
-                built
-                    .iter()
-                    .zip(&runs)
-                    .map(|((plant, k), s)| {
-                        if !reuse {
-                            out = SimResult::default();
-                        }
-                        let mut law = fullcar::control::StateFeedback::new("k", k.clone());
-                        simulate_into(plant, &mut law, &s.road, &s.limits, &settings, None, &mut out).expect("sim");
-                        out.outputs[0][out.outputs[0].len() - 1]
+                batch
+                    .chunks(CHUNK)
+                    .flat_map(|c| fullcar::sim::batch::simulate_batch(c, settings).expect("batch"))
+                    .map(|r| {
+                        let r = r.expect("sim");
+                        r.outputs[0][r.outputs[0].len() - 1]
                     })
                     .sum::<f64>()
             })
         });
     }
-    let batch: Vec<fullcar::sim::batch::BatchRun<'_>> = built
-        .iter()
-        .zip(&runs)
-        .map(|((plant, gain), s)| fullcar::sim::batch::BatchRun { plant, gain, road: &s.road, limits: s.limits })
-        .collect();
-    g.bench_function("engine only, simulate_batch", |b| {
-        b.iter(|| {
-            batch
-                .chunks(CHUNK)
-                .flat_map(|c| fullcar::sim::batch::simulate_batch(c, &settings).expect("batch"))
-                .map(|r| {
-                    let r = r.expect("sim");
-                    r.outputs[0][r.outputs[0].len() - 1]
-                })
-                .sum::<f64>()
-        })
-    });
     g.finish();
 }
 

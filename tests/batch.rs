@@ -74,8 +74,10 @@ fn a_diverging_or_failing_run_fails_alone() {
 }
 
 /// Runs 4 and 5 have no limits (their divergent gains must reach the state).
+/// Runs 0..4 with an active force limit (so that the batch takes the
+/// general lanes: limits on a lane), the others without.
 fn limits_of(i: usize, s: &Scenario) -> fullcar::sim::ActuatorLimits {
-    if i >= 4 { fullcar::sim::ActuatorLimits::default() } else { s.limits }
+    if i >= 4 { fullcar::sim::ActuatorLimits::default() } else { fullcar::sim::ActuatorLimits { force_limit_n: Some(1500.0), ..s.limits } }
 }
 
 #[test]
@@ -83,7 +85,8 @@ fn soa_lanes_equal_one_by_one_simulations() {
     // Six runs: one full batch of four lanes and a partial one (padding
     // lanes); run 4 is given a NaN gain so that it diverges alone, run 5 a
     // finite positive heave feedback (it passes the divergence limit while
-    // every state is still finite).
+    // every state is still finite). Runs 0..4 are force-limited (the LQR
+    // runs clip on the bumps), which keeps the batch on the general lanes.
     let runs = runs();
     let built: Vec<(Plant, fullcar::faer::Mat<f64>)> = runs
         .iter()
@@ -204,4 +207,88 @@ fn dropping_the_series_keeps_every_summary() {
         }
     }
     assert!(dropped[1].is_err());
+}
+
+/// Without limits every run of a batch takes the lean lanes (eight runs
+/// stepped as vectors, each lane logged as the one-by-one lean loop logs):
+/// eleven runs (a full batch of eight and a partial one of three) of
+/// passive and LQR laws over masses and two roads, run 4 with a NaN gain
+/// (it diverges alone at once) and run 9 with a finite unstable feedback;
+/// on the ideal car, with tyre damping (road-rate inputs) and with two
+/// outputs recorded. Each equals its one-by-one `simulate` up to rounding
+/// (the lanes fuse their multiply-adds), a failure fails alone with the
+/// same message up to the state's value.
+#[test]
+fn lean_lanes_equal_one_by_one_simulations() {
+    use fullcar::sim::SimSettings;
+    let mut scen: Vec<Scenario> = runs().into_iter().chain(runs()).take(11).collect();
+    for (i, s) in scen.iter_mut().enumerate() {
+        s.vehicle.sprung_mass_kg += 13.0 * i as f64;
+    }
+    let two = Some(vec!["heave_accel".to_string(), "susp_defl_*".to_string()]);
+    for (damped, outputs) in [(false, None), (true, None), (false, two)] {
+        let built: Vec<(Plant, fullcar::faer::Mat<f64>)> = scen
+            .iter()
+            .map(|s| {
+                let mut v = s.vehicle.clone();
+                if damped {
+                    v.tyre_damping_front_ns_per_m = 300.0;
+                    v.tyre_damping_rear_ns_per_m = 250.0;
+                }
+                let plant = Plant::new(build_model(&v, s.kind, &s.actuator).unwrap()).unwrap();
+                let law = s.controller.build(&plant, &v, s.kind, &s.actuator, s.sim.dt_s).unwrap();
+                let k = law.controller.static_gain(&plant).unwrap();
+                (plant, k)
+            })
+            .collect();
+        assert_eq!(built[0].0.road_rate_inputs.len(), if damped { 4 } else { 0 });
+        let nx = built[0].0.sys.nx();
+        let nan_gain = fullcar::faer::Mat::from_fn(4, nx, |_, j| if j == 0 { f64::NAN } else { 0.0 });
+        let unstable_gain = fullcar::faer::Mat::from_fn(4, nx, |_, j| if j == 0 { -1e6 } else { 0.0 });
+        let gain = |i: usize| match i {
+            4 => &nan_gain,
+            9 => &unstable_gain,
+            _ => &built[i].1,
+        };
+        let batch: Vec<BatchRun<'_>> = (0..scen.len())
+            .map(|i| BatchRun { plant: &built[i].0, gain: gain(i), road: &scen[i].road, limits: Default::default() })
+            .collect();
+        // Over the bumps (from 4 s): 74 whole blocks of 64 samples and a
+        // partial one.
+        let settings = SimSettings { duration_s: 4.75, outputs: outputs.clone(), ..scen[0].sim.clone() };
+        let results = simulate_batch(&batch, &settings).unwrap();
+        assert_eq!(results.len(), scen.len());
+        let mut differs = false;
+        for (i, r) in results.iter().enumerate() {
+            let mut law = fullcar::control::StateFeedback::new("k", gain(i).clone());
+            let one = simulate(&built[i].0, &mut law, &scen[i].road, &Default::default(), &settings, None);
+            if i == 4 || i == 9 {
+                let e1 = r.as_ref().err().map(|e| e.to_string()).unwrap_or_default();
+                let e2 = one.err().map(|e| e.to_string()).unwrap_or_default();
+                assert!(e1.contains("diverged") && e2.contains("diverged"), "{e1} / {e2}");
+                let unstable = |e: &str| e.contains("the closed loop is unstable");
+                assert_eq!((unstable(&e1), unstable(&e2)), (i == 9, i == 9), "{e1} / {e2}");
+                // The same time and state (the value may differ in its last digits).
+                let at = |e: &str| e.split(" = ").take(2).collect::<Vec<_>>().join(" = ");
+                assert_eq!(at(&e1), at(&e2), "{e1} / {e2}");
+                continue;
+            }
+            let (r, one) = (r.as_ref().unwrap(), one.unwrap());
+            assert_eq!((r.time_s.len(), r.outputs.len()), (4751, if outputs.is_some() { 5 } else { one.outputs.len() }));
+            assert_eq!(r.time_s, one.time_s);
+            assert_eq!(r.road, one.road);
+            assert_eq!((&r.output_names, &r.command_names, r.clipped_commands), (&one.output_names, &one.command_names, 0));
+            for (name, (x, y)) in one.output_names.iter().zip(r.outputs.iter().zip(&one.outputs)) {
+                let d = max_rel_diff(x, y);
+                assert!(d < 1.0, "damped {damped} run {i} output {name}: difference {d:e} x (1e-12 peak + 1e-13)");
+            }
+            for (x, y) in r.commands.iter().zip(&one.commands) {
+                assert!(max_rel_diff(x, y) < 1.0, "damped {damped} run {i} commands");
+            }
+            differs |= r.outputs != one.outputs;
+        }
+        // The lanes are not the one-by-one loop: their products round
+        // differently (so the comparison is between two computations).
+        assert!(differs, "damped {damped}: every lane gave the one-by-one bits");
+    }
 }

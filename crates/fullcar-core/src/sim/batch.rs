@@ -2,28 +2,39 @@
 //!
 //! A sweep runs the same model structure (states, inputs, outputs) many
 //! times with other parameters, roads or gains. [`simulate_batch`] steps
-//! [`LANES`] such runs at once in structure-of-arrays form: every matrix
-//! entry is a `[f64; LANES]` across runs, so each multiply-add of the step
-//! is one vector operation over the lanes (AVX2 + FMA when the CPU has
-//! them, selected at run time; portable code otherwise).
+//! several such runs at once in structure-of-arrays form: every matrix
+//! entry is a vector across runs, so each multiply-add of the step is one
+//! vector operation over the lanes, selected at run time for the CPU.
 //!
-//! Each lane is exactly the loop of [`simulate`](super::simulate) with the
-//! exact ZOH step and a static state feedback `u = -K x` (`K = 0`: the
-//! passive car), the same saturation and rate limits, the same road
-//! sampling (`t_k` for the controller and the log, the step's midpoint for
-//! the ZOH step) and the same logged series, so a lane's [`SimResult`]
-//! equals the one-by-one result up to the rounding of the products' order
-//! (tested to 1e-12 relative). A lane that diverges fails alone.
+//! - Runs without active limits on the full car's input layout (every
+//!   static-gain sweep of the car) take the **lean lanes**, eight runs at a
+//!   time: each lane is the lean loop of [`simulate`](super::simulate)
+//!   (the states alone stepped by the folded matrix `Ad - Bd_u K`, the
+//!   commands, road and outputs logged a block of samples at a time), the
+//!   eight steps one sequence of fused multiply-adds (AVX-512 or AVX2).
+//! - Otherwise the **general lanes**, [`LANES`] at a time: the loop of
+//!   `simulate` with the exact ZOH step, `u = -K x` (`K = 0`: the passive
+//!   car), the same saturation and rate limits, road sampling (`t_k` for the
+//!   law and the log, the step's midpoint for the step) and logged series.
+//!
+//! Either way a lane's [`SimResult`] equals the one-by-one result up to
+//! the rounding of the products' order (tested to 1e-12 relative), and a
+//! lane that diverges fails alone.
 //!
 //! **Speed.** Measured against [`simulate`](super::simulate) one run after
-//! the other (BENCHMARKS.md, "engine only"), the batch is not faster: a run
-//! that logs all 49 outputs at every sample spends most of its time in
-//! work that is per run in either form (road sampling, limits, the output
-//! log and its fresh memory), and the one-by-one products already run 4
-//! lanes wide over the rows with register accumulators. Sweeps therefore
-//! use the one-by-one loop ([`run_batch`](crate::scenario::run_batch));
-//! this engine stays for callers that step many equal-structure runs in
-//! lockstep, and as the measured baseline of that design.
+//! the other (BENCHMARKS.md, "engine only"), the batch is not faster on the
+//! development machine (0.6x with every output recorded, 0.9x with two;
+//! the lean lanes are 1.1-1.7x faster than the general ones). The
+//! one-by-one step is not bound by its latency there: its 16-row products
+//! run two 8-lane registers per column and measured about 0.9 cycles per
+//! 512-bit multiply or add (72 a step), the lanes' step about 1.3 cycles per
+//! fused multiply-add (288 for eight runs): the two do nearly the same work
+//! per run, and the per-run road, log and result memory (eight results at
+//! once, past the L2 cache with every output) weigh more in the batch.
+//! Sweeps therefore use the one-by-one loop
+//! ([`run_batch`](crate::scenario::run_batch)); this engine stays for
+//! callers that step many equal-structure runs in lockstep, and as the
+//! measured baseline of that design.
 //!
 //! ```
 //! use fullcar_core::control::ControllerSpec;
@@ -46,6 +57,7 @@
 //! assert!(results.iter().all(|r| r.is_ok()));
 //! ```
 
+use super::batch_lean::{lean_lanes, LEAN_LANES};
 use super::limits::ActuatorLimits;
 use super::plant::Plant;
 use super::record::Recorder;
@@ -58,7 +70,7 @@ use crate::lti::c2d_state;
 use crate::lti::check::slice_all_within;
 use faer::Mat;
 
-/// Runs stepped together.
+/// Runs stepped together by the general lanes (the lean lanes take eight).
 pub const LANES: usize = 4;
 
 type Lanes = [f64; LANES];
@@ -82,7 +94,9 @@ fn same_structure(a: &Plant, b: &Plant) -> bool {
 }
 
 /// Simulates `runs` (all of the same structure) with the exact ZOH step,
-/// [`LANES`] at a time. The outer error is for the batch as a whole
+/// several at a time (the lean lanes when no run has active limits and the
+/// plant has the full car's input layout, else the general ones; see the
+/// module docs). The outer error is for the batch as a whole
 /// (settings, structure, gain shapes); each run's own failure (divergence,
 /// a singular discretisation) is its entry.
 pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<Vec<Result<SimResult>>> {
@@ -107,29 +121,39 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
         }
     }
     let mut out = Vec::with_capacity(runs.len());
+    // Static gains without active limits on the full car's input layout
+    // (the structure is the first run's): the lean lanes.
+    if first.plant.is_canonical() && runs.iter().all(|r| !r.limits.is_active()) {
+        for chunk in runs.chunks(LEAN_LANES) {
+            out.extend(lean_lanes(chunk, settings, &rows));
+        }
+        return Ok(out);
+    }
     for chunk in runs.chunks(LANES) {
         out.extend(simulate_lanes(chunk, settings, &rows));
     }
     Ok(out)
 }
 
-/// Matrices of up to LANES runs, entry-major (`m[j * stride + i][lane]`),
-/// each column padded with zero rows to a multiple of [`ROW_BLOCK`].
-struct SoaMat {
-    rows: usize,
-    cols: usize,
-    stride: usize,
-    data: Vec<Lanes>,
+/// Matrices of up to `L` runs, entry-major (`m[j * stride + i][lane]`),
+/// each column padded with zero rows to a multiple of [`ROW_BLOCK`] (the
+/// general lanes take [`LANES`], the lean ones eight).
+pub(super) struct SoaMat<const L: usize> {
+    pub rows: usize,
+    pub cols: usize,
+    pub stride: usize,
+    pub data: Vec<[f64; L]>,
 }
 
-/// Rows per register block of the kernels: 8 accumulators of 4 lanes.
-const ROW_BLOCK: usize = 8;
+/// Rows per register block of the kernels (8 accumulators).
+pub(super) const ROW_BLOCK: usize = 8;
 
-impl SoaMat {
-    fn new(mats: &[Mat<f64>], scale: f64) -> Self {
+impl<const L: usize> SoaMat<L> {
+    /// `scale` times `mats[l]` in lane `l` (lanes past `mats` zero).
+    pub fn new(mats: &[Mat<f64>], scale: f64) -> Self {
         let (rows, cols) = (mats[0].nrows(), mats[0].ncols());
         let stride = rows.div_ceil(ROW_BLOCK) * ROW_BLOCK;
-        let mut data = vec![[0.0; LANES]; stride * cols];
+        let mut data = vec![[0.0; L]; stride * cols];
         for (l, m) in mats.iter().enumerate() {
             for j in 0..cols {
                 for i in 0..rows {
@@ -144,7 +168,7 @@ impl SoaMat {
 /// `y += M x` over the lanes, a block of [`ROW_BLOCK`] rows at a time with
 /// the block's sums in registers; `FMA` fuses each multiply-add.
 #[inline(always)]
-fn soa_mul_add<const FMA: bool>(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+fn soa_mul_add<const FMA: bool>(m: &SoaMat<LANES>, x: &[Lanes], y: &mut [Lanes]) {
     for r0 in (0..m.rows).step_by(ROW_BLOCK) {
         let mut acc = [[0.0; LANES]; ROW_BLOCK];
         for (j, xj) in x[..m.cols].iter().enumerate() {
@@ -163,13 +187,13 @@ fn soa_mul_add<const FMA: bool>(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
     }
 }
 
-fn soa_mul_add_portable(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+fn soa_mul_add_portable(m: &SoaMat<LANES>, x: &[Lanes], y: &mut [Lanes]) {
     soa_mul_add::<false>(m, x, y);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn soa_mul_add_avx2(m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+fn soa_mul_add_avx2(m: &SoaMat<LANES>, x: &[Lanes], y: &mut [Lanes]) {
     // The same loop, compiled with AVX2/FMA: one 4-wide FMA per entry.
     soa_mul_add::<true>(m, x, y);
 }
@@ -191,7 +215,7 @@ impl Kernel {
     }
 
     #[inline(always)]
-    fn mul_add(self, m: &SoaMat, x: &[Lanes], y: &mut [Lanes]) {
+    fn mul_add(self, m: &SoaMat<LANES>, x: &[Lanes], y: &mut [Lanes]) {
         match self {
             Kernel::Portable => soa_mul_add_portable(m, x, y),
             // SAFETY: selected only when the CPU reports AVX2 and FMA.

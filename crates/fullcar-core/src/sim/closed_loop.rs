@@ -450,7 +450,7 @@ impl Lean<'_> {
 /// layout (`Plant::is_canonical`) with `road_inputs` of them: the heights
 /// themselves (4), or the heights then the rates copied into `buf` (8).
 #[inline(always)]
-fn canonical_road_values<'b>(heights: &'b [f64; 4], rates: &[f64; 4], road_inputs: usize, buf: &'b mut [f64; 8]) -> &'b [f64] {
+pub(super) fn canonical_road_values<'b>(heights: &'b [f64; 4], rates: &[f64; 4], road_inputs: usize, buf: &'b mut [f64; 8]) -> &'b [f64] {
     if road_inputs == 4 {
         return heights;
     }

@@ -30,6 +30,7 @@
 //! they were results.
 
 pub mod batch;
+mod batch_lean;
 mod closed_loop;
 mod limits;
 mod plant;

@@ -176,22 +176,22 @@ pub fn simulate_into(
 /// The road at `t_k` (and, under ZOH, at the step's midpoint `t_k + dt/2`),
 /// a block of steps at a time: the same times and values as sampling step
 /// by step. RK4 samples its stages' road itself in `advance`.
-struct RoadBlock {
+pub(super) struct RoadBlock {
     /// Samples per step: 2 under ZOH (`t_k`, then the midpoint), else 1.
     per_step: usize,
-    times: [f64; 2 * ROAD_BLOCK],
-    heights: [[f64; 4]; 2 * ROAD_BLOCK],
-    rates: [[f64; 4]; 2 * ROAD_BLOCK],
+    pub times: [f64; 2 * ROAD_BLOCK],
+    pub heights: [[f64; 4]; 2 * ROAD_BLOCK],
+    pub rates: [[f64; 4]; 2 * ROAD_BLOCK],
 }
 
 impl RoadBlock {
-    fn new(zoh: bool) -> Self {
+    pub fn new(zoh: bool) -> Self {
         Self { per_step: if zoh { 2 } else { 1 }, times: [0.0; 2 * ROAD_BLOCK], heights: [[0.0; 4]; 2 * ROAD_BLOCK], rates: [[0.0; 4]; 2 * ROAD_BLOCK] }
     }
 
     /// Samples the road for steps `k0..k0 + n` of a run of `steps` steps
     /// (`steps + 1` samples); returns `n`.
-    fn sample(&mut self, road: &dyn RoadSource, k0: usize, steps: usize, dt: f64) -> usize {
+    pub fn sample(&mut self, road: &dyn RoadSource, k0: usize, steps: usize, dt: f64) -> usize {
         let (per_step, n) = (self.per_step, ROAD_BLOCK.min(steps + 1 - k0));
         for (i, slot) in self.times[..per_step * n].chunks_exact_mut(per_step).enumerate() {
             let t = (k0 + i) as f64 * dt;
