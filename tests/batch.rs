@@ -292,3 +292,48 @@ fn lean_lanes_equal_one_by_one_simulations() {
         assert!(differs, "damped {damped}: every lane gave the one-by-one bits");
     }
 }
+
+/// A road that turns NaN at 0.5 s (a broken measured profile).
+struct BreaksAtHalf;
+
+impl fullcar::sim::RoadSource for BreaksAtHalf {
+    fn sample(&self, t_s: f64, heights: &mut [f64; 4], rates: &mut [f64; 4]) {
+        let v = if t_s >= 0.5 { f64::NAN } else { 0.01 * t_s };
+        *heights = [v; 4];
+        *rates = [0.0; 4];
+    }
+}
+
+/// A lean lane whose road turns NaN fails alone, once, with the
+/// one-by-one error (time and state); its neighbours are unaffected and
+/// equal their one-by-one runs.
+#[test]
+fn a_lean_lane_whose_road_breaks_fails_alone_with_the_one_by_one_error() {
+    let s = &runs()[1];
+    let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+    let law = s.controller.build(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s).unwrap();
+    let k = law.controller.static_gain(&plant).unwrap();
+    let broken = BreaksAtHalf;
+    let roads: [&(dyn fullcar::sim::RoadSource + Sync); 3] = [&s.road, &broken, &s.road];
+    let batch: Vec<BatchRun<'_>> = roads.iter().map(|&road| BatchRun { plant: &plant, gain: &k, road, limits: Default::default() }).collect();
+    let settings = fullcar::sim::SimSettings { duration_s: 1.0, ..s.sim.clone() };
+    let results = simulate_batch(&batch, &settings).unwrap();
+    for (i, (r, &road)) in results.iter().zip(&roads).enumerate() {
+        let mut law = fullcar::control::StateFeedback::new("k", k.clone());
+        let one = simulate(&plant, &mut law, road, &Default::default(), &settings, None);
+        match (r, one) {
+            (Err(e1), Err(e2)) => {
+                assert_eq!(i, 1);
+                assert_eq!(e1.to_string(), e2.to_string());
+                assert!(e1.to_string().contains("diverged at t = 0.5010 s"), "{e1}");
+            }
+            (Ok(r), Ok(one)) => {
+                assert_ne!(i, 1);
+                for (x, y) in r.outputs.iter().zip(&one.outputs) {
+                    assert!(max_rel_diff(x, y) < 1.0, "run {i}");
+                }
+            }
+            (r, one) => panic!("run {i}: batch ok {}, one by one ok {}", r.is_ok(), one.is_ok()),
+        }
+    }
+}

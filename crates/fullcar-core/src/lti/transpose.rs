@@ -118,8 +118,10 @@ mod tests {
         for path in Path::available() {
             for (n, m, src_stride) in [(64, 14, 16), (64, 14, 14), (37, 22, 24), (8, 8, 8), (7, 3, 3), (17, 9, 9), (16, 1, 8), (1, 40, 40), (64, 64, 64), (9, 15, 15)] {
                 let dst_stride = 64;
-                // Distinct values; past the last row's m entries the source
-                // ends (the kernel must not need more).
+                // Distinct values; the source ends at the last row's m-th
+                // entry, as the bounds check allows (a read past it would
+                // not show in the values: the loads' bounds are argued in
+                // the kernel).
                 let src: Vec<f64> = (0..(n - 1) * src_stride + m).map(|i| i as f64 + 0.5).collect();
                 let sentinel = -7.25;
                 let mut dst = vec![sentinel; (m - 1) * dst_stride + n + 3];

@@ -6,13 +6,15 @@
 //! entry is a vector across runs, so each multiply-add of the step is one
 //! vector operation over the lanes, selected at run time for the CPU.
 //!
-//! - Runs without active limits on the full car's input layout (every
-//!   static-gain sweep of the car) take the **lean lanes**, eight runs at a
-//!   time: each lane is the lean loop of [`simulate`](super::simulate)
-//!   (the states alone stepped by the folded matrix `Ad - Bd_u K`, the
-//!   commands, road and outputs logged a block of samples at a time), the
-//!   eight steps one sequence of fused multiply-adds (AVX-512 or AVX2).
-//! - Otherwise the **general lanes**, [`LANES`] at a time: the loop of
+//! - A batch in which no run has active limits and every plant has the
+//!   full car's input layout (every unlimited static-gain sweep of the car)
+//!   takes the **lean lanes**, eight runs at a time: each lane does what the
+//!   lean loop of [`simulate`](super::simulate) does (the states alone
+//!   stepped by the folded matrix `Ad - Bd_u K`, the commands, road and
+//!   outputs logged a block of samples at a time), the eight steps one
+//!   sequence of vector multiply-adds (fused on AVX-512 or AVX2 with FMA,
+//!   portable code otherwise).
+//! - Otherwise the whole batch takes the **general lanes**, [`LANES`] at a time: the loop of
 //!   `simulate` with the exact ZOH step, `u = -K x` (`K = 0`: the passive
 //!   car), the same saturation and rate limits, road sampling (`t_k` for the
 //!   law and the log, the step's midpoint for the step) and logged series.
@@ -121,9 +123,7 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
         }
     }
     let mut out = Vec::with_capacity(runs.len());
-    // Static gains without active limits on the full car's input layout
-    // (the structure is the first run's): the lean lanes.
-    if first.plant.is_canonical() && runs.iter().all(|r| !r.limits.is_active()) {
+    if takes_lean_lanes(runs) {
         for chunk in runs.chunks(LEAN_LANES) {
             out.extend(lean_lanes(chunk, settings, &rows));
         }
@@ -133,6 +133,16 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
         out.extend(simulate_lanes(chunk, settings, &rows));
     }
     Ok(out)
+}
+
+/// Whether a batch takes the lean lanes: no run has active limits, and
+/// every plant has the full car's input layout with run 0's numbers of
+/// commands and road inputs (`Plant`'s fields are public: the names alone
+/// do not settle the layout).
+fn takes_lean_lanes(runs: &[BatchRun<'_>]) -> bool {
+    let Some(first) = runs.first() else { return false };
+    let shape = |p: &Plant| (p.command_inputs.len(), p.road_inputs.len(), p.road_rate_inputs.len());
+    runs.iter().all(|r| !r.limits.is_active() && r.plant.is_canonical() && shape(r.plant) == shape(first.plant))
 }
 
 /// Matrices of up to `L` runs, entry-major (`m[j * stride + i][lane]`),
@@ -328,4 +338,31 @@ fn simulate_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[usize])
         });
     }
     results
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{build_model, ModelKind};
+    use crate::params::{Actuator, VehicleParams};
+
+    /// The lean lanes are taken exactly when every run is unlimited on the
+    /// full car's layout with run 0's input counts.
+    #[test]
+    fn the_lean_lanes_are_taken_exactly_where_they_hold() {
+        let v = VehicleParams::thesis();
+        let car = Plant::new(build_model(&v, ModelKind::Full, &Actuator::Ideal).unwrap()).unwrap();
+        let quarter = Plant::new(build_model(&v, ModelKind::Quarter, &Actuator::Ideal).unwrap()).unwrap();
+        let mut odd = car.clone();
+        odd.command_inputs.pop();
+        let (k, kq) = (Mat::zeros(4, car.sys.nx()), Mat::zeros(1, quarter.sys.nx()));
+        let road = super::super::FlatRoad;
+        let run = |plant, gain, limits| BatchRun { plant, gain, road: &road, limits };
+        let limited = ActuatorLimits { force_limit_n: Some(1e3), rate_limit_n_per_s: None };
+        assert!(!takes_lean_lanes(&[]));
+        assert!(takes_lean_lanes(&[run(&car, &k, ActuatorLimits::default()), run(&car, &k, ActuatorLimits::default())]));
+        assert!(!takes_lean_lanes(&[run(&car, &k, ActuatorLimits::default()), run(&car, &k, limited)]));
+        assert!(!takes_lean_lanes(&[run(&quarter, &kq, ActuatorLimits::default())]));
+        assert!(!takes_lean_lanes(&[run(&car, &k, ActuatorLimits::default()), run(&odd, &k, ActuatorLimits::default())]));
+    }
 }

@@ -2,8 +2,8 @@
 //! under a static gain without active limits on the full car's input
 //! layout, [`LEAN_LANES`] at a time.
 //!
-//! Each lane is the lean loop of [`simulate`](super::simulate) (see
-//! [`ClosedLoop::lean`](super::ClosedLoop)): the states alone are stepped,
+//! Each lane does what the lean loop of [`simulate`](super::simulate) does
+//! (see its docs): the states alone are stepped,
 //! `x+ = (Ad - Bd_u K) x + Bd_w w_road`, here for all lanes at once in
 //! structure-of-arrays form (every matrix entry a vector across the runs:
 //! the step is a throughput-bound sequence of fused multiply-adds instead
@@ -134,8 +134,9 @@ struct Lane {
 }
 
 /// Simulates up to [`LEAN_LANES`] runs (each with `BatchRun::limits`
-/// inactive, on a plant with the full car's input layout: the caller
-/// checks) recording the outputs `rows`.
+/// inactive, on a plant with the full car's input layout and run 0's
+/// numbers of commands and road inputs: the caller checks every run)
+/// recording the outputs `rows`.
 pub(super) fn lean_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[usize]) -> Vec<Result<SimResult>> {
     debug_assert!(!runs.is_empty() && runs.len() <= LEAN_LANES);
     let plant0 = runs[0].plant;
@@ -180,8 +181,12 @@ pub(super) fn lean_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[
     let mut w_road = [0.0; 8];
     for k0 in (0..=steps).step_by(CHUNK) {
         let mut n = 0;
-        for (l, (run, block)) in runs.iter().zip(blocks.iter_mut()).enumerate() {
+        for (l, ((run, block), lane)) in runs.iter().zip(blocks.iter_mut()).zip(&lanes).enumerate() {
             n = block.sample(run.road, k0, steps, dt);
+            // (A failed lane steps zeros: zero matrices, states and road.)
+            if lane.failed.is_some() {
+                continue;
+            }
             for i in 0..n.min(steps - k0) {
                 let v = canonical_road_values(&block.heights[2 * i + 1], &block.rates[2 * i + 1], nw, &mut w_road);
                 for (j, vj) in v.iter().enumerate() {
@@ -195,16 +200,17 @@ pub(super) fn lean_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[
             let next = &mut next[..nx];
             step(&acl, &done[i * nx..], &bw, &w[i * nw..(i + 1) * nw], next);
             if !slice_all_within(next.as_flattened(), DIVERGENCE_LIMIT) {
-                // (Only live lanes can get here: the others step zeros.)
+                // (Only a live lane can get here: a failed or padding lane
+                // steps exact zeros.)
                 for (l, lane) in lanes.iter_mut().enumerate() {
                     let x: Vec<f64> = next.iter().map(|v| v[l]).collect();
-                    if !slice_all_within(&x, DIVERGENCE_LIMIT) {
+                    if lane.failed.is_none() && !slice_all_within(&x, DIVERGENCE_LIMIT) {
                         lane.failed = Some(diverged(blocks[l].times[2 * i] + dt, &runs[l].plant.sys.state_names, &x));
                         // From here on the lane steps zeros.
                         for m in [&mut acl, &mut bw] {
                             m.data.iter_mut().for_each(|v| v[l] = 0.0);
                         }
-                        next.iter_mut().for_each(|v| v[l] = 0.0);
+                        next.iter_mut().chain(w.iter_mut()).for_each(|v| v[l] = 0.0);
                     }
                 }
             }

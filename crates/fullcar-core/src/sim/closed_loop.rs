@@ -432,6 +432,8 @@ impl Lean<'_> {
     /// The entries [`step`](Self::step) may write: the states and their
     /// padding to whole registers.
     pub fn stride(&self) -> usize {
+        // (`step` writes `bw`'s stride: both have the states' rows.)
+        debug_assert_eq!(self.acl.stride(), self.bw.stride());
         self.acl.stride()
     }
 
