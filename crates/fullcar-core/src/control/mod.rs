@@ -1,6 +1,6 @@
 //! Controllers: one trait, one file per law.
 //!
-//! A controller is built for a specific [`Plant`](crate::sim::Plant) (it
+//! A controller is built for a specific [`crate::sim::Plant`] (it
 //! knows the plant's state and output layout) and is called once per step.
 
 mod corner;

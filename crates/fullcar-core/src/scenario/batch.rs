@@ -88,7 +88,10 @@ pub enum Series {
     Drop,
 }
 
-/// Runs every scenario (see the [module docs](self)); entry `i` is the
+/// Runs every scenario on rayon's pool (runs of a static-gain law with the
+/// same vehicle, actuator, law, limits and step share one design and are
+/// simulated one by one on it; other laws run as
+/// [`run_scenario`](crate::scenario::run_scenario)); entry `i` is the
 /// result of `scenarios[i]`, with its time series ([`Series::Keep`]).
 pub fn run_batch(scenarios: &[Scenario]) -> Vec<Result<RunOutput>> {
     run_batch_with(scenarios, Series::Keep)
