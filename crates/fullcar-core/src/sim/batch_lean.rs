@@ -145,16 +145,12 @@ pub(super) fn lean_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[
     let nw = road_cols.len();
     let dt = settings.dt_s;
     let steps = settings.steps();
-    // Each lane's folded step; padding lanes and a lane whose
-    // discretisation fails step zeros (and so never diverge).
-    let (mut acls, mut bws) = (Vec::with_capacity(LEAN_LANES), Vec::with_capacity(LEAN_LANES));
+    // Each lane's folded step; a lane whose discretisation fails, and the
+    // padding lanes past the runs (`SoaMat::new` leaves them zero), step
+    // zeros (and so never diverge).
+    let (mut acls, mut bws) = (Vec::with_capacity(runs.len()), Vec::with_capacity(runs.len()));
     let mut lanes: Vec<Lane> = Vec::with_capacity(runs.len());
-    for l in 0..LEAN_LANES {
-        let Some(r) = runs.get(l) else {
-            acls.push(Mat::zeros(nx, nx));
-            bws.push(Mat::zeros(nx, nw));
-            continue;
-        };
+    for r in runs {
         let (acl, bw, failed) = match c2d_state(&r.plant.sys, dt) {
             Ok((ad, bd)) => {
                 let bu = Mat::from_fn(nx, nc, |i, j| bd[(i, r.plant.command_inputs[j])]);
