@@ -13,6 +13,13 @@ mod signals;
 
 use pyo3::prelude::*;
 
+/// The allocator of the module's Rust code (CPython and numpy keep their
+/// own): the small matrices of the numerics are allocated and freed many
+/// times a call, and glibc's malloc spent about 7 % of a `balred` there
+/// (consolidating its free lists for every block of a kilobyte or more).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 pyo3::create_exception!(fullcar, FullcarError, pyo3::exceptions::PyValueError, "Error raised by the fullcar engine (a ValueError).");
 
 /// Runs `f`, turning a core error or a panic into `FullcarError`.
