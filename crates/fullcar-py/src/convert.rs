@@ -3,26 +3,40 @@
 use fullcar_core::faer::Mat;
 use fullcar_core::num_complex::Complex64;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-/// A 2-D float64 array as a faer matrix.
+/// A 2-D float64 array as a faer matrix. Contiguous arrays (the usual
+/// case) are read as one slice: no strided view is built (that cost about
+/// 0.3 us an array, a visible part of a small solve).
 pub fn mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
-    let v = a.as_array();
-    let (rows, cols) = v.dim();
-    match v.as_slice() {
-        // C-contiguous (the usual case): column j is every cols-th entry
-        // from j, written down the (contiguous) faer column
-        Some(s) => {
+    let (rows, cols) = match *a.shape() {
+        [r, c] => (r, c),
+        _ => (0, 0), // (a 2-D array by its type)
+    };
+    if a.is_c_contiguous() {
+        if let Ok(s) = a.as_slice() {
+            // row-major: column j is every cols-th entry from j, written
+            // down the (contiguous) faer column
             let mut m = Mat::<f64>::zeros(rows, cols);
             for j in 0..cols {
                 let src = s.get(j..).unwrap_or(&[]).iter().step_by(cols);
                 m.col_mut(j).iter_mut().zip(src).for_each(|(x, v)| *x = *v);
             }
-            m
+            return m;
         }
-        None => Mat::from_fn(rows, cols, |i, j| v[[i, j]]),
+    } else if a.is_fortran_contiguous() {
+        if let Ok(s) = a.as_slice() {
+            // column-major, as faer's columns
+            let mut m = Mat::<f64>::zeros(rows, cols);
+            for (j, src) in s.chunks_exact(rows.max(1)).take(cols).enumerate() {
+                m.col_mut(j).iter_mut().zip(src).for_each(|(x, v)| *x = *v);
+            }
+            return m;
+        }
     }
+    let v = a.as_array();
+    Mat::from_fn(rows, cols, |i, j| v[[i, j]])
 }
 
 /// An optional 2-D array.
@@ -35,13 +49,27 @@ pub fn vec1(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
     a.as_array().iter().copied().collect()
 }
 
-/// A faer matrix as a new 2-D numpy array.
+/// A faer matrix as a new 2-D numpy array, written in place into the
+/// array numpy allocates (no intermediate buffer).
 /// (C order; the column-major matrix is transposed in tiles that stay in
 /// cache, which matters for long time series such as 49 x 10,001 outputs).
 pub fn to_py<'py>(py: Python<'py>, m: &Mat<f64>) -> Bound<'py, PyArray2<f64>> {
+    let (rows, cols) = (m.nrows(), m.ncols());
+    let arr = PyArray2::<f64>::zeros(py, [rows, cols], false);
+    // SAFETY: `arr` was created just above (C-contiguous, owned here); no
+    // other reference to its data exists while it is filled
+    match unsafe { arr.as_slice_mut() } {
+        Ok(out) => write_rows(m, out),
+        // (never: a new C-order array is contiguous) entry by entry
+        Err(_) => return Array2::from_shape_fn((rows, cols), |(i, j)| m[(i, j)]).into_pyarray(py),
+    }
+    arr
+}
+
+/// `m` in row-major order into `out` (`rows * cols` entries).
+fn write_rows(m: &Mat<f64>, out: &mut [f64]) {
     const TILE: usize = 32;
     let (rows, cols) = (m.nrows(), m.ncols());
-    let mut out = vec![0.0; rows * cols];
     if rows * cols <= TILE * TILE {
         // small (in cache anyway): column by column, every cols-th entry from j
         for j in 0..cols {
@@ -64,11 +92,6 @@ pub fn to_py<'py>(py: Python<'py>, m: &Mat<f64>) -> Bound<'py, PyArray2<f64>> {
                 }
             }
         }
-    }
-    match Array2::from_shape_vec((rows, cols), out) {
-        Ok(a) => a.into_pyarray(py),
-        // (rows * cols entries by construction)
-        Err(_) => Array2::from_shape_fn((rows, cols), |(i, j)| m[(i, j)]).into_pyarray(py),
     }
 }
 

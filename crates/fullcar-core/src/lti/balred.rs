@@ -2,7 +2,7 @@
 //! method), with the unstable part split off and kept exactly.
 
 use super::dense::{blockdiag, continuous, hcat, mat_by_cols, singular_values, validate, vcat};
-use super::gram::{gram_with, sqrt_factor, stable_schur, GramKind};
+use super::gram::{stable_schur, BalancingFactors};
 use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
 use super::StateSpace;
@@ -185,7 +185,7 @@ struct Balancing {
 }
 
 /// `schur`: the balanced Schur form of `s.a` if already computed; without
-/// `vectors` only the HSVs are computed (`u`, `v` empty).
+/// `vectors` only the HSVs are computed (`lc`, `lo`, `u`, `v` empty).
 fn balancing(s: Abc<'_>, schur: Option<BalancedSchur>, vectors: bool) -> Result<Balancing> {
     let n = s.a.nrows();
     if n == 0 {
@@ -196,11 +196,14 @@ fn balancing(s: Abc<'_>, schur: Option<BalancedSchur>, vectors: bool) -> Result<
         Some(f) => f,
         None => stable_schur(s.a)?,
     };
-    let lc = sqrt_factor(gram_with(&schur, s.a, s.b, GramKind::Controllability)?.as_ref())?;
-    let lo = sqrt_factor(gram_with(&schur, s.a, s.c, GramKind::Observability)?.as_ref())?;
-    let m = lo.transpose() * &lc;
+    let f = BalancingFactors::new(&schur, s.a, s.b, s.c)?;
+    let m = f.fo.transpose() * &f.fc; // = Lo' Lc
     let (hsv, uv) = svd(m.as_ref(), vectors)?;
-    let (u, v) = uv.unwrap_or_else(|| (Mat::zeros(0, 0), Mat::zeros(0, 0)));
+    let Some((u, v)) = uv else {
+        let z = Mat::zeros(0, 0);
+        return Ok(Balancing { lc: z.clone(), lo: z.clone(), u: z.clone(), v: z, hsv });
+    };
+    let (lc, lo) = f.original(&schur)?;
     Ok(Balancing { lc, lo, u, v, hsv })
 }
 

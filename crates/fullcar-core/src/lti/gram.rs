@@ -46,6 +46,48 @@ pub(crate) fn gram_with(schur: &BalancedSchur, a: MatRef<'_, f64>, m: MatRef<'_,
     Ok(sol.x)
 }
 
+/// Square-root factors of both gramians of a stable `(A, B, C)` for
+/// balancing. With the real Schur form `D^-1 A D = U R U'` they stay in its
+/// coordinates: `Fc Fc' = Yc`, `Fo Fo' = Yo` (the gramians' equations in
+/// `R`, see [`BalancedSchur::continuous_in_form`]); as `P = D U Yc U' D` and
+/// `Q = D^-1 U Yo U' D^-1`, `Lc = D U Fc` and `Lo = D^-1 U Fo` are factors of
+/// `P` and `Q`, and `Lo' Lc = Fo' U' U Fc = Fo' Fc`: the Hankel singular
+/// values need no transformation back (two products per gramian fewer).
+/// With the complex fallback form, `Fc`, `Fo` are factors of `P`, `Q`.
+pub(crate) struct BalancingFactors {
+    pub(crate) fc: Mat<f64>,
+    pub(crate) fo: Mat<f64>,
+    in_form: bool,
+}
+
+impl BalancingFactors {
+    /// The factors for `(a, b, c)`, `schur` the balanced Schur form of `a`.
+    pub(crate) fn new(schur: &BalancedSchur, a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Result<Self> {
+        let (qc, qo) = (b * b.transpose(), c.transpose() * c);
+        match (schur.continuous_in_form(qc.as_ref(), false)?, schur.continuous_in_form(qo.as_ref(), true)?) {
+            (Some((yc, _)), Some((yo, _))) => {
+                Ok(BalancingFactors { fc: sqrt_factor(yc.as_ref())?, fo: sqrt_factor(yo.as_ref())?, in_form: true })
+            }
+            _ => {
+                let p = schur.continuous(a, qc.as_ref(), false)?.x;
+                let q = schur.continuous(a, qo.as_ref(), true)?.x;
+                Ok(BalancingFactors { fc: sqrt_factor(p.as_ref())?, fo: sqrt_factor(q.as_ref())?, in_form: false })
+            }
+        }
+    }
+
+    /// `(Lc, Lo)` with `P = Lc Lc'`, `Q = Lo Lo'` (and `Lo' Lc = Fo' Fc`).
+    pub(crate) fn original(self, schur: &BalancedSchur) -> Result<(Mat<f64>, Mat<f64>)> {
+        if !self.in_form {
+            return Ok((self.fc, self.fo));
+        }
+        match (schur.from_form(self.fc.as_ref(), false), schur.from_form(self.fo.as_ref(), true)) {
+            (Some(lc), Some(lo)) => Ok((lc, lo)),
+            _ => Err(Error::Numerical("internal: gramian factors without their real Schur form".into())),
+        }
+    }
+}
+
 /// The controllability gramian `P` (`A P + P A' + B B' = 0`) or the
 /// observability gramian `Q` (`A' Q + Q A + C' C = 0`) of a stable
 /// continuous-time system, by the Bartels-Stewart method of [`lyap()`](crate::lti::lyap()) (python-control's `gram`

@@ -242,59 +242,27 @@ impl BalancedSchur {
     pub(crate) fn continuous(&self, a: MatRef<'_, f64>, q: MatRef<'_, f64>, transposed: bool) -> Result<LyapSolution> {
         let n = a.nrows();
         let d = &self.d;
-        let scale = 2.0 * self.norm;
-        // A X + X A' + Q = 0: X = D Y D, Q~ = D^-1 Q D^-1, equation in R, R'.
-        // A' X + X A + Q = 0: X = D^-1 Y D^-1, Q~ = D Q D, equation in R', R;
-        // with the reversal J, J R' J is upper quasi-triangular and the
-        // equation for J W J (W = Q' Y Q) has the first form.
-        let w_of = |di: f64, dj: f64| if transposed { 1.0 / (di * dj) } else { di * dj };
-        let w = |i: usize, j: usize| w_of(d[i], d[j]);
-        // the symmetric part of Q (the solution is then symmetric, computed by halves)
-        let qb = mat_by_cols(n, n, |j, col| {
-            let (qj, qr) = (q.col(j).iter(), q.transpose().col(j).iter());
-            for (((x, qij), qji), di) in col.iter_mut().zip(qj).zip(qr).zip(d) {
-                *x = 0.5 * (qij + qji) / w_of(*di, d[j]);
-            }
-        });
-        let rev = |i: usize| n - 1 - i;
+        let w = |i: usize, j: usize| if transposed { 1.0 / (d[i] * d[j]) } else { d[i] * d[j] };
+        let qb = self.scaled(q, transposed);
         let x = match &self.form {
-            Form::Real { r, blocks, q: u } => {
-                // column-major work buffers (products into them: no temporaries)
-                let mut t1 = vec![0.0f64; n * n];
-                let mut cv = vec![0.0f64; n * n];
-                let mm = |dst: &mut [f64], l: MatRef<'_, f64>, rr: MatRef<'_, f64>| {
-                    matmul(MatMut::from_column_major_slice_mut(dst, n, n), Accum::Replace, l, rr, 1.0, Par::Seq)
-                };
-                mm(&mut t1, u.transpose(), qb.as_ref());
-                mm(&mut cv, MatRef::from_column_major_slice(&t1, n, n), u.as_ref());
-                let tol = SINGULAR_TOL * scale;
-                let singular_pair = |(li, lj)| singular(li, lj, Kind::Continuous);
-                let y = if transposed {
-                    // J M J (reversal of rows and columns) reverses the column-major vector
-                    // column j of J R' J is row rev(j) of R, reversed
-                    let mut rf: Vec<f64> = Vec::with_capacity(n * n);
-                    for j in 0..n {
-                        rf.extend((0..n).map(|i| r[rev(j) + rev(i) * n]));
-                    }
-                    let bf: Vec<(usize, usize)> = blocks.iter().rev().map(|&(k0, s)| (n - k0 - s, s)).collect();
-                    cv.reverse();
-                    let mut yf = quasi_lyap::solve(n, &rf, &bf, &cv, tol).map_err(singular_pair)?;
-                    yf.reverse();
-                    yf
-                } else {
-                    quasi_lyap::solve(n, r, blocks, &cv, tol).map_err(singular_pair)?
-                };
+            Form::Real { q: u, .. } => {
+                let (y, _) = self.real_in_form(qb.as_ref(), transposed)?;
+                // X = W U Y U' W, W = D (D^-1 transposed): column-major work
+                // buffers (products into them: no temporaries)
+                let (mut t1, mut cv) = (vec![0.0f64; n * n], vec![0.0f64; n * n]);
                 mm(&mut t1, u.as_ref(), MatRef::from_column_major_slice(&y, n, n));
                 mm(&mut cv, MatRef::from_column_major_slice(&t1, n, n), u.transpose());
                 // symmetric part, scaled back
                 mat_by_cols(n, n, |j, col| {
                     let (cj, rj) = (&cv[j * n..(j + 1) * n], cv[j..].iter().step_by(n));
-                    for (((x, cij), cji), di) in col.iter_mut().zip(cj).zip(rj).zip(d) {
-                        *x = 0.5 * (cij + cji) * w_of(*di, d[j]);
+                    for (i, ((x, cij), cji)) in col.iter_mut().zip(cj).zip(rj).enumerate() {
+                        *x = 0.5 * (cij + cji) * w(i, j);
                     }
                 })
             }
             Form::Complex(schur) => {
+                let rev = |i: usize| n - 1 - i;
+                let scale = 2.0 * self.norm;
                 let (t, u) = (&schur.t, &schur.z);
                 let c = u.adjoint() * to_complex(qb.as_ref()) * u;
                 let y = if transposed {
@@ -311,6 +279,113 @@ impl BalancedSchur {
         };
         checked(if transposed { a.transpose() } else { a }, q, x, Kind::Continuous)
     }
+
+    /// The equation of [`Self::continuous`] left in this form's coordinates,
+    /// for square-root balancing (whose product `Lo' Lc` is the same in any
+    /// orthogonal coordinates): `Y` (symmetrised) with `X = W U Y U' W`,
+    /// `W = D` (`transposed = false`) or `D^-1` ([`Self::from_form`] maps a
+    /// factor of `Y` to one of `X`), and the relative residual of
+    /// `R Y + Y R' + C = 0` (`R' Y + Y R + C` transposed), `C = U' W^-1 Q W^-1 U`;
+    /// a residual above `1e-8` is an error, as in [`Self::continuous`].
+    /// `None` for the complex fallback form (use [`Self::continuous`]).
+    pub(crate) fn continuous_in_form(&self, q: MatRef<'_, f64>, transposed: bool) -> Result<Option<(Mat<f64>, f64)>> {
+        let Form::Real { r, .. } = &self.form else {
+            return Ok(None);
+        };
+        let n = self.d.len();
+        let (y, c) = self.real_in_form(self.scaled(q, transposed).as_ref(), transposed)?;
+        let y = mat_by_cols(n, n, |j, col| {
+            let (yj, rj) = (&y[j * n..(j + 1) * n], y[j..].iter().step_by(n));
+            col.iter_mut().zip(yj).zip(rj).for_each(|((x, a), b)| *x = 0.5 * (a + b));
+        });
+        // Y symmetric: Y R' = (R Y)'
+        let rm = MatRef::from_column_major_slice(r, n, n);
+        let mut p = vec![0.0f64; n * n];
+        mm(&mut p, if transposed { rm.transpose() } else { rm }, y.as_ref());
+        let res = mat_by_cols(n, n, |j, col| {
+            let (pj, pr, cj) = (&p[j * n..(j + 1) * n], p[j..].iter().step_by(n), &c[j * n..(j + 1) * n]);
+            col.iter_mut().zip(pj).zip(pr).zip(cj).for_each(|(((x, a), b), c)| *x = a + b + c);
+        });
+        let cm = MatRef::from_column_major_slice(&c, n, n);
+        let residual = ratio(fro(res.as_ref()), 2.0 * self.norm * fro(y.as_ref()) + fro(cm));
+        if residual.is_nan() || residual > 1e-8 {
+            return Err(Error::NoSolution(format!(
+                "the continuous Lyapunov equation is numerically singular (relative residual {residual:e})"
+            )));
+        }
+        Ok(Some((y, residual)))
+    }
+
+    /// `W U F` for a factor `F` of a [`Self::continuous_in_form`] solution
+    /// (`Y = F F'` gives `X = (W U F)(W U F)'`); `None` for the complex form.
+    pub(crate) fn from_form(&self, f: MatRef<'_, f64>, transposed: bool) -> Option<Mat<f64>> {
+        let Form::Real { q: u, .. } = &self.form else {
+            return None;
+        };
+        let (n, k) = (self.d.len(), f.ncols());
+        let mut uf = vec![0.0f64; n * k];
+        matmul(MatMut::from_column_major_slice_mut(&mut uf, n, k), Accum::Replace, u.as_ref(), f, 1.0, Par::Seq);
+        Some(mat_by_cols(n, k, |j, col| {
+            for ((x, v), di) in col.iter_mut().zip(&uf[j * n..(j + 1) * n]).zip(&self.d) {
+                *x = if transposed { v / di } else { v * di };
+            }
+        }))
+    }
+
+    /// The symmetric part of `Q`, as the balanced equation sees it:
+    /// `D^-1 Q D^-1` (`transposed = false`) or `D Q D`.
+    fn scaled(&self, q: MatRef<'_, f64>, transposed: bool) -> Mat<f64> {
+        let d = &self.d;
+        let n = d.len();
+        mat_by_cols(n, n, |j, col| {
+            let (qj, qr) = (q.col(j).iter(), q.transpose().col(j).iter());
+            for (((x, qij), qji), di) in col.iter_mut().zip(qj).zip(qr).zip(d) {
+                let w = if transposed { 1.0 / (di * d[j]) } else { di * d[j] };
+                *x = 0.5 * (qij + qji) / w;
+            }
+        })
+    }
+
+    /// `(Y, C)` column-major for the real form: `C = U' Qb U` and `Y` of
+    /// `R Y + Y R' + C = 0` (`R' Y + Y R + C = 0` transposed) for the scaled
+    /// `qb` of [`Self::scaled`]. (Only called on [`Form::Real`].)
+    fn real_in_form(&self, qb: MatRef<'_, f64>, transposed: bool) -> Result<(Vec<f64>, Vec<f64>)> {
+        let Form::Real { r, blocks, q: u } = &self.form else {
+            return Err(Error::Numerical("internal: the real Schur form was expected".into()));
+        };
+        let n = self.d.len();
+        let rev = |i: usize| n - 1 - i;
+        let (mut t1, mut cv) = (vec![0.0f64; n * n], vec![0.0f64; n * n]);
+        mm(&mut t1, u.transpose(), qb);
+        mm(&mut cv, MatRef::from_column_major_slice(&t1, n, n), u.as_ref());
+        let tol = SINGULAR_TOL * 2.0 * self.norm;
+        let singular_pair = |(li, lj)| singular(li, lj, Kind::Continuous);
+        // A' X + X A + Q = 0: with the reversal J, J R' J is upper
+        // quasi-triangular and the equation for J Y J has the first form
+        let y = if transposed {
+            // J M J (reversal of rows and columns) reverses the column-major vector;
+            // column j of J R' J is row rev(j) of R, reversed
+            let mut rf: Vec<f64> = Vec::with_capacity(n * n);
+            for j in 0..n {
+                rf.extend((0..n).map(|i| r[rev(j) + rev(i) * n]));
+            }
+            let bf: Vec<(usize, usize)> = blocks.iter().rev().map(|&(k0, s)| (n - k0 - s, s)).collect();
+            let mut cf = cv.clone();
+            cf.reverse();
+            let mut yf = quasi_lyap::solve(n, &rf, &bf, &cf, tol).map_err(singular_pair)?;
+            yf.reverse();
+            yf
+        } else {
+            quasi_lyap::solve(n, r, blocks, &cv, tol).map_err(singular_pair)?
+        };
+        Ok((y, cv))
+    }
+}
+
+/// `dst = l r` (`n x n`, column-major `dst`).
+fn mm(dst: &mut [f64], l: MatRef<'_, f64>, r: MatRef<'_, f64>) {
+    let (m, k) = (l.nrows(), r.ncols());
+    matmul(MatMut::from_column_major_slice_mut(dst, m, k), Accum::Replace, l, r, 1.0, Par::Seq);
 }
 
 /// `T Y + Y T^H = -C` (continuous, Hermitian `C`) or `T Y T^H - Y = -C`.
