@@ -118,12 +118,14 @@ impl Sq<'_> {
 /// LAPACK `dlarfg` for `[alpha; x]`: returns `(beta, tau)` and overwrites
 /// `x` with `v` such that `(I - tau [1; v][1; v]') [alpha; x] = [beta; 0]`.
 fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
-    let xnorm = x.iter().map(|t| t * t).sum::<f64>().sqrt();
-    if xnorm == 0.0 {
+    // one square root on the iteration's critical path (|x|^2 enters r^2
+    // directly); the scaled hypot only where r^2 leaves the safe range
+    let xx = x.iter().map(|t| t * t).sum::<f64>();
+    if xx == 0.0 {
         return (alpha, 0.0);
     }
-    let r2 = alpha * alpha + xnorm * xnorm;
-    let r = if (1e-280..=1e280).contains(&r2) { r2.sqrt() } else { alpha.hypot(xnorm) };
+    let r2 = alpha * alpha + xx;
+    let r = if (1e-280..=1e280).contains(&r2) { r2.sqrt() } else { alpha.hypot(xx.sqrt()) };
     let beta = -r.copysign(alpha);
     let tau = (beta - alpha) / beta;
     let f = 1.0 / (alpha - beta);
