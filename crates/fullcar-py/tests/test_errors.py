@@ -101,6 +101,23 @@ def test_plain_and_strided_float_arrays_give_the_checked_paths_solution():
             np.testing.assert_array_equal(st, c)
 
 
+def test_the_finiteness_check_raises_without_warnings():
+    # inf and -inf together, or finite entries whose sum overflows, made the
+    # old sum-based check warn (RuntimeWarning) before its verdict
+    import warnings
+    from fullcar._checks import mat, vec
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="NaN or infinity"):
+            fullcar.lyap([[np.inf, -np.inf], [0.0, -1.0]], [[1.0, 0.0], [0.0, 1.0]])
+        with pytest.raises(ValueError, match="NaN or infinity"):
+            vec([np.inf, -np.inf, 1.0], "t")
+        huge = np.full((2, 2), 1e308)
+        assert mat(huge, "A") is huge  # finite: accepted, nothing said
+        assert vec([1e308, 1e308], "t").shape == (2,)
+
+
 @pytest.mark.parametrize("bad", ["text", [["a"]], np.array([[1 + 1j]]), None, object()])
 def test_wrong_dtypes_raise_type_error(bad):
     with pytest.raises((TypeError, ValueError)):

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ._fullcar import FullcarError
@@ -61,10 +59,10 @@ def _as_float_array(x, name: str) -> np.ndarray:
 
 
 def _all_finite(a: np.ndarray) -> bool:
-    """Whether every entry is finite: the sum is (one reduction, no
-    temporary) unless an entry is NaN/inf or finite entries overflow it,
-    which the element-wise test then tells apart."""
-    return math.isfinite(a.sum()) or bool(np.all(np.isfinite(a)))
+    """Whether every entry is finite, element by element. (A sum would be a
+    little cheaper, but numpy warns when it meets inf and -inf, or when
+    finite entries overflow it: a RuntimeWarning on a valid input.)"""
+    return bool(np.isfinite(a).all())
 
 
 def vec(x, name: str) -> np.ndarray:
