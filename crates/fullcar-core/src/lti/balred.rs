@@ -258,10 +258,12 @@ pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
 ///    split off exactly by a block-diagonalising transform `T = [V_s, V_u]`
 ///    built from real orthonormal bases of the stable and unstable invariant
 ///    subspaces (two reordered complex Schur forms) and kept unchanged.
-/// 2. For the stable part, `P = Lc Lc'`, `Q = Lo Lo'` (Cholesky factors of
-///    the gramians, which share one Schur form of `A`; the
-///    [`crate::lti::gram_factor`] factors where a gramian is only
-///    semidefinite), `Lo' Lc = U diag(hsv) V'`; the balancing projections are
+/// 2. For the stable part, `P = Lc Lc'`, `Q = Lo Lo'`: both gramians are
+///    solved in the coordinates of one real Schur form `D^-1 A D = U R U'`
+///    and factored there (Cholesky, or the eigen factor of
+///    [`crate::lti::gram_factor`] where a gramian is only semidefinite),
+///    `Yc = Fc Fc'`, `Yo = Fo Fo'`; then `Lc = D U Fc`, `Lo = D^-1 U Fo` and
+///    `Lo' Lc = Fo' Fc = U diag(hsv) V'`; the balancing projections are
 ///    `T_l = S^-1/2 U' Lo'`, `T_r = Lc V S^-1/2`.
 /// 3. [`BalredMethod::Truncate`] keeps the first `r_s` balanced states;
 ///    [`BalredMethod::MatchDc`] balances the whole minimal part (HSVs above

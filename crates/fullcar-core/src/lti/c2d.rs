@@ -397,8 +397,10 @@ mod tests {
                 let (ea, eb) = (e.as_ref().submatrix(0, 0, n, n), e.as_ref().submatrix(0, n, n, m));
                 let diff = fro((&ad - ea).as_ref()) + fro((&bd - eb).as_ref());
                 let err = if diff == 0.0 { 0.0 } else { diff / fro(e.as_ref()) };
-                // exp's relative condition number grows with ||M|| (e^-400 of a
-                // 1x1 block: 400 eps): the tolerance grows with it past 100
+                // exp's relative condition number grows with ||M||: each of the
+                // two evaluations compared is off by up to about ||M|| eps, so
+                // they may differ by twice that (e^-400 of the 1x1 block: 1.3e-13
+                // seen, 800 eps = 1.8e-13); the tolerance grows with it past 100
                 let tol = 1e-13f64.max(1e-15 * target_norm);
                 assert!(err < tol, "{n}x{m}, ||M||_1 = {target_norm}: relative difference {err:e}");
                 branches.insert(THETA.iter().position(|(theta, _)| target_norm <= *theta).unwrap_or(4 + usize::from(target_norm > THETA13)));

@@ -190,6 +190,30 @@ mod tests {
         assert!((a + 1.0).abs() < 1e-13 && (bc - 1.0).abs() < 1e-13, "a = {a}, bc = {bc}");
     }
 
+    /// [`BalancingFactors`] on a badly scaled system (balancing makes
+    /// `D != I`, so a `D` / `D^-1` mix-up shows): the factors mapped back
+    /// reproduce both gramians of [`gram`] (the original-coordinate
+    /// Bartels-Stewart solution), and the in-form product `Fo' Fc` is
+    /// `Lo' Lc`.
+    #[test]
+    fn balancing_factors_reproduce_both_gramians() {
+        let a = mat![[-1.0, 3e3, 0.0], [2e-4, -2.0, 40.0], [0.0, 5e-3, -3.0]];
+        let sys = StateSpace::new(a, mat![[1.0, 0.0], [0.0, 2e-2], [3.0, 1.0]], mat![[1.0, 0.0, 5e2]], mat![[0.0, 0.0]]).unwrap();
+        let schur = stable_schur(sys.a.as_ref()).unwrap();
+        assert!(schur.scaling().iter().any(|&d| d != 1.0), "the case must be balanced: {:?}", schur.scaling());
+        let f = BalancingFactors::new(&schur, sys.a.as_ref(), sys.b.as_ref(), sys.c.as_ref()).unwrap();
+        assert!(f.in_form);
+        let m = f.fo.transpose() * &f.fc;
+        let (lc, lo) = f.original(&schur).unwrap();
+        for (l, kind) in [(&lc, GramKind::Controllability), (&lo, GramKind::Observability)] {
+            let w = gram(&sys, kind).unwrap();
+            let err = (l * l.transpose() - &w).norm_l2() / w.norm_l2();
+            assert!(err < 1e-12, "{kind:?}: relative error {err:e}");
+        }
+        let lol = lo.transpose() * &lc;
+        assert!((&lol - &m).norm_l2() < 1e-12 * m.norm_l2());
+    }
+
     /// On a definite gramian the Cholesky and the eigen factor both
     /// reproduce it (different factors of the same matrix).
     #[test]

@@ -218,6 +218,12 @@ impl BalancedSchur {
         Ok(BalancedSchur { d, norm, form })
     }
 
+    /// The balancing scaling `D` (tests).
+    #[cfg(test)]
+    pub(crate) fn scaling(&self) -> &[f64] {
+        &self.d
+    }
+
     /// The eigenvalues of `A` (from the diagonal blocks of the form).
     pub(crate) fn eigenvalues(&self) -> Vec<Complex64> {
         match &self.form {
@@ -285,9 +291,13 @@ impl BalancedSchur {
     /// orthogonal coordinates): `Y` (symmetrised) with `X = W U Y U' W`,
     /// `W = D` (`transposed = false`) or `D^-1` ([`Self::from_form`] maps a
     /// factor of `Y` to one of `X`), and the relative residual of
-    /// `R Y + Y R' + C = 0` (`R' Y + Y R + C` transposed), `C = U' W^-1 Q W^-1 U`;
-    /// a residual above `1e-8` is an error, as in [`Self::continuous`].
-    /// `None` for the complex fallback form (use [`Self::continuous`]).
+    /// `R Y + Y R' + C = 0` (`R' Y + Y R + C` transposed), `C = U' W^-1 Q W^-1 U`,
+    /// relative to `2 ||R|| ||Y|| + ||C||`; above `1e-8` it is an error. This
+    /// checks the solve in the form's coordinates, not the form itself (the
+    /// Francis iteration is backward stable and its convergence checked
+    /// where it runs): it is not the original-coordinate residual of
+    /// [`Self::continuous`]. `None` for the complex fallback form (use
+    /// [`Self::continuous`]).
     pub(crate) fn continuous_in_form(&self, q: MatRef<'_, f64>, transposed: bool) -> Result<Option<(Mat<f64>, f64)>> {
         let Form::Real { r, .. } = &self.form else {
             return Ok(None);
