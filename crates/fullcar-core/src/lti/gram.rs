@@ -52,7 +52,8 @@ pub(crate) fn gram_with(schur: &BalancedSchur, a: MatRef<'_, f64>, m: MatRef<'_,
 /// `R`, see [`BalancedSchur::continuous_in_form`]); as `P = D U Yc U' D` and
 /// `Q = D^-1 U Yo U' D^-1`, `Lc = D U Fc` and `Lo = D^-1 U Fo` are factors of
 /// `P` and `Q`, and `Lo' Lc = Fo' U' U Fc = Fo' Fc`: the Hankel singular
-/// values need no transformation back (two products per gramian fewer).
+/// values need no transformation back (`hsvd`: two products per gramian
+/// fewer; `balred` maps each factor back with one, [`Self::original`]).
 /// With the complex fallback form, `Fc`, `Fo` are factors of `P`, `Q`.
 pub(crate) struct BalancingFactors {
     pub(crate) fc: Mat<f64>,

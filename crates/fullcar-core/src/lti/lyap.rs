@@ -334,7 +334,7 @@ impl BalancedSchur {
         };
         let (n, k) = (self.d.len(), f.ncols());
         let mut uf = vec![0.0f64; n * k];
-        matmul(MatMut::from_column_major_slice_mut(&mut uf, n, k), Accum::Replace, u.as_ref(), f, 1.0, Par::Seq);
+        mm(&mut uf, u.as_ref(), f);
         Some(mat_by_cols(n, k, |j, col| {
             for ((x, v), di) in col.iter_mut().zip(&uf[j * n..(j + 1) * n]).zip(&self.d) {
                 *x = if transposed { v / di } else { v * di };
@@ -392,7 +392,7 @@ impl BalancedSchur {
     }
 }
 
-/// `dst = l r` (`n x n`, column-major `dst`).
+/// `dst = l r`, `dst` column-major with `l.nrows() x r.ncols()` entries.
 fn mm(dst: &mut [f64], l: MatRef<'_, f64>, r: MatRef<'_, f64>) {
     let (m, k) = (l.nrows(), r.ncols());
     matmul(MatMut::from_column_major_slice_mut(dst, m, k), Accum::Replace, l, r, 1.0, Par::Seq);
