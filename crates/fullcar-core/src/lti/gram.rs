@@ -66,7 +66,7 @@ impl BalancingFactors {
     pub(crate) fn new(schur: &BalancedSchur, a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Result<Self> {
         let (qc, qo) = (b * b.transpose(), c.transpose() * c);
         match (schur.continuous_in_form(qc.as_ref(), false)?, schur.continuous_in_form(qo.as_ref(), true)?) {
-            (Some((yc, _)), Some((yo, _))) => {
+            (Some(yc), Some(yo)) => {
                 Ok(BalancingFactors { fc: sqrt_factor(yc.as_ref())?, fo: sqrt_factor(yo.as_ref())?, in_form: true })
             }
             _ => {

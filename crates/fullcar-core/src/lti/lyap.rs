@@ -171,14 +171,20 @@ fn balanced(a: MatRef<'_, f64>) -> (Vec<f64>, Mat<f64>) {
 
 /// The solution with its residual, or the error if the residual is too large.
 fn checked(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: Mat<f64>, kind: Kind) -> Result<LyapSolution> {
-    let residual = residual(a, q, x.as_ref(), kind);
+    let residual = acceptable(residual(a, q, x.as_ref(), kind), kind)?;
+    Ok(LyapSolution { x, residual })
+}
+
+/// `residual` if it is at most `1e-8`, else the error of a numerically
+/// singular equation.
+fn acceptable(residual: f64, kind: Kind) -> Result<f64> {
     if residual.is_nan() || residual > 1e-8 {
         return Err(Error::NoSolution(format!(
             "the {} Lyapunov equation is numerically singular (relative residual {residual:e})",
             if kind == Kind::Continuous { "continuous" } else { "discrete" }
         )));
     }
-    Ok(LyapSolution { x, residual })
+    Ok(residual)
 }
 
 /// The balanced Schur form `D^-1 A D = Q R Q'` of a (finite, square) `A`
@@ -247,8 +253,7 @@ impl BalancedSchur {
     /// computed from, `Q` symmetric (not re-checked).
     pub(crate) fn continuous(&self, a: MatRef<'_, f64>, q: MatRef<'_, f64>, transposed: bool) -> Result<LyapSolution> {
         let n = a.nrows();
-        let d = &self.d;
-        let w = |i: usize, j: usize| if transposed { 1.0 / (d[i] * d[j]) } else { d[i] * d[j] };
+        let w = |i: usize, j: usize| self.weight(i, j, transposed);
         let qb = self.scaled(q, transposed);
         let x = match &self.form {
             Form::Real { q: u, .. } => {
@@ -290,15 +295,15 @@ impl BalancedSchur {
     /// for square-root balancing (whose product `Lo' Lc` is the same in any
     /// orthogonal coordinates): `Y` (symmetrised) with `X = W U Y U' W`,
     /// `W = D` (`transposed = false`) or `D^-1` ([`Self::from_form`] maps a
-    /// factor of `Y` to one of `X`), and the relative residual of
-    /// `R Y + Y R' + C = 0` (`R' Y + Y R + C` transposed), `C = U' W^-1 Q W^-1 U`,
-    /// relative to `2 ||R|| ||Y|| + ||C||`; above `1e-8` it is an error. This
+    /// factor of `Y` to one of `X`); the residual of `R Y + Y R' + C = 0`
+    /// (`R' Y + Y R + C` transposed), `C = U' W^-1 Q W^-1 U`, relative to
+    /// `2 ||R|| ||Y|| + ||C||`, is checked: above `1e-8` it is an error. This
     /// checks the solve in the form's coordinates, not the form itself (the
     /// Francis iteration is backward stable and its convergence checked
     /// where it runs): it is not the original-coordinate residual of
     /// [`Self::continuous`]. `None` for the complex fallback form (use
     /// [`Self::continuous`]).
-    pub(crate) fn continuous_in_form(&self, q: MatRef<'_, f64>, transposed: bool) -> Result<Option<(Mat<f64>, f64)>> {
+    pub(crate) fn continuous_in_form(&self, q: MatRef<'_, f64>, transposed: bool) -> Result<Option<Mat<f64>>> {
         let Form::Real { r, .. } = &self.form else {
             return Ok(None);
         };
@@ -317,13 +322,8 @@ impl BalancedSchur {
             col.iter_mut().zip(pj).zip(pr).zip(cj).for_each(|(((x, a), b), c)| *x = a + b + c);
         });
         let cm = MatRef::from_column_major_slice(&c, n, n);
-        let residual = ratio(fro(res.as_ref()), 2.0 * self.norm * fro(y.as_ref()) + fro(cm));
-        if residual.is_nan() || residual > 1e-8 {
-            return Err(Error::NoSolution(format!(
-                "the continuous Lyapunov equation is numerically singular (relative residual {residual:e})"
-            )));
-        }
-        Ok(Some((y, residual)))
+        acceptable(ratio(fro(res.as_ref()), 2.0 * self.norm * fro(y.as_ref()) + fro(cm)), Kind::Continuous)?;
+        Ok(Some(y))
     }
 
     /// `W U F` for a factor `F` of a [`Self::continuous_in_form`] solution
@@ -345,15 +345,20 @@ impl BalancedSchur {
     /// The symmetric part of `Q`, as the balanced equation sees it:
     /// `D^-1 Q D^-1` (`transposed = false`) or `D Q D`.
     fn scaled(&self, q: MatRef<'_, f64>, transposed: bool) -> Mat<f64> {
-        let d = &self.d;
-        let n = d.len();
+        let n = self.d.len();
         mat_by_cols(n, n, |j, col| {
             let (qj, qr) = (q.col(j).iter(), q.transpose().col(j).iter());
-            for (((x, qij), qji), di) in col.iter_mut().zip(qj).zip(qr).zip(d) {
-                let w = if transposed { 1.0 / (di * d[j]) } else { di * d[j] };
-                *x = 0.5 * (qij + qji) / w;
+            for (i, ((x, qij), qji)) in col.iter_mut().zip(qj).zip(qr).enumerate() {
+                *x = 0.5 * (qij + qji) / self.weight(i, j, transposed);
             }
         })
+    }
+
+    /// Entry `(i, j)` of the scaling between `X` and the balanced
+    /// equation's solution: `d_i d_j` (`transposed = false`), `1 / (d_i d_j)`.
+    fn weight(&self, i: usize, j: usize, transposed: bool) -> f64 {
+        let (di, dj) = (self.d[i], self.d[j]);
+        if transposed { 1.0 / (di * dj) } else { di * dj }
     }
 
     /// `(Y, C)` column-major for the real form: `C = U' Qb U` and `Y` of

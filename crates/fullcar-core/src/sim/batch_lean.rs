@@ -176,21 +176,22 @@ pub(super) fn lean_lanes(runs: &[BatchRun<'_>], settings: &SimSettings, rows: &[
     let mut by_lane = vec![0.0; LEAN_LANES * nx * CHUNK];
     let mut w_road = [0.0; 8];
     for k0 in (0..=steps).step_by(CHUNK) {
-        let mut n = 0;
+        // (every lane's block has the same samples and steps)
+        let (mut n, mut stepped) = (0, 0);
         for (l, ((run, block), lane)) in runs.iter().zip(blocks.iter_mut()).zip(&lanes).enumerate() {
             n = block.sample(run.road, k0, steps, dt);
+            stepped = RoadBlock::stepped(k0, n, steps);
             // (A failed lane steps zeros: zero matrices, states and road.)
             if lane.failed.is_some() {
                 continue;
             }
-            for i in 0..n.min(steps - k0) {
+            for i in 0..stepped {
                 let v = canonical_road_values(&block.heights[2 * i + 1], &block.rates[2 * i + 1], nw, &mut w_road);
                 for (j, vj) in v.iter().enumerate() {
                     w[i * nw + j][l] = *vj;
                 }
             }
         }
-        let stepped = n.min(steps - k0);
         for i in 0..stepped {
             let (done, next) = xs.split_at_mut((i + 1) * nx);
             let next = &mut next[..nx];

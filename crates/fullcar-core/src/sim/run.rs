@@ -205,6 +205,12 @@ impl RoadBlock {
         road.sample_many(&self.times[..m], &mut self.heights[..m], &mut self.rates[..m]);
         n
     }
+
+    /// The steps a block of `n` samples from `k0` takes in a run of `steps`:
+    /// one from each sample but the run's last.
+    pub fn stepped(k0: usize, n: usize, steps: usize) -> usize {
+        n.min(steps - k0)
+    }
 }
 
 /// The lean loop (see [`ClosedLoop::lean`]): the states alone, from `x0`,
@@ -230,10 +236,7 @@ fn lean_loop(plant: &Plant, lean: &Lean<'_>, road: &dyn RoadSource, dt: f64, ste
     let mut w_road = [0.0; 8];
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
         let n = block.sample(road, k0, steps, dt);
-        // Steps from samples 0..n - 1 of the block (and from its last
-        // sample too unless it ends the run).
-        let stepped = if k0 + n > steps { n - 1 } else { n };
-        for i in 0..stepped {
+        for i in 0..RoadBlock::stepped(k0, n, steps) {
             let (done, next) = rows.split_at_mut((i + 1) * row);
             let w = lean.road_values(&block.heights[2 * i + 1], &block.rates[2 * i + 1], &mut w_road);
             if !lean.step(&done[i * row..i * row + nx], w, &mut next[..row]) {
