@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: Rust (unit, integration, doc tests), then the Python
 # module built and installed into a fresh virtual environment with its test
-# dependencies (python-control + slycot, scipy, mcap, pandas, hypothesis,
+# dependencies (python-control + slycot, scipy, mcap, pandas, hypothesis, jsonschema,
 # dask.distributed, matplotlib for the report), then pytest. Needs only cargo and python3 with venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,7 +17,7 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
 "$venv/bin/pip" install -q --upgrade pip
-"$venv/bin/pip" install -q maturin pytest numpy scipy "control>=0.10" slycot "mcap>=1.1" pandas hypothesis "dask[distributed]" matplotlib
+"$venv/bin/pip" install -q maturin pytest numpy scipy "control>=0.10" slycot "mcap>=1.1" pandas hypothesis "dask[distributed]" matplotlib jsonschema
 CARGO_TARGET_DIR="$root/target" "$venv/bin/pip" install -q --force-reinstall --no-deps ./crates/fullcar-py
 
 echo "== pytest"

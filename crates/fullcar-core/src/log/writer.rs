@@ -1,7 +1,7 @@
 //! Assembling the MCAP file of a finished run.
 
 use super::atomic::write_atomic;
-use super::foxglove_schema::{frame_transforms_schema, scene_update_schema, FRAME_TRANSFORMS, SCENE_UPDATE};
+use super::foxglove_schema::{FRAME_TRANSFORMS, FRAME_TRANSFORMS_SCHEMA, SCENE_UPDATE, SCENE_UPDATE_SCHEMA};
 use super::metadata::metadata_records;
 use super::scene::{frame_transforms, scene_update, WheelState};
 use super::schema::flat_schema;
@@ -80,9 +80,9 @@ pub fn mcap_bytes(scenario: &Scenario, run: &RunOutput) -> Result<Vec<u8>> {
         let sid = w.add_schema(t.schema, "jsonschema", &schema).map_err(mcap_err)?;
         flat_channels.push(Channel { id: w.add_channel(sid, t.topic, "json", &no_meta).map_err(mcap_err)?, sequence: 0 });
     }
-    let tf_sid = w.add_schema(FRAME_TRANSFORMS, "jsonschema", &to_json(&frame_transforms_schema())?).map_err(mcap_err)?;
+    let tf_sid = w.add_schema(FRAME_TRANSFORMS, "jsonschema", FRAME_TRANSFORMS_SCHEMA.as_bytes()).map_err(mcap_err)?;
     let mut tf = Channel { id: w.add_channel(tf_sid, TF_TOPIC, "json", &no_meta).map_err(mcap_err)?, sequence: 0 };
-    let sc_sid = w.add_schema(SCENE_UPDATE, "jsonschema", &to_json(&scene_update_schema())?).map_err(mcap_err)?;
+    let sc_sid = w.add_schema(SCENE_UPDATE, "jsonschema", SCENE_UPDATE_SCHEMA.as_bytes()).map_err(mcap_err)?;
     let mut scene = Channel { id: w.add_channel(sc_sid, SCENE_TOPIC, "json", &no_meta).map_err(mcap_err)?, sequence: 0 };
 
     let series = |name: &str| r.output(name).ok();
