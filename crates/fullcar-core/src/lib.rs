@@ -27,6 +27,7 @@ pub mod sim;
 pub mod metrics;
 pub mod scenario;
 pub mod log;
+pub mod io;
 pub mod sweep;
 pub mod tune;
 

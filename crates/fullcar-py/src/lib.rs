@@ -6,6 +6,7 @@
 
 mod analysis;
 mod convert;
+mod files;
 mod lti;
 mod mcap_io;
 mod scenario;
@@ -47,6 +48,7 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> fullcar_core
 fn _fullcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FullcarError", m.py().get_type::<FullcarError>())?;
     analysis::register(m)?;
+    files::register(m)?;
     lti::register(m)?;
     mcap_io::register(m)?;
     scenario::register(m)?;

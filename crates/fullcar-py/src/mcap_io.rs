@@ -10,7 +10,8 @@ use fullcar_core::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use fullcar_core::io::{check_distinct, check_output};
+use std::path::{Path, PathBuf};
 
 const ROAD: [&str; 4] = ["road_fl", "road_fr", "road_rl", "road_rr"];
 
@@ -71,7 +72,8 @@ fn run_from_series(
     Ok((s, run))
 }
 
-/// Writes named series of a run of `scenario_spec` as an MCAP log (atomic).
+/// Writes named series of a run of `scenario_spec` as an MCAP log, by the
+/// output rules of `fullcar_core::io::output` (atomic for a regular file).
 #[pyfunction]
 #[pyo3(signature = (path, scenario_spec, controller, time, names, series, log_rate_hz=None))]
 #[allow(clippy::too_many_arguments)]
@@ -98,8 +100,11 @@ fn write_mcap(
     let rows: Vec<Vec<f64>> = a.rows().into_iter().map(|r| r.iter().copied().collect()).collect();
     let (spec, ctrl) = (scenario_spec.to_string(), controller.to_string());
     detached(py, move || {
+        // Refused before any work: an output the rules forbid, or the scenario file itself.
+        let out = check_output(&path)?;
+        check_distinct(&[("path", &out)], &[("the scenario file", Path::new(&spec))])?;
         let (s, run) = run_from_series(&spec, &ctrl, time_s, &names, rows, log_rate_hz)?;
-        fullcar_core::log::write_mcap(&path, &s, &run)
+        out.write(&fullcar_core::log::mcap_bytes(&s, &run)?)
     })
 }
 

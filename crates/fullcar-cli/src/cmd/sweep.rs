@@ -22,7 +22,10 @@ and a [grid] and/or [random] section over any scenario field by dotted path (veh
 road.speed_mps, controller.kind, actuator.force_limit_n, sim.dt_s ...). \
 results/summary.csv gets one row per run as it finishes: id, the swept values, status (ok|error), \
 error, then every metric (output.metric). Rerunning the same command after an interruption \
-(Ctrl-C or a kill) skips the runs already recorded and finishes the rest. \
+(Ctrl-C or a kill) skips the runs already recorded and finishes the rest; a summary.csv that is not \
+one sweep's own (a garbage row, invalid UTF-8, a run recorded twice) is refused with its line number. \
+One sweep at a time writes a directory: a second one into it exits 2 (the lock is the hidden \
+file .fullcar.lock in it). \
 Exit codes: 0 all runs ok, 1 a run failed (recorded with its error), 2 bad input, 130 interrupted.")]
 pub struct SweepCmd {
     /// The sweep file (TOML).
@@ -55,7 +58,8 @@ impl SweepCmd {
         }
         let spec = SweepSpec::from_file(&self.sweep)?;
         let runs = spec.expand()?;
-        prepare_output_dir(&self.output)?;
+        // Held to the end: a second sweep into this directory fails at once (exit 2).
+        let _lock = prepare_output_dir(&self.output)?;
         let csv = SummaryCsv::open(&self.output.join("summary.csv"), &spec.param_names())?;
         let todo: Vec<&RunSpec> = runs.iter().filter(|r| !csv.done().contains(&r.id)).collect();
         let skipped = runs.len() - todo.len();

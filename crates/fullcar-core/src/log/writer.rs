@@ -1,6 +1,6 @@
 //! Assembling the MCAP file of a finished run.
 
-use super::atomic::write_atomic;
+use crate::io::write_output;
 use super::foxglove_schema::{frame_transforms_schema, scene_update_schema, FRAME_TRANSFORMS, SCENE_UPDATE};
 use super::metadata::metadata_records;
 use super::scene::{frame_transforms, scene_update, WheelState};
@@ -129,8 +129,9 @@ fn write(w: &mut mcap::Writer<Cursor<Vec<u8>>>, ch: &mut Channel, t_ns: u64, dat
     w.write_to_known_channel(&header, data).map_err(mcap_err)
 }
 
-/// Writes the MCAP of `run` to `path` atomically.
+/// Writes the MCAP of `run` to `path` by the output rules of
+/// [`crate::io::output`] (atomically for a regular or new file).
 pub fn write_mcap(path: &Path, scenario: &Scenario, run: &RunOutput) -> Result<()> {
     let bytes = mcap_bytes(scenario, run)?;
-    write_atomic(path, &bytes)
+    write_output(path, &bytes)
 }

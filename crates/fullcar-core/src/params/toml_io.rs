@@ -1,6 +1,7 @@
 //! Reading TOML documents into typed specs, with errors that name the source.
 
 use crate::error::{Error, Result};
+use crate::io::{read_input_text, MAX_TOML_BYTES};
 use serde::de::DeserializeOwned;
 use std::path::Path;
 
@@ -12,11 +13,9 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, source_name: &str) -> Result<
     })
 }
 
-/// Reads and parses a TOML file.
+/// Reads and parses a TOML file: a regular file of at most
+/// [`MAX_TOML_BYTES`] (see [`crate::io::input`]).
 pub fn read_toml_file<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let text = read_input_text(path, MAX_TOML_BYTES)?;
     parse_toml(&text, &path.display().to_string())
 }

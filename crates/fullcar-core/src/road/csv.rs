@@ -77,10 +77,10 @@ impl MeasuredProfile {
         Ok(p)
     }
 
-    /// Reads and parses a road CSV file.
+    /// Reads and parses a road CSV file (a regular file of at most
+    /// [`crate::io::MAX_ROAD_CSV_BYTES`]).
     pub fn read_csv(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = crate::io::read_input_text(path, crate::io::MAX_ROAD_CSV_BYTES)?;
         Self::parse_csv(&text, &path.display().to_string())
     }
 

@@ -11,12 +11,19 @@
 //! lacks is an empty cell. Fields with a comma or quote are quoted; newlines in error
 //! messages become spaces, so every row is one line.
 //!
-//! On open, an existing file is cut after its last newline (a row cut by a
-//! kill is dropped and its run done again), its header must match the
-//! sweep, and the ids of its rows are the runs already done.
+//! On open, an existing file must be a regular file this user may write in
+//! place, of at most [`MAX_SUMMARY_CSV_BYTES`]; its header must match the
+//! sweep and every complete row must be one this module writes (UTF-8, as
+//! many fields as the header, status `ok` or `error`, numbers or empty
+//! cells in the metric columns, each id once, no second header): anything
+//! else is refused with its line number rather than resumed from. Then
+//! the file is cut after its last newline (a row cut by a kill is dropped
+//! and its run done again), and the ids of its rows are the runs already
+//! done.
 
 use crate::error::{Error, Result};
 use crate::control::mpc::MPC_STEP_COUNTS;
+use crate::io::{read_input, writable_by_bits, MAX_SUMMARY_CSV_BYTES};
 use crate::metrics::metric_columns;
 use std::collections::BTreeSet;
 use std::fs::{File, OpenOptions};
@@ -93,6 +100,49 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |e| Error::Io { path: path.display().to_string(), message: e.to_string() }
 }
 
+fn bad_line(path: &Path, line: usize, message: String) -> Error {
+    Error::DataLine {
+        source_name: path.display().to_string(),
+        line,
+        message: format!("{message}; this file was not written by one sweep alone: move it away (or fix the line) to resume"),
+    }
+}
+
+/// Checks the rows after the header (`cols`, the first `fixed` of them the
+/// id ... error columns) and returns each row's id and whether its run
+/// succeeded. Line numbers count the header as line 1.
+fn check_rows<'a>(path: &Path, header: &str, cols: &[String], fixed: usize, lines: impl Iterator<Item = &'a str>) -> Result<Vec<(String, bool)>> {
+    let status_col = fixed - 2;
+    let mut first_line: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
+    let mut rows = Vec::new();
+    for (k, l) in lines.enumerate() {
+        let no = k + 2;
+        if l == header {
+            return Err(bad_line(path, no, "repeats the header (two sweeps wrote into one directory at once?)".into()));
+        }
+        let f = parse_csv_line(l);
+        if f.len() != cols.len() {
+            return Err(bad_line(path, no, format!("has {} fields, the header {}", f.len(), cols.len())));
+        }
+        let ok = match f[status_col].as_str() {
+            "ok" => true,
+            "error" => false,
+            other => return Err(bad_line(path, no, format!("status must be ok or error, got '{other}'"))),
+        };
+        if f[0].is_empty() {
+            return Err(bad_line(path, no, "has an empty id".into()));
+        }
+        if let Some((c, v)) = cols[fixed..].iter().zip(&f[fixed..]).find(|(_, v)| !v.is_empty() && v.parse::<f64>().is_err()) {
+            return Err(bad_line(path, no, format!("column {c} must be a number or empty, got '{v}'")));
+        }
+        if let Some(first) = first_line.insert(f[0].clone(), no) {
+            return Err(bad_line(path, no, format!("records run {} again (first on line {first})", f[0])));
+        }
+        rows.push((f[0].clone(), ok));
+    }
+    Ok(rows)
+}
+
 impl SummaryCsv {
     /// The fixed leading columns for `params`.
     pub fn fixed_columns(params: &[String]) -> Vec<String> {
@@ -110,13 +160,16 @@ impl SummaryCsv {
         let mut metrics = None;
         let mut done = BTreeSet::new();
         let mut failed = 0;
-        if path.exists() {
-            let bytes = std::fs::read(path).map_err(io(path))?;
-            let keep = bytes.iter().rposition(|&b| b == b'\n').map(|i| i + 1).unwrap_or(0);
-            if keep < bytes.len() {
-                OpenOptions::new().write(true).open(path).and_then(|f| f.set_len(keep as u64).and_then(|_| f.sync_all())).map_err(io(path))?;
+        if let Ok(meta) = std::fs::metadata(path) {
+            if meta.is_file() && !writable_by_bits(&meta) {
+                return Err(Error::Io { path: path.display().to_string(), message: "this user may not write it in place; it is not appended to".into() });
             }
-            let text = String::from_utf8_lossy(&bytes[..keep]);
+            let bytes = read_input(path, MAX_SUMMARY_CSV_BYTES)?;
+            let keep = bytes.iter().rposition(|&b| b == b'\n').map(|i| i + 1).unwrap_or(0);
+            let text = std::str::from_utf8(&bytes[..keep]).map_err(|e| {
+                let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+                bad_line(path, line, "is not valid UTF-8 text".into())
+            })?;
             let mut lines = text.lines();
             if let Some(header) = lines.next() {
                 let cols = parse_csv_line(header);
@@ -130,15 +183,13 @@ impl SummaryCsv {
                         ),
                     });
                 }
+                let recorded = check_rows(path, header, &cols, fixed.len(), lines)?;
+                failed = recorded.iter().filter(|(_, ok)| !ok).count();
+                done = recorded.into_iter().map(|(id, _)| id).collect();
                 metrics = Some(cols[fixed.len()..].to_vec());
-                let status_col = fixed.len() - 2;
-                for l in lines.filter(|l| !l.is_empty()) {
-                    let f = parse_csv_line(l);
-                    if f.get(status_col).map(String::as_str) == Some("error") {
-                        failed += 1;
-                    }
-                    done.insert(f[0].clone());
-                }
+            }
+            if keep < bytes.len() {
+                OpenOptions::new().write(true).open(path).and_then(|f| f.set_len(keep as u64).and_then(|_| f.sync_all())).map_err(io(path))?;
             }
         }
         let file = OpenOptions::new().create(true).append(true).open(path).map_err(io(path))?;
@@ -248,5 +299,78 @@ impl SummaryCsv {
             self.write_header(Vec::new())?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "id,road.speed_mps,status,error,heave.rms\n";
+
+    fn open_with(name: &str, text: &[u8]) -> Result<SummaryCsv> {
+        let dir = std::env::temp_dir().join(format!("fullcar-csv-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("summary.csv");
+        std::fs::write(&p, text).unwrap();
+        let r = SummaryCsv::open(&p, &["road.speed_mps".to_string()]);
+        // A refused file is left as it was.
+        if r.is_err() {
+            assert_eq!(std::fs::read(&p).unwrap(), text);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+        r
+    }
+
+    fn refused(name: &str, rows: &str) -> String {
+        open_with(name, format!("{HEADER}{rows}").as_bytes()).err().map(|e| e.to_string()).unwrap_or_default()
+    }
+
+    #[test]
+    fn rows_this_module_writes_are_resumed() {
+        let csv = open_with("good", format!("{HEADER}0000-a,5,ok,,0.5\n0001-b,10,error,\"bad, very\",\n0002-c,15,ok,,NaN\n0003-d,1").as_bytes()).unwrap();
+        assert_eq!(csv.done().len(), 3);
+        assert_eq!(csv.failed(), 1);
+    }
+
+    #[test]
+    fn garbage_rows_are_refused_with_their_line() {
+        let cases = [
+            ("fields", "0000-a,5,ok,,0.5\ngarbage\n", "line 3: has 1 fields, the header 5"),
+            ("status", "0000-a,5,maybe,,0.5\n", "line 2: status must be ok or error, got 'maybe'"),
+            ("number", "0000-a,5,ok,,0.5x\n", "line 2: column heave.rms must be a number or empty, got '0.5x'"),
+            ("id", ",5,ok,,0.5\n", "line 2: has an empty id"),
+            ("twice", "0000-a,5,ok,,0.5\n0001-b,5,ok,,0.5\n0000-a,5,ok,,0.5\n", "line 4: records run 0000-a again (first on line 2)"),
+            ("header", "0000-a,5,ok,,0.5\nid,road.speed_mps,status,error,heave.rms\n", "line 3: repeats the header"),
+            ("empty", "0000-a,5,ok,,0.5\n\n", "line 3: has 1 fields"),
+        ];
+        for (name, rows, want) in cases {
+            let e = refused(name, rows);
+            assert!(e.contains(&format!("summary.csv {want}")), "{name}: {e}");
+            assert!(e.contains("move it away"), "{name}: {e}");
+        }
+    }
+
+    #[test]
+    fn invalid_utf8_is_refused_with_its_line() {
+        let e = open_with("utf8", b"id,road.speed_mps,status,error,heave.rms\n0000-a,5,ok,,0.5\n0001-b,\xff,ok,,0.5\n").err().unwrap().to_string();
+        assert!(e.contains("summary.csv line 3: is not valid UTF-8 text"), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_summary_csv_that_is_a_fifo_is_refused_without_blocking() {
+        let dir = std::env::temp_dir().join(format!("fullcar-csv-{}-fifo", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("summary.csv");
+        assert!(std::process::Command::new("mkfifo").arg(&p).status().unwrap().success());
+        let (tx, rx) = std::sync::mpsc::channel();
+        let q = p.clone();
+        std::thread::spawn(move || tx.send(SummaryCsv::open(&q, &[]).err().map(|e| e.to_string())));
+        let e = rx.recv_timeout(std::time::Duration::from_secs(10)).expect("blocked on a FIFO").unwrap_or_default();
+        assert!(e.contains("summary.csv: is a FIFO, not a regular file"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1,20 +1,30 @@
-//! The output directory of a sweep: created, checked writable before any
-//! simulation, and cleared of temporary files a killed process left.
+//! The output directory of a sweep: created, locked against a second
+//! writer, checked writable before any simulation, and cleared of the
+//! temporary files that dead processes left.
 
 use crate::error::{Error, Result};
-use crate::log::{is_temp_file, probe_dir};
+use crate::io::{kind_name, probe_dir, remove_stale_temp_files_once, DirLock};
 use std::path::Path;
 
-/// Creates `dir`, proves it writable (writes and removes a probe file) and
-/// removes stale temporary files of [`crate::log::write_atomic`].
-pub fn prepare_output_dir(dir: &Path) -> Result<()> {
-    let err = |what: &str, e: std::io::Error| Error::Io { path: dir.display().to_string(), message: format!("output directory is not writable ({what}: {e})") };
-    std::fs::create_dir_all(dir).map_err(|e| err("cannot create it", e))?;
-    probe_dir(dir).map_err(|e| err("cannot create and remove a file in it", e))?;
-    for entry in std::fs::read_dir(dir).map_err(|e| err("cannot list it", e))?.flatten() {
-        if entry.file_name().to_str().is_some_and(is_temp_file) {
-            let _ = std::fs::remove_file(entry.path());
+/// Creates `dir` (a directory, or a symlink to one; `-` and other kinds of
+/// file are refused), takes its exclusive lock ([`DirLock`]: a second
+/// sweep into it fails at once instead of recording every run twice),
+/// proves it writable (writes and removes a probe file) and removes the
+/// temporary files of processes that no longer run. Keep the returned lock
+/// for as long as the sweep writes.
+pub fn prepare_output_dir(dir: &Path) -> Result<DirLock> {
+    let err = |what: &str, e: &dyn std::fmt::Display| Error::Io { path: dir.display().to_string(), message: format!("output directory is not writable ({what}: {e})") };
+    if dir.as_os_str() == "-" {
+        return Err(Error::Io { path: "-".into(), message: "a sweep writes a directory, not standard output".into() });
+    }
+    if let Ok(m) = std::fs::metadata(dir) {
+        if !m.is_dir() {
+            return Err(Error::Io { path: dir.display().to_string(), message: format!("output directory is {}, not a directory", kind_name(&m)) });
         }
     }
-    Ok(())
+    std::fs::create_dir_all(dir).map_err(|e| err("cannot create it", &e))?;
+    let lock = DirLock::acquire(dir)?;
+    probe_dir(dir).map_err(|e| err("cannot create and remove a file in it", &e))?;
+    remove_stale_temp_files_once(dir);
+    Ok(lock)
 }

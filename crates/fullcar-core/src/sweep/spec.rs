@@ -148,9 +148,10 @@ impl SweepSpec {
         Ok(s)
     }
 
-    /// Reads a sweep file.
+    /// Reads a sweep file (a regular file of at most
+    /// [`crate::io::MAX_TOML_BYTES`]).
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = crate::io::read_input_text(path, crate::io::MAX_TOML_BYTES)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
         Self::from_toml_str(&text, &path.display().to_string(), &dir)
     }

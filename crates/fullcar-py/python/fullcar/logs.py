@@ -6,24 +6,36 @@ Needs the ``mcap`` package (``pip install mcap``), an optional dependency.
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 from typing import Iterable, Iterator
 
 import numpy as np
 
+from . import _fullcar
 from ._fullcar import FullcarError
 
 
 @contextlib.contextmanager
 def _reader(path) -> Iterator:
-    """An mcap reader of ``path``; file, JSON and mcap errors become ``FullcarError``."""
+    """An mcap reader of ``path``; file, JSON and mcap errors become ``FullcarError``.
+
+    The file is read by the engine's input rules: a regular file of at most
+    4 GiB; a FIFO or a device is refused without blocking.
+    """
     try:
         from mcap.reader import make_reader
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise ImportError("reading MCAP logs needs the 'mcap' package: pip install mcap") from e
     try:
-        with open(os.fspath(path), "rb") as f:
+        data = _fullcar.read_mcap_bytes(os.fspath(path))
+    except TypeError as e:
+        raise TypeError(f"reading MCAP: path must be a str or os.PathLike, got {type(path).__name__}") from e
+    except FullcarError as e:
+        raise FullcarError(f"reading MCAP: {e}") from e
+    try:
+        with io.BytesIO(data) as f:
             yield make_reader(f)
     except (OSError, json.JSONDecodeError) as e:
         raise FullcarError(f"reading MCAP '{path}': {e}") from e

@@ -71,7 +71,11 @@ class SimResult:
         :func:`fullcar.read_mcap` returns exactly :attr:`signals`); a rate
         logs every ``round(1 / (rate dt))``-th sample. Signals that are not
         model outputs, commands or road heights go to ``/controller``. The
-        file is written atomically (temporary file, then rename).
+        path follows the rules of ``fullcar run -o``: a new or regular file
+        is written atomically (temporary file, then rename), a symlink is
+        followed, ``-`` (file descriptor 1), a FIFO or a character device is
+        written as a stream; a directory, a file this user may not write in
+        place, or the scenario file itself raises ``FullcarError``.
 
         >>> import fullcar, os, tempfile
         >>> r = fullcar.simulate("single-bump-up")

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -34,19 +34,15 @@ class Context:
         return (w / 2, h / 2) if self.fast else (w, h)
 
     def save(self, fig, name: str, caption: str) -> str:
-        """Saves ``fig`` as ``figures/<name>.png`` (atomically) and returns the markdown that shows it."""
+        """Saves ``fig`` as ``figures/<name>.png`` (by the engine's output rules) and returns the markdown that shows it."""
         import matplotlib.pyplot as plt
         self.figdir.mkdir(parents=True, exist_ok=True)
         path = self.figdir / f"{name}.png"
-        fd, tmp = tempfile.mkstemp(dir=self.figdir, prefix=f".{name}.", suffix=".png")
-        os.close(fd)
         try:
-            fig.savefig(tmp, dpi=self.dpi if not self.fast else 50, format="png", bbox_inches="tight")
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
+            buf = io.BytesIO()
+            fig.savefig(buf, dpi=self.dpi if not self.fast else 50, format="png", bbox_inches="tight")
+            write_bytes(path, buf.getvalue())
         finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
             plt.close(fig)
         self.figures.append(path)
         return f"![{caption}](figures/{name}.png)\n\n*{caption}*\n"
@@ -56,18 +52,22 @@ class Context:
         self.gaps.append(text)
 
 
+def write_bytes(path: Path, data: bytes) -> None:
+    """Writes ``data`` to ``path`` by the engine's output rules (as ``fullcar run -o``).
+
+    A new or regular file is replaced atomically (temporary file, then a
+    rename); a symlink is followed; a FIFO or a character device is written
+    as a stream; a directory, or a file this user may not write in place, is
+    refused with ``FullcarError``.
+    """
+    from .. import _fullcar
+    _fullcar.write_output_bytes(os.fspath(path), data)
+
+
 def write_atomic(path: Path, text: str) -> None:
-    """Writes ``text`` to ``path`` through a temporary file and a rename."""
+    """Writes ``text`` (UTF-8) to ``path`` by :func:`write_bytes`, creating its directory."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    write_bytes(path, text.encode("utf-8"))
 
 
 def num(x, sig: int = 3) -> str:
