@@ -13,16 +13,17 @@ use pyo3::types::PyTuple;
 type A2<'py> = PyReadonlyArray2<'py, f64>;
 type Out2<'py> = Bound<'py, PyArray2<f64>>;
 
-fn ss(a: &A2, b: &A2, c: &A2, d: &A2) -> fullcar_core::Result<StateSpace> {
-    StateSpace::new(mat(a), mat(b), mat(c), mat(d))
+/// The system `(A, B, C, D)`, discrete-time with sample time `dt` (s) when given.
+fn ss(a: &A2, b: &A2, c: &A2, d: &A2, dt: Option<f64>) -> fullcar_core::Result<StateSpace> {
+    StateSpace::new(mat(a), mat(b), mat(c), mat(d))?.with_sample_time(dt)
 }
 
 /// A system whose names are never shown (empty names: no allocation; for
 /// functions whose results and errors do not use them).
-fn ss_unnamed(a: &A2, b: &A2, c: &A2, d: &A2) -> fullcar_core::Result<StateSpace> {
+fn ss_unnamed(a: &A2, b: &A2, c: &A2, d: &A2, dt: Option<f64>) -> fullcar_core::Result<StateSpace> {
     let (a, b, c, d) = (mat(a), mat(b), mat(c), mat(d));
     let (nx, nu, ny) = (a.nrows(), b.ncols(), c.nrows());
-    StateSpace::with_names(a, b, c, d, vec![String::new(); nx], vec![String::new(); nu], vec![String::new(); ny])
+    StateSpace::with_names(a, b, c, d, vec![String::new(); nx], vec![String::new(); nu], vec![String::new(); ny])?.with_sample_time(dt)
 }
 
 /// `(A, B, C, D)` of a system as a Python tuple.
@@ -92,32 +93,34 @@ fn obsv<'py>(py: Python<'py>, a: A2<'py>, c: A2<'py>) -> PyResult<Out2<'py>> {
     Ok(to_py(py, &m))
 }
 
-/// Gramian: kind "c" or "o".
+/// Gramian: kind "c" or "o" (discrete-time with sample time `dt`).
 #[pyfunction]
-fn gram<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, kind: &str) -> PyResult<Out2<'py>> {
+#[pyo3(signature = (a, b, c, d, kind, dt=None))]
+fn gram<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, kind: &str, dt: Option<f64>) -> PyResult<Out2<'py>> {
     let k = match kind {
         "c" => GramKind::Controllability,
         "o" => GramKind::Observability,
         other => return Err(crate::FullcarError::new_err(format!("gram type must be 'c' or 'o', got '{other}'"))),
     };
-    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let sys = guarded(|| ss(&a, &b, &c, &d, dt))?;
     let g = detached(py, || lti::gram(&sys, k))?;
     Ok(to_py(py, &g))
 }
 
-/// Hankel singular values, descending.
+/// Hankel singular values, descending (discrete-time with sample time `dt`).
 #[pyfunction]
-fn hsvd<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let sys = guarded(|| ss_unnamed(&a, &b, &c, &d))?;
+#[pyo3(signature = (a, b, c, d, dt=None))]
+fn hsvd<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, dt: Option<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let sys = guarded(|| ss_unnamed(&a, &b, &c, &d, dt))?;
     let h = detached(py, || lti::hsvd(&sys))?;
     Ok(vec_to_py(py, h))
 }
 
 /// Balanced reduction: ((A, B, C, D), hsv, error_bound, T_left, T_right,
 /// n_unstable); hsv, T_left and T_right are None unless `info` (numpy
-/// arrays a plain reduction would discard).
+/// arrays a plain reduction would discard). Discrete-time with sample time `dt`.
 #[pyfunction]
-#[pyo3(signature = (a, b, c, d, order, method, info=true))]
+#[pyo3(signature = (a, b, c, d, order, method, info=true, dt=None))]
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn balred<'py>(
     py: Python<'py>,
@@ -128,13 +131,14 @@ fn balred<'py>(
     order: usize,
     method: &str,
     info: bool,
+    dt: Option<f64>,
 ) -> PyResult<(Bound<'py, PyTuple>, Option<Bound<'py, PyArray1<f64>>>, f64, Option<Out2<'py>>, Option<Out2<'py>>, usize)> {
     let m = match method {
         "truncate" => BalredMethod::Truncate,
         "matchdc" => BalredMethod::MatchDc,
         other => return Err(crate::FullcarError::new_err(format!("method must be 'truncate' or 'matchdc', got '{other}'"))),
     };
-    let sys = guarded(|| ss_unnamed(&a, &b, &c, &d))?;
+    let sys = guarded(|| ss_unnamed(&a, &b, &c, &d, dt))?;
     let r = detached(py, || lti::balred(&sys, ReductionOrder::Order(order), m))?;
     let (hsv, tl, tr) = if info {
         (Some(vec_to_py(py, r.hsv)), Some(to_py(py, &r.t_left)), Some(to_py(py, &r.t_right)))
@@ -146,7 +150,7 @@ fn balred<'py>(
 
 /// Minimal realisation: ((A, B, C, D), tol_used, removed_uncontrollable, removed_unobservable).
 #[pyfunction]
-#[pyo3(signature = (a, b, c, d, tol=None))]
+#[pyo3(signature = (a, b, c, d, tol=None, dt=None))]
 #[allow(clippy::type_complexity)]
 fn minreal<'py>(
     py: Python<'py>,
@@ -155,8 +159,9 @@ fn minreal<'py>(
     c: A2<'py>,
     d: A2<'py>,
     tol: Option<f64>,
+    dt: Option<f64>,
 ) -> PyResult<(Bound<'py, PyTuple>, f64, Bound<'py, PyArray1<Complex64>>, Bound<'py, PyArray1<Complex64>>)> {
-    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let sys = guarded(|| ss(&a, &b, &c, &d, dt))?;
     let r = detached(py, || lti::minreal(&sys, tol))?;
     Ok((ss_tuple(py, &r.sys)?, r.tol_used, complex_to_py(py, &r.removed_uncontrollable), complex_to_py(py, &r.removed_unobservable)))
 }
@@ -170,8 +175,10 @@ fn c2d_ab<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, dt: f64) -> PyResult<(Ou
     Ok((to_py(py, &ad), to_py(py, &bd)))
 }
 
-/// Frequency response, complex array of shape (ny, nu, len(omega)).
+/// Frequency response, complex array of shape (ny, nu, len(omega))
+/// (discrete-time with sample time `dt`: at `z = exp(j w dt)`).
 #[pyfunction]
+#[pyo3(signature = (a, b, c, d, omega, dt=None))]
 fn freqresp<'py>(
     py: Python<'py>,
     a: A2<'py>,
@@ -179,17 +186,19 @@ fn freqresp<'py>(
     c: A2<'py>,
     d: A2<'py>,
     omega: PyReadonlyArray1<'py, f64>,
+    dt: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray3<Complex64>>> {
-    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let sys = guarded(|| ss(&a, &b, &c, &d, dt))?;
     let w = vec1(&omega);
     let g = detached(py, || lti::freqresp(&sys, &w))?;
     let (ny, nu) = (sys.ny(), sys.nu());
     Ok(Array3::from_shape_fn((ny, nu, w.len()), |(i, j, k)| g[k][(i, j)]).into_pyarray(py))
 }
 
-/// Forced response: (states, outputs), each (n, len(T)).
+/// Forced response: (states, outputs), each (n, len(T)) (discrete-time
+/// with sample time `dt`: the difference equation, `hold` unused).
 #[pyfunction]
-#[pyo3(signature = (a, b, c, d, t, u, x0=None, hold="foh"))]
+#[pyo3(signature = (a, b, c, d, t, u, x0=None, hold="foh", dt=None))]
 #[allow(clippy::too_many_arguments)]
 fn forced_response<'py>(
     py: Python<'py>,
@@ -201,13 +210,14 @@ fn forced_response<'py>(
     u: A2<'py>,
     x0: Option<PyReadonlyArray1<'py, f64>>,
     hold: &str,
+    dt: Option<f64>,
 ) -> PyResult<(Out2<'py>, Out2<'py>)> {
     let h = match hold {
         "foh" => Hold::Foh,
         "zoh" => Hold::Zoh,
         other => return Err(crate::FullcarError::new_err(format!("hold must be 'foh' or 'zoh', got '{other}'"))),
     };
-    let sys = guarded(|| ss(&a, &b, &c, &d))?;
+    let sys = guarded(|| ss(&a, &b, &c, &d, dt))?;
     let (t, u, x0) = (vec1(&t), mat(&u), x0.as_ref().map(vec1));
     let r = detached(py, || lti::forced_response_rows(&sys, &t, u.as_ref(), x0.as_deref(), h))?;
     // Row-major buffers become the numpy arrays without a copy.

@@ -144,3 +144,91 @@ if given is not None:
                 f()
             except (ValueError, TypeError):
                 pass
+
+
+# --- issue #22: arguments that were accepted and should be refused ------------------------
+
+_SYS = ([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+
+
+@pytest.mark.parametrize("dt,exc", [
+    (np.nan, ValueError), (np.inf, ValueError), (-1, ValueError), (-0.1, ValueError),
+    ("1", TypeError), (1j, TypeError), ([0.1], TypeError), (True, TypeError), (np.bool_(True), TypeError),
+    (10**400, ValueError),
+])
+def test_state_space_refuses_a_bad_sample_time(dt, exc):
+    with pytest.raises(exc, match="dt"):
+        fullcar.StateSpace(*_SYS, dt=dt)
+
+
+def test_state_space_sample_time_zero_is_continuous():
+    # python-control's convention: dt = 0 is continuous time
+    assert fullcar.StateSpace(*_SYS, dt=0).dt is None
+    assert fullcar.StateSpace(*_SYS, dt=np.float64(0.25)).dt == 0.25
+
+
+@pytest.mark.parametrize("value,exc", [("1", TypeError), (True, TypeError), (None, TypeError), (10**400, ValueError),
+                                       (np.nan, ValueError)])
+def test_comfort_label_refuses_non_numbers(value, exc):
+    with pytest.raises(exc, match="a_w_mps2"):
+        fullcar.comfort_label(value)
+
+
+@pytest.mark.parametrize("chunk_size,exc", [(np.nan, TypeError), ("1", TypeError), (None, TypeError), (0, ValueError),
+                                            (True, TypeError), (2.0, TypeError)])
+def test_sweep_refuses_a_bad_chunk_size_with_or_without_executor(chunk_size, exc):
+    from concurrent.futures import ThreadPoolExecutor
+    with pytest.raises(exc, match="chunk_size"):
+        fullcar.sweep([], chunk_size=chunk_size)
+    with ThreadPoolExecutor(1) as ex, pytest.raises(exc, match="chunk_size"):
+        fullcar.sweep([], executor=ex, chunk_size=chunk_size)
+
+
+@pytest.mark.parametrize("one", ["single-bump-up", b"single-bump-up", {"road": {"kind": "flat"}}])
+def test_sweep_refuses_a_single_scenario_instead_of_a_list(one):
+    # a string is iterable: its characters were run as scenario names
+    with pytest.raises(TypeError, match="iterable of scenarios"):
+        fullcar.sweep(one)
+
+
+@pytest.mark.parametrize("arr", [np.array(["2024-01-01", "2024-01-02"], dtype="datetime64[D]"),
+                                 np.array([1, 2], dtype="timedelta64[s]")])
+def test_dates_and_durations_are_not_numbers(arr):
+    with pytest.raises(TypeError, match="numeric"):
+        fullcar.freqresp(fullcar.StateSpace(*_SYS), arr)
+    with pytest.raises(TypeError, match="numeric"):
+        fullcar.lyap(arr.reshape(1, 2)[:, :1], [[1.0]])
+    with pytest.raises(TypeError, match="numeric"):
+        fullcar.iso2631.weighted_rms(arr, 100.0)
+
+
+def test_weighted_rms_refuses_an_empty_signal_and_a_sampling_rate_below_the_band():
+    with pytest.raises(ValueError, match="at least 1 sample"):
+        fullcar.iso2631.weighted_rms([], 100.0)
+    for fs in (5e-324, 0.5):
+        with pytest.raises(ValueError, match="fs must be >= 0.8 Hz"):
+            fullcar.iso2631.weighted_rms(np.ones(64), fs)
+    assert fullcar.iso2631.weighted_rms(np.ones(64), fullcar.iso2631.MIN_FS_HZ) >= 0.0
+
+
+def test_iso8608_refuses_a_speed_below_the_documented_minimum():
+    for v in (5e-324, 0.05):
+        with pytest.raises(ValueError, match="speed_mps must be >= 0.1"):
+            fullcar.road.iso8608("C", 10.0, v)
+    x, l, r = fullcar.road.iso8608("C", 10.0, fullcar.road.MIN_SPEED_MPS)
+    assert np.isfinite(l).all() and np.isfinite(r).all()
+
+
+def test_minreal_with_a_huge_tolerance_returns_a_zero_state_system():
+    # was: "D must have 0 rows, got shape (49, 8)"
+    sys = fullcar.model()
+    m = fullcar.minreal(sys, tol=1e300)
+    assert m.nstates == 0
+    assert m.B.shape == (0, sys.ninputs) and m.C.shape == (sys.noutputs, 0)
+    np.testing.assert_array_equal(m.D, sys.D)
+    assert m.input_names == sys.input_names and m.output_names == sys.output_names
+
+
+def test_a_zero_state_system_keeps_its_inputs_and_outputs():
+    s = fullcar.StateSpace(np.zeros((0, 0)), np.zeros((0, 3)), np.zeros((2, 0)), np.ones((2, 3)))
+    assert (s.nstates, s.ninputs, s.noutputs) == (0, 3, 2)

@@ -1,7 +1,7 @@
 //! Balanced truncation / singular-perturbation reduction (square-root
 //! method), with the unstable part split off and kept exactly.
 
-use super::dense::{blockdiag, continuous, hcat, mat_by_cols, singular_values, validate, vcat};
+use super::dense::{blockdiag, hcat, mat_by_cols, singular_values, validate, vcat};
 use super::gram::{stable_schur, BalancingFactors};
 use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
@@ -54,7 +54,8 @@ pub struct BalredResult {
     /// (for [`BalredMethod::MatchDc`] with the discarded states at their
     /// quasi-steady state for `u = 0`). `T_left T_right = I`.
     pub t_right: Mat<f64>,
-    /// Number of poles with `Re >= -STABILITY_MARGIN (1 + |p|)`, kept exactly.
+    /// Number of poles with `Re >= -STABILITY_MARGIN (1 + |p|)` (discrete
+    /// time: `|p| >= 1 - STABILITY_MARGIN (1 + |p|)`), kept exactly.
     pub n_unstable: usize,
 }
 
@@ -67,8 +68,15 @@ pub const STABILITY_MARGIN: f64 = 1e-9;
 /// their states are never kept (the balancing transform would divide by them).
 pub const HSV_RANK_TOL: f64 = 1e-12;
 
-fn is_stable(p: Complex64) -> bool {
-    p.re < -STABILITY_MARGIN * (1.0 + p.norm())
+/// Whether pole `p` is stable with the margin: `Re p < -STABILITY_MARGIN
+/// (1 + |p|)` in continuous time, `|p| < 1 - STABILITY_MARGIN (1 + |p|)`
+/// in discrete time (`discrete`).
+fn is_stable(p: Complex64, discrete: bool) -> bool {
+    if discrete {
+        p.norm() < 1.0 - STABILITY_MARGIN * (1.0 + p.norm())
+    } else {
+        p.re < -STABILITY_MARGIN * (1.0 + p.norm())
+    }
 }
 
 /// `x = T z` with `z = [z_s; z_u]` and `T^-1 A T = diag(A_s, A_u)`.
@@ -135,24 +143,27 @@ fn real_invariant_basis(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) 
     Ok(svd.U().submatrix(0, 0, n, k).to_owned())
 }
 
-/// The split of `sys` and, when the system is stable (no split needed), the
-/// balanced Schur form of `A`, whose diagonal decided that and which the
-/// gramians reuse.
+/// The split of `sys` and, when the system is stable (no split needed) and
+/// continuous-time, the balanced Schur form of `A`, whose diagonal decided
+/// that and which the gramians reuse.
 fn split(sys: &StateSpace) -> Result<(Split, Option<BalancedSchur>)> {
     let n = sys.nx();
+    let discrete = sys.dt_s.is_some();
+    let stable = move |p: Complex64| is_stable(p, discrete);
     let schur = BalancedSchur::new(sys.a.as_ref())?;
     let poles = schur.eigenvalues();
-    if poles.iter().copied().all(is_stable) {
+    if poles.iter().copied().all(stable) {
         let u = Part { a: Mat::zeros(0, 0), b: Mat::zeros(0, sys.nu()), c: Mat::zeros(sys.ny(), 0) };
-        return Ok((Split { s: None, u, t: Mat::zeros(0, 0), t_inv: Mat::zeros(0, 0), identity: true }, Some(schur)));
+        let schur = if discrete { None } else { Some(schur) };
+        return Ok((Split { s: None, u, t: Mat::zeros(0, 0), t_inv: Mat::zeros(0, 0), identity: true }, schur));
     }
-    let n_stable = poles.into_iter().filter(|&p| is_stable(p)).count();
+    let n_stable = poles.into_iter().filter(|&p| stable(p)).count();
     let (ns, t, t_inv) = if n_stable == n || n_stable == 0 {
         (n_stable, Mat::<f64>::identity(n, n), Mat::<f64>::identity(n, n))
     } else {
-        let vs = real_invariant_basis(sys.a.as_ref(), is_stable)?;
+        let vs = real_invariant_basis(sys.a.as_ref(), stable)?;
         let ns = vs.ncols();
-        let vu = real_invariant_basis(sys.a.as_ref(), |p| !is_stable(p))?;
+        let vu = real_invariant_basis(sys.a.as_ref(), |p| !stable(p))?;
         if vu.ncols() != n - ns {
             return Err(Error::Numerical("stable and unstable subspaces do not add up to the state space".into()));
         }
@@ -186,24 +197,33 @@ struct Balancing {
 
 /// `schur`: the balanced Schur form of `s.a` if already computed; without
 /// `vectors` only the HSVs are computed (`lc`, `lo`, `u`, `v` empty).
-fn balancing(s: Abc<'_>, schur: Option<BalancedSchur>, vectors: bool) -> Result<Balancing> {
+/// `discrete`: the gramians are those of the Stein equations (`schur` is
+/// not used).
+fn balancing(s: Abc<'_>, schur: Option<BalancedSchur>, vectors: bool, discrete: bool) -> Result<Balancing> {
     let n = s.a.nrows();
     if n == 0 {
         let z = Mat::zeros(0, 0);
         return Ok(Balancing { lc: z.clone(), lo: z.clone(), u: z.clone(), v: z, hsv: Vec::new() });
     }
-    let schur = match schur {
-        Some(f) => f,
-        None => stable_schur(s.a)?,
+    let (f, schur) = if discrete {
+        (BalancingFactors::discrete(s.a, s.b, s.c)?, None)
+    } else {
+        let schur = match schur {
+            Some(f) => f,
+            None => stable_schur(s.a)?,
+        };
+        (BalancingFactors::new(&schur, s.a, s.b, s.c)?, Some(schur))
     };
-    let f = BalancingFactors::new(&schur, s.a, s.b, s.c)?;
     let m = f.fo.transpose() * &f.fc; // = Lo' Lc
     let (hsv, uv) = svd(m.as_ref(), vectors)?;
     let Some((u, v)) = uv else {
         let z = Mat::zeros(0, 0);
         return Ok(Balancing { lc: z.clone(), lo: z.clone(), u: z.clone(), v: z, hsv });
     };
-    let (lc, lo) = f.original(&schur)?;
+    let (lc, lo) = match &schur {
+        Some(schur) => f.original(schur)?,
+        None => (f.fc, f.fo),
+    };
     Ok(Balancing { lc, lo, u, v, hsv })
 }
 
@@ -233,6 +253,10 @@ fn svd(m: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<(Mat<f64>,
 /// unstable invariant subspaces from a reordered complex Schur form) and
 /// the HSVs of the stable part are returned (`nx - n_unstable` values).
 /// Square-root method: `hsv = svd(Lo' Lc)` with `P = Lc Lc'`, `Q = Lo Lo'`.
+/// A discrete-time system (`dt_s = Some(_)`) uses its discrete gramians
+/// (Stein equations, see [`gram`](crate::lti::gram())) and counts poles with
+/// `|z| >= 1 - STABILITY_MARGIN (1 + |z|)` as unstable (python-control's
+/// `hsvd` refuses discrete systems).
 ///
 /// ```
 /// use faer::mat;
@@ -246,9 +270,8 @@ fn svd(m: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<(Mat<f64>,
 /// ```
 pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
     validate(sys)?;
-    continuous(sys)?;
     let (sp, schur) = split(sys)?;
-    Ok(balancing(sp.stable(sys), schur, false)?.hsv)
+    Ok(balancing(sp.stable(sys), schur, false, sys.dt_s.is_some())?.hsv)
 }
 
 /// Model reduction by balancing (square-root method, Tombs & Postlethwaite
@@ -277,9 +300,15 @@ pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
 /// states are kept (`order` says how many). `error_bound = 2 sum` of the
 /// discarded HSVs.
 ///
+/// A discrete-time system (`dt_s = Some(_)`) is reduced through its
+/// discrete gramians (Stein equations; unstable: `|z| >= 1 - STABILITY_MARGIN
+/// (1 + |z|)`), the same error bound holding; `MatchDc` then sets the
+/// discarded states to their steady state `x2 = A22 x2 + A21 x1 + B2 u`
+/// (exact gain at `z = 1`): `Ar = A11 + A12 (I - A22)^-1 A21` and so on. The
+/// reduced system keeps `dt_s`.
+///
 /// Errors: `Order(r)` with `r > nx` or `r < n_unstable`, a negative or
-/// non-finite threshold ([`Error::InvalidParameter`]); a discrete-time
-/// system; an ill-conditioned stable/unstable split ([`Error::Numerical`]);
+/// non-finite threshold ([`Error::InvalidParameter`]); an ill-conditioned stable/unstable split ([`Error::Numerical`]);
 /// invalid matrices.
 ///
 /// ```
@@ -295,7 +324,7 @@ pub fn hsvd(sys: &StateSpace) -> Result<Vec<f64>> {
 /// ```
 pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> Result<BalredResult> {
     validate(sys)?;
-    continuous(sys)?;
+    let discrete = sys.dt_s.is_some();
     let n = sys.nx();
     if let ReductionOrder::Order(r) = spec {
         if r > n {
@@ -305,7 +334,7 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
     let (sp, schur) = split(sys)?;
     let s = sp.stable(sys);
     let (ns, n_unstable) = (s.a.nrows(), sp.u.a.nrows());
-    let bal = balancing(s, schur, true)?;
+    let bal = balancing(s, schur, true, discrete)?;
     let hsv = bal.hsv.clone();
     let rank = hsv.iter().filter(|&&h| h > HSV_RANK_TOL * hsv[0]).count();
     let wanted = match spec {
@@ -352,17 +381,25 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
             let a22 = ab.as_ref().submatrix(rs, rs, k2, k2);
             let c2 = cb.as_ref().submatrix(0, rs, cb.nrows(), k2);
             let rhs = hcat(ab.as_ref().submatrix(rs, 0, k2, rs), bb.as_ref().submatrix(rs, 0, k2, bb.ncols()));
-            let x = if k2 == 0 { Mat::zeros(0, rhs.ncols()) } else { a22.partial_piv_lu().solve(&rhs) };
+            // steady state of the discarded states: continuous
+            // 0 = A22 x2 + A21 x1 + B2 u, x2 = -A22^-1 (A21 x1 + B2 u);
+            // discrete x2 = A22 x2 + A21 x1 + B2 u, x2 = (I - A22)^-1 (...)
+            let (m22, sign, what) = if discrete {
+                (Mat::<f64>::identity(k2, k2) - a22, 1.0, "I - A22")
+            } else {
+                (a22.to_owned(), -1.0, "A22")
+            };
+            let x = if k2 == 0 { Mat::zeros(0, rhs.ncols()) } else { m22.partial_piv_lu().solve(&rhs) };
             if !x.as_ref().is_all_finite() {
-                return Err(Error::Numerical("A22 of the balanced realisation is singular".into()));
+                return Err(Error::Numerical(format!("{what} of the balanced realisation is singular")));
             }
             let (xa, xb) = (x.as_ref().submatrix(0, 0, k2, rs), x.as_ref().submatrix(0, rs, k2, bb.ncols()));
-            let ar = ab.as_ref().submatrix(0, 0, rs, rs) - a12 * xa;
-            let br = bb.as_ref().submatrix(0, 0, rs, bb.ncols()) - a12 * xb;
-            let cr = cb.as_ref().submatrix(0, 0, cb.nrows(), rs) - c2 * xa;
-            let dr = &sys.d - c2 * xb;
+            let ar = ab.as_ref().submatrix(0, 0, rs, rs) + sign * (a12 * xa);
+            let br = bb.as_ref().submatrix(0, 0, rs, bb.ncols()) + sign * (a12 * xb);
+            let cr = cb.as_ref().submatrix(0, 0, cb.nrows(), rs) + sign * (c2 * xa);
+            let dr = &sys.d + sign * (c2 * xb);
             let tl1 = tl.as_ref().submatrix(0, 0, rs, ns).to_owned();
-            let tr1 = tr.as_ref().submatrix(0, 0, ns, rs) - tr.as_ref().submatrix(0, rs, ns, k2) * xa;
+            let tr1 = tr.as_ref().submatrix(0, 0, ns, rs) + sign * (tr.as_ref().submatrix(0, rs, ns, k2) * xa);
             (tl1, tr1, ar, br, cr, dr)
         }
     };
@@ -390,6 +427,69 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         (0..order).map(|i| format!("xr{i}")).collect(),
         sys.input_names.clone(),
         sys.output_names.clone(),
-    )?;
+    )?
+    .with_sample_time(sys.dt_s)?;
     Ok(BalredResult { sys: reduced, hsv, order, error_bound, t_left, t_right, n_unstable })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    /// `G(z) = C (z I - A)^-1 B + D` of a 1-input 1-output system, by a
+    /// dense complex solve written here.
+    fn tf(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>, d: f64, z: Complex64) -> Complex64 {
+        let n = a.nrows();
+        let m = Mat::from_fn(n, n, |i, j| if i == j { z - a[(i, j)] } else { Complex64::new(-a[(i, j)], 0.0) });
+        let rhs = Mat::from_fn(n, 1, |i, _| Complex64::new(b[(i, 0)], 0.0));
+        let x = m.partial_piv_lu().solve(&rhs);
+        (0..n).map(|i| x[(i, 0)] * c[(0, i)]).sum::<Complex64>() + d
+    }
+
+    /// Discrete HSVs from the discrete gramians: for a diagonal 2-state
+    /// system, `P`, `Q` summed as series here and `hsv^2` the eigenvalues of
+    /// `P Q` (2x2 closed form); balanced truncation to one state then meets
+    /// the bound `|G - G_r| <= 2 hsv[1]` on the unit circle and keeps `dt`,
+    /// `matchdc` keeps the gain at `z = 1` exactly. (The continuous
+    /// equations, used before for a discrete system, give other values.)
+    #[test]
+    fn discrete_systems_are_balanced_through_their_discrete_gramians() {
+        let (a, b, c) = (mat![[0.9, 0.0], [0.0, 0.3]], mat![[1.0], [1.0]], mat![[0.5, 2.0]]);
+        let sys = StateSpace::new(a.clone(), b.clone(), c.clone(), mat![[0.1]]).unwrap().with_sample_time(Some(0.2)).unwrap();
+        let l = [0.9, 0.3];
+        let p = Mat::from_fn(2, 2, |i, j| b[(i, 0)] * b[(j, 0)] / (1.0 - l[i] * l[j]));
+        let q = Mat::from_fn(2, 2, |i, j| c[(0, i)] * c[(0, j)] / (1.0 - l[i] * l[j]));
+        let pq = &p * &q;
+        let (tr, det) = (pq[(0, 0)] + pq[(1, 1)], pq[(0, 0)] * pq[(1, 1)] - pq[(0, 1)] * pq[(1, 0)]);
+        let disc = (tr * tr / 4.0 - det).sqrt();
+        let want = [(tr / 2.0 + disc).sqrt(), (tr / 2.0 - disc).sqrt()];
+        let h = hsvd(&sys).unwrap();
+        assert_eq!(h.len(), 2);
+        for k in 0..2 {
+            assert!((h[k] - want[k]).abs() < 1e-13 * want[0], "hsv {h:?} vs {want:?}");
+        }
+        let t = balred(&sys, ReductionOrder::Order(1), BalredMethod::Truncate).unwrap();
+        assert_eq!(t.sys.dt_s, Some(0.2));
+        assert!((t.error_bound - 2.0 * want[1]).abs() < 1e-13);
+        for k in 0..64 {
+            let z = Complex64::from_polar(1.0, std::f64::consts::PI * k as f64 / 63.0);
+            let (g, gr) = (tf(a.as_ref(), b.as_ref(), c.as_ref(), 0.1, z), tf(t.sys.a.as_ref(), t.sys.b.as_ref(), t.sys.c.as_ref(), t.sys.d[(0, 0)], z));
+            assert!((g - gr).norm() <= 2.0 * want[1] * (1.0 + 1e-12), "z = {z}: error {} above the bound", (g - gr).norm());
+        }
+        let m = balred(&sys, ReductionOrder::Order(1), BalredMethod::MatchDc).unwrap();
+        assert_eq!(m.sys.dt_s, Some(0.2));
+        let one = Complex64::new(1.0, 0.0);
+        let dc = 0.5 / 0.1 + 2.0 / 0.7 + 0.1;
+        let dcr = tf(m.sys.a.as_ref(), m.sys.b.as_ref(), m.sys.c.as_ref(), m.sys.d[(0, 0)], one);
+        assert!((dcr - dc).norm() < 1e-12 * dc, "{dcr} vs {dc}");
+        // an unstable discrete pole (|z| = 1.5) is kept exactly: one HSV
+        let u = StateSpace::new(mat![[0.5, 0.0], [0.0, 1.5]], mat![[1.0], [1.0]], mat![[1.0, 1.0]], mat![[0.0]])
+            .unwrap()
+            .with_sample_time(Some(0.1))
+            .unwrap();
+        let h = hsvd(&u).unwrap();
+        assert_eq!(h.len(), 1);
+        assert!((h[0] - 1.0 / 0.75).abs() < 1e-13, "{h:?}");
+    }
 }

@@ -165,7 +165,7 @@ pub(crate) fn validate(sys: &super::StateSpace) -> Result<()> {
     for (name, m) in [("A", &sys.a), ("B", &sys.b), ("C", &sys.c), ("D", &sys.d)] {
         super::check::finite(name, m.as_ref())?;
     }
-    Ok(())
+    super::statespace::check_sample_time(sys.dt_s)
 }
 
 /// Rejects a discrete-time system.

@@ -1,6 +1,7 @@
-//! Frequency response `G(j w) = C (j w I - A)^-1 B + D`.
+//! Frequency response `G(j w) = C (j w I - A)^-1 B + D` (continuous time),
+//! `G(exp(j w dt))` (discrete time).
 
-use super::dense::{continuous, to_complex, validate};
+use super::dense::{to_complex, validate};
 use super::StateSpace;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
@@ -26,7 +27,10 @@ pub(crate) fn eval_tf(sys: &StateSpace, s: Complex64) -> Result<Mat<Complex64>> 
     let lu = m.partial_piv_lu();
     let u = lu.U();
     let pivot = (0..n).map(|i| u[(i, i)].norm()).fold(f64::INFINITY, f64::min);
-    let singular = || Error::NoSolution(format!("s = {s} is a pole of the system (sI - A is singular)"));
+    let singular = || match sys.dt_s {
+        None => Error::NoSolution(format!("s = {s} is a pole of the system (sI - A is singular)")),
+        Some(_) => Error::NoSolution(format!("z = {s} is a pole of the system (zI - A is singular)")),
+    };
     if pivot <= 16.0 * n as f64 * f64::EPSILON * norm {
         return Err(singular());
     }
@@ -40,11 +44,15 @@ pub(crate) fn eval_tf(sys: &StateSpace, s: Complex64) -> Result<Mat<Complex64>> 
 
 /// The frequency response at each angular frequency `omega_rad_s[k]`
 /// (rad/s): `G(j w) = C (j w I - A)^-1 B + D`, an `ny x nu` complex matrix
-/// per frequency. One complex LU of `j w I - A` per frequency.
+/// per frequency. One complex LU of `j w I - A` per frequency. A
+/// discrete-time system (`dt_s = Some(dt)`) is evaluated on the unit
+/// circle, `G(z) = C (z I - A)^-1 B + D` at `z = exp(j w dt)`
+/// (python-control's `frequency_response`; frequencies above the Nyquist
+/// frequency `pi / dt` alias, as there).
 ///
-/// Errors: a non-finite frequency ([`Error::NonFinite`]), a discrete-time
-/// system ([`Error::InvalidParameter`]), `j w` a pole of the system (the
-/// smallest LU pivot below `16 n eps ||j w I - A||_1`, [`Error::NoSolution`]).
+/// Errors: a non-finite frequency ([`Error::NonFinite`]), `j w` (or `z`) a
+/// pole of the system (the smallest LU pivot below `16 n eps ||s I - A||_1`,
+/// [`Error::NoSolution`]).
 ///
 /// ```
 /// use faer::mat;
@@ -55,10 +63,45 @@ pub(crate) fn eval_tf(sys: &StateSpace, s: Complex64) -> Result<Mat<Complex64>> 
 /// assert!((g[0][(0, 0)].re - 0.5).abs() < 1e-15 && (g[0][(0, 0)].im + 0.5).abs() < 1e-15);
 /// ```
 pub fn freqresp(sys: &StateSpace, omega_rad_s: &[f64]) -> Result<Vec<Mat<Complex64>>> {
-    continuous(sys)?;
     validate(sys)?;
     if let Some(k) = omega_rad_s.iter().position(|w| !w.is_finite()) {
         return Err(Error::NonFinite(format!("omega_rad_s[{k}]")));
     }
-    omega_rad_s.iter().map(|&w| eval_tf(sys, Complex64::new(0.0, w))).collect()
+    match sys.dt_s {
+        None => omega_rad_s.iter().map(|&w| eval_tf(sys, Complex64::new(0.0, w))).collect(),
+        Some(dt) => omega_rad_s.iter().map(|&w| eval_tf(sys, Complex64::from_polar(1.0, w * dt))).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    /// `G(z) = b / (z - a)` on the unit circle against the closed form at
+    /// `z = exp(j w dt)`: DC gain `b / (1 - a)`, and a second-order
+    /// diagonal system summed by hand (the continuous `j w` used for a
+    /// discrete system gave -0.105 for a DC gain of 1).
+    #[test]
+    fn discrete_response_is_on_the_unit_circle() {
+        let dt = 0.1;
+        let a = (-dt as f64).exp();
+        let sys = StateSpace::new(mat![[a]], mat![[1.0 - a]], mat![[1.0]], mat![[0.0]]).unwrap().with_sample_time(Some(dt)).unwrap();
+        let g = freqresp(&sys, &[0.0]).unwrap();
+        assert!((g[0][(0, 0)] - Complex64::new(1.0, 0.0)).norm() < 1e-14, "{:?}", g[0][(0, 0)]);
+        let sys2 = StateSpace::new(mat![[0.9, 0.0], [0.0, -0.5]], mat![[1.0], [2.0]], mat![[1.0, 3.0]], mat![[0.25]])
+            .unwrap()
+            .with_sample_time(Some(dt))
+            .unwrap();
+        for w in [0.0, 0.5, 7.0, 31.0] {
+            let z = Complex64::new(0.0, w * dt).exp();
+            let want = 1.0 / (z - 0.9) + 6.0 / (z + 0.5) + 0.25;
+            let got = freqresp(&sys2, &[w]).unwrap()[0][(0, 0)];
+            assert!((got - want).norm() < 1e-13 * want.norm(), "w = {w}: {got} vs {want}");
+        }
+        // z = 1 is a pole of an integrator: named as z
+        let int = StateSpace::new(mat![[1.0]], mat![[1.0]], mat![[1.0]], mat![[0.0]]).unwrap().with_sample_time(Some(dt)).unwrap();
+        let err = freqresp(&int, &[0.0]).unwrap_err();
+        assert!(err.to_string().contains("z = "), "{err}");
+    }
 }

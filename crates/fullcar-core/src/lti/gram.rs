@@ -1,6 +1,6 @@
 //! Controllability and observability gramians and their square-root factors.
 
-use super::dense::{continuous, validate};
+use super::dense::validate;
 use super::lyap::BalancedSchur;
 use super::schur::fmt_mode;
 use super::StateSpace;
@@ -21,6 +21,24 @@ pub enum GramKind {
 pub(crate) fn gram_of(a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
     let schur = stable_schur(a)?;
     gram_with(&schur, a, m, kind)
+}
+
+/// The gramian of a discrete-time `(A, M)` (`M = B` or `C`), `A` with all
+/// poles inside the unit circle: the Stein equation `A P A' - P + B B' = 0`
+/// (controllability) or `A' Q A - Q + C' C = 0` (observability), by
+/// [`dlyap`](crate::lti::dlyap()).
+pub(crate) fn discrete_gram_of(a: MatRef<'_, f64>, m: MatRef<'_, f64>, kind: GramKind) -> Result<Mat<f64>> {
+    if let Some(p) = super::dense::eigenvalues("A", a)?.into_iter().find(|p| p.norm() >= 1.0) {
+        return Err(Error::NoSolution(format!(
+            "discrete-time gramians need a stable system: pole {} has |z| >= 1",
+            fmt_mode(p)
+        )));
+    }
+    let sol = match kind {
+        GramKind::Controllability => super::lyap::dlyap(a, (m * m.transpose()).as_ref())?,
+        GramKind::Observability => super::lyap::dlyap(a.transpose(), (m.transpose() * m).as_ref())?,
+    };
+    Ok(sol.x)
 }
 
 /// The balanced Schur form of `A` for [`gram_with`], or the error naming a
@@ -77,6 +95,14 @@ impl BalancingFactors {
         }
     }
 
+    /// The factors of the discrete-time gramians of a stable `(a, b, c)`
+    /// (Stein equations, [`discrete_gram_of`]), in the original coordinates.
+    pub(crate) fn discrete(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Result<Self> {
+        let p = discrete_gram_of(a, b, GramKind::Controllability)?;
+        let q = discrete_gram_of(a, c, GramKind::Observability)?;
+        Ok(BalancingFactors { fc: sqrt_factor(p.as_ref())?, fo: sqrt_factor(q.as_ref())?, in_form: false })
+    }
+
     /// `(Lc, Lo)` with `P = Lc Lc'`, `Q = Lo Lo'` (and `Lo' Lc = Fo' Fc`).
     pub(crate) fn original(self, schur: &BalancedSchur) -> Result<(Mat<f64>, Mat<f64>)> {
         if !self.in_form {
@@ -92,10 +118,13 @@ impl BalancingFactors {
 /// The controllability gramian `P` (`A P + P A' + B B' = 0`) or the
 /// observability gramian `Q` (`A' Q + Q A + C' C = 0`) of a stable
 /// continuous-time system, by the Bartels-Stewart method of [`lyap()`](crate::lti::lyap()) (python-control's `gram`
-/// with `'c'` / `'o'`).
+/// with `'c'` / `'o'`). For a discrete-time system (`dt_s = Some(_)`) the
+/// Stein equations `A P A' - P + B B' = 0`, `A' Q A - Q + C' C = 0` by
+/// [`dlyap()`](crate::lti::dlyap()) (python-control's, SLICOT `SB03MD`
+/// with `DICO = 'D'`).
 ///
-/// Errors: a pole with `Re >= 0` ([`Error::NoSolution`] naming it), a
-/// discrete-time system ([`Error::InvalidParameter`]), invalid matrices.
+/// Errors: a pole with `Re >= 0` (discrete: `|z| >= 1`;
+/// [`Error::NoSolution`] naming it), invalid matrices.
 ///
 /// ```
 /// use faer::mat;
@@ -107,7 +136,10 @@ impl BalancingFactors {
 /// ```
 pub fn gram(sys: &StateSpace, kind: GramKind) -> Result<Mat<f64>> {
     validate(sys)?;
-    continuous(sys)?;
+    if sys.dt_s.is_some() {
+        let m = if kind == GramKind::Controllability { sys.b.as_ref() } else { sys.c.as_ref() };
+        return discrete_gram_of(sys.a.as_ref(), m, kind);
+    }
     match kind {
         GramKind::Controllability => gram_of(sys.a.as_ref(), sys.b.as_ref(), kind),
         GramKind::Observability => gram_of(sys.a.as_ref(), sys.c.as_ref(), kind),
@@ -227,5 +259,36 @@ mod tests {
         for l in [sqrt_factor(p.as_ref()).unwrap(), psd_factor(p.as_ref()).unwrap()] {
             assert!((&l * l.transpose() - &want).norm_max() < 1e-15);
         }
+    }
+
+    /// Discrete-time gramians solve the Stein equations: the scalar closed
+    /// form `b^2 / (1 - a^2)`, `c^2 / (1 - a^2)`, and on a non-normal 2x2
+    /// system the series `sum_k A^k B B' A'^k` summed in the test (the
+    /// continuous equation, solved before for a discrete system, is
+    /// another matrix); a pole outside the unit circle is refused.
+    #[test]
+    fn discrete_gramians_solve_the_stein_equations() {
+        let sys = StateSpace::new(mat![[0.5]], mat![[1.0]], mat![[2.0]], mat![[0.0]]).unwrap().with_sample_time(Some(0.1)).unwrap();
+        assert!((gram(&sys, GramKind::Controllability).unwrap()[(0, 0)] - 4.0 / 3.0).abs() < 1e-14);
+        assert!((gram(&sys, GramKind::Observability).unwrap()[(0, 0)] - 16.0 / 3.0).abs() < 1e-14);
+        let a = mat![[0.6, 0.8], [0.0, -0.3]];
+        let b = mat![[0.0], [1.0]];
+        let c = mat![[1.0, 0.5]];
+        let sys = StateSpace::new(a.clone(), b.clone(), c.clone(), mat![[0.0]]).unwrap().with_sample_time(Some(0.05)).unwrap();
+        let (mut p, mut q) = (Mat::<f64>::zeros(2, 2), Mat::<f64>::zeros(2, 2));
+        let mut ak = Mat::<f64>::identity(2, 2);
+        for _ in 0..400 {
+            let (akb, cak) = (&ak * &b, &c * &ak);
+            p += &akb * akb.transpose();
+            q += cak.transpose() * &cak;
+            ak = &ak * &a;
+        }
+        let pg = gram(&sys, GramKind::Controllability).unwrap();
+        let qg = gram(&sys, GramKind::Observability).unwrap();
+        assert!((&pg - &p).norm_max() < 1e-13 * p.norm_max(), "{pg:?} vs {p:?}");
+        assert!((&qg - &q).norm_max() < 1e-13 * q.norm_max(), "{qg:?} vs {q:?}");
+        let unstable = StateSpace::new(mat![[1.5]], mat![[1.0]], mat![[1.0]], mat![[0.0]]).unwrap().with_sample_time(Some(0.1)).unwrap();
+        let err = gram(&unstable, GramKind::Controllability).unwrap_err();
+        assert!(err.to_string().contains("|z| >= 1"), "{err}");
     }
 }

@@ -93,6 +93,23 @@ impl StateSpace {
         Ok(Self { a, b, c, d, state_names, input_names, output_names, dt_s: None })
     }
 
+    /// The same system with sample time `dt_s`: `Some(dt)` (finite, > 0)
+    /// makes it discrete-time, `None` continuous-time.
+    ///
+    /// Errors: `dt_s` not finite or not > 0 ([`Error::InvalidParameter`]).
+    ///
+    /// ```
+    /// use faer::mat;
+    /// use fullcar_core::lti::StateSpace;
+    /// let sys = StateSpace::new(mat![[0.5]], mat![[1.0]], mat![[1.0]], mat![[0.0]]).unwrap();
+    /// assert_eq!(sys.with_sample_time(Some(0.1)).unwrap().dt_s, Some(0.1));
+    /// ```
+    pub fn with_sample_time(mut self, dt_s: Option<f64>) -> Result<Self> {
+        check_sample_time(dt_s)?;
+        self.dt_s = dt_s;
+        Ok(self)
+    }
+
     /// Number of states.
     pub fn nx(&self) -> usize {
         self.a.nrows()
@@ -161,6 +178,14 @@ impl StateSpace {
     /// `A`, `B`, `C`, `D` as row-major nested vectors (for JSON and Python).
     pub fn to_rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
         (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
+    }
+}
+
+/// Refuses a sample time that is not finite and > 0.
+pub(crate) fn check_sample_time(dt_s: Option<f64>) -> Result<()> {
+    match dt_s {
+        Some(dt) if !(dt.is_finite() && dt > 0.0) => Err(Error::invalid("dt_s", "must be finite and > 0", dt)),
+        _ => Ok(()),
     }
 }
 

@@ -1,6 +1,6 @@
-//! Forced response of a continuous-time system on a uniform time grid,
-//! computed exactly by the matrix exponential (python-control's
-//! `forced_response`).
+//! Forced response on a uniform time grid (python-control's
+//! `forced_response`): of a continuous-time system computed exactly by the
+//! matrix exponential, of a discrete-time one by its difference equation.
 
 use super::output_blocks::{Cols, OutputBlocks, OutputSink, Rows};
 use super::{c2d::expm, check, ColMajor, StateSpace};
@@ -47,10 +47,13 @@ pub struct ForcedResponseRows {
     pub outputs: Vec<f64>,
 }
 
-/// Simulates `sys` (continuous time) from `x0` under inputs `u` (`nu x nt`)
-/// at the uniformly spaced times `t` (first point any value, spacing
-/// checked to 1e-9 relative). Exact for inputs that are piecewise constant
-/// (`Hold::Zoh`) or piecewise linear (`Hold::Foh`).
+/// Simulates `sys` from `x0` under inputs `u` (`nu x nt`) at the uniformly
+/// spaced times `t` (first point any value, spacing checked to 1e-9
+/// relative). Continuous time: exact for inputs that are piecewise
+/// constant (`Hold::Zoh`) or piecewise linear (`Hold::Foh`). Discrete time
+/// (`sys.dt_s = Some(dt)`): the difference equation
+/// `x[k+1] = A x[k] + B u[k]` (python-control's), the spacing of `t` must
+/// be `dt` and `hold` does not apply.
 ///
 /// ```
 /// use faer::mat;
@@ -124,9 +127,7 @@ struct Prepared<'a> {
 
 impl<'a> Prepared<'a> {
     fn new(sys: &'a StateSpace, t: &[f64], u: faer::MatRef<'_, f64>, x0: Option<&[f64]>, hold: Hold) -> Result<Self> {
-        if sys.dt_s.is_some() {
-            return Err(Error::Dimension("forced_response takes a continuous-time system".into()));
-        }
+        super::dense::validate(sys)?;
         let (n, m) = (sys.nx(), sys.nu());
         let nt = t.len();
         if nt < 2 {
@@ -147,6 +148,12 @@ impl<'a> Prepared<'a> {
                 )));
             }
         }
+        if let Some(ts) = sys.dt_s {
+            // python-control's rule: a discrete system steps once a sample
+            if (dt - ts).abs() > 1e-9 * ts {
+                return Err(Error::invalid("T", format!("must be spaced by the system's sample time dt = {ts} s; step"), dt));
+            }
+        }
         check::shape("U", u, m, nt)?;
         check::finite("U", u)?;
         let x = match x0 {
@@ -156,6 +163,13 @@ impl<'a> Prepared<'a> {
         };
         if x.iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFinite("X0".into()));
+        }
+        let uc: Vec<f64> = (0..nt).flat_map(|k| (0..m).map(move |j| (j, k))).map(|(j, k)| u[(j, k)]).collect();
+        if sys.dt_s.is_some() {
+            // the difference equation itself: x[k+1] = A x[k] + B u[k]
+            let (ad, b0) = (ColMajor::from_faer(sys.a.as_ref()), ColMajor::from_faer(sys.b.as_ref()));
+            let b1 = ColMajor::from_faer(Mat::<f64>::zeros(n, m).as_ref());
+            return Ok(Self { sys, nt, x0: x, hold: Hold::Zoh, uc, ad, b0, b1 });
         }
         // exp([[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]) gives Ad, Bd0 + Bd1, Bd1
         // (Bd1 multiplies the input slope over the step).
@@ -178,7 +192,6 @@ impl<'a> Prepared<'a> {
         let b1 = |i: usize, j: usize| if hold == Hold::Foh { e[(i, n + m + j)] } else { 0.0 };
         let b0 = ColMajor::from_faer(Mat::from_fn(n, m, |i, j| e[(i, n + j)] - b1(i, j)).as_ref());
         let b1 = ColMajor::from_faer(Mat::from_fn(n, m, b1).as_ref());
-        let uc: Vec<f64> = (0..nt).flat_map(|k| (0..m).map(move |j| (j, k))).map(|(j, k)| u[(j, k)]).collect();
         Ok(Self { sys, nt, x0: x, hold, uc, ad, b0, b1 })
     }
 
@@ -239,5 +252,34 @@ mod tests {
                 assert_eq!(m.states[(1, k)], r.states[nt + k]);
             }
         }
+    }
+
+    /// A discrete system steps its difference equation once a sample:
+    /// `x[k+1] = a x[k] + (1 - a) u[k]` with `a = exp(-dt)` (the ZOH
+    /// discretisation of `1 / (s + 1)`) under a unit step gives
+    /// `y[k] = 1 - exp(-k dt)` exactly (0.632 at 1 s, where stepping the
+    /// discrete matrices as continuous ones gave 0.155).
+    #[test]
+    fn discrete_system_steps_its_difference_equation() {
+        let dt = 0.1;
+        let a = (-dt as f64).exp();
+        let sys = StateSpace::new(faer::mat![[a]], faer::mat![[1.0 - a]], faer::mat![[1.0]], faer::mat![[0.0]])
+            .unwrap()
+            .with_sample_time(Some(dt))
+            .unwrap();
+        let nt = 11;
+        let t: Vec<f64> = (0..nt).map(|k| k as f64 * dt).collect();
+        let u = Mat::from_fn(1, nt, |_, _| 1.0);
+        for hold in [Hold::Zoh, Hold::Foh] {
+            let r = forced_response_rows(&sys, &t, u.as_ref(), None, hold).unwrap();
+            for k in 0..nt {
+                let want = 1.0 - (-(k as f64) * dt).exp();
+                assert!((r.outputs[k] - want).abs() < 1e-14, "{hold:?} y[{k}] = {} vs {want}", r.outputs[k]);
+            }
+        }
+        // a grid not spaced by dt is refused, naming T
+        let t2: Vec<f64> = (0..nt).map(|k| k as f64 * 0.05).collect();
+        let err = forced_response(&sys, &t2, u.as_ref(), None, Hold::Zoh).unwrap_err();
+        assert!(err.to_string().contains("T must be spaced by the system's sample time"), "{err}");
     }
 }

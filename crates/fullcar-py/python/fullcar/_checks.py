@@ -51,11 +51,18 @@ def _as_float_array(x, name: str) -> np.ndarray:
         raw = np.asarray(x)
     except Exception as e:  # ragged nested lists and the like
         raise ValueError(f"{name} is not a valid array: {e}") from None
-    if raw.dtype == object or raw.dtype.kind in "USV":
+    _require_numeric(raw, name)
+    return np.ascontiguousarray(raw, dtype=np.float64)
+
+
+def _require_numeric(raw: np.ndarray, name: str) -> None:
+    """TypeError unless ``raw`` holds real numbers: not objects, text, raw
+    bytes, dates or durations (datetime64 / timedelta64 would otherwise be
+    taken as their integer counts), nor complex numbers."""
+    if raw.dtype == object or raw.dtype.kind in "USVmM":
         raise TypeError(f"{name} must be numeric, got dtype {raw.dtype}")
     if np.iscomplexobj(raw):
         raise TypeError(f"{name} must be real, got a complex array")
-    return np.ascontiguousarray(raw, dtype=np.float64)
 
 
 def _all_finite(a: np.ndarray) -> bool:
@@ -70,10 +77,7 @@ def vec(x, name: str) -> np.ndarray:
     if x is None:
         raise TypeError(f"{name} must be an array, got None")
     raw = np.asarray(x)
-    if raw.dtype == object or raw.dtype.kind in "USV":
-        raise TypeError(f"{name} must be numeric, got dtype {raw.dtype}")
-    if np.iscomplexobj(raw):
-        raise TypeError(f"{name} must be real, got a complex array")
+    _require_numeric(raw, name)
     a = np.ascontiguousarray(raw, dtype=np.float64).reshape(-1) if raw.ndim <= 1 else None
     if a is None:
         raise ValueError(f"{name} must be 1-D, got shape {raw.shape}")

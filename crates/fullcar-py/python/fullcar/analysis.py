@@ -8,7 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from . import _fullcar
-from ._checks import mat
+from ._checks import mat, real
 from .model import _vehicle_arg
 from .sim import _scenario_arg
 from .statesp import StateSpace
@@ -67,8 +67,12 @@ def mechanical_matrices(vehicle="thesis", kind: str = "full") -> dict:
 
 
 def comfort_label(a_w_mps2: float) -> str:
-    """ISO 2631-1 Annex C comfort label of a weighted RMS acceleration (both labels where ranges overlap)."""
-    return _fullcar.comfort_label(float(a_w_mps2))
+    """ISO 2631-1 Annex C comfort label of a weighted RMS acceleration (both labels where ranges overlap).
+
+    ``a_w_mps2`` must be a real number (TypeError for text or a bool,
+    ValueError for NaN, infinity or an int too large for a float).
+    """
+    return _fullcar.comfort_label(real(a_w_mps2, "a_w_mps2"))
 
 
 def _ss(d: dict) -> StateSpace:

@@ -15,6 +15,9 @@ from .statesp import StateSpace, as_ss
 def hsvd(sys) -> np.ndarray:
     """Hankel singular values, descending (of the stable part for unstable systems).
 
+    A discrete-time system's come from its discrete gramians (Stein
+    equations; python-control's ``hsvd`` refuses discrete systems).
+
     Examples
     --------
     >>> import fullcar
@@ -22,7 +25,8 @@ def hsvd(sys) -> np.ndarray:
     >>> len(h), bool(h[0] >= h[-1])
     (14, True)
     """
-    return _fullcar.hsvd(*as_ss(sys)._abcd())
+    s = as_ss(sys)
+    return _fullcar.hsvd(*s._abcd(), s.dt)
 
 
 @dataclass
@@ -60,7 +64,10 @@ def _reduced_names(k: int) -> list[str]:
 def balred(sys, orders: int, method: str = "truncate", return_info: bool = False):
     """Balanced reduction to ``orders`` states (``method="truncate"`` or ``"matchdc"``).
 
-    Unstable modes are split off and kept exactly. With ``return_info=True``
+    Unstable modes are split off and kept exactly. A discrete-time system is
+    balanced through its discrete gramians and keeps its ``dt`` (``matchdc``:
+    the discarded states at their steady state ``x2 = A22 x2 + A21 x1 + B2 u``,
+    the gain at ``z = 1`` kept). With ``return_info=True``
     returns ``(rsys, BalredResult)`` with the HSVs, the error bound and the
     projections.
 
@@ -75,8 +82,8 @@ def balred(sys, orders: int, method: str = "truncate", return_info: bool = False
     if isinstance(orders, (list, tuple, np.ndarray)):
         return [balred(s, o, method, return_info) for o in orders]
     info = bool(return_info)  # without it the core's HSVs and projections are not converted
-    (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), integer(orders, "orders"), method, info)
-    r = StateSpace._from_core(a, b, c, d, _reduced_names(a.shape[0]), s.input_names, s.output_names)
+    (a, b, c, d), hsv, bound, tl, tr, nu = _fullcar.balred(*s._abcd(), integer(orders, "orders"), method, info, s.dt)
+    r = StateSpace._from_core(a, b, c, d, _reduced_names(a.shape[0]), s.input_names, s.output_names, s.dt)
     return (r, BalredResult(hsv, bound, tl, tr, nu)) if info else r
 
 
@@ -84,12 +91,14 @@ def minreal(sys, tol: float | None = None, return_info: bool = False):
     """Minimal realisation (Kalman decomposition by orthogonal staircase).
 
     With ``return_info=True`` returns ``(sys, info)`` where ``info`` has the
-    tolerance used and the removed uncontrollable / unobservable modes.
+    tolerance used and the removed uncontrollable / unobservable modes. A
+    discrete-time system stays discrete (same ``dt``).
     """
     s = as_ss(sys)
-    (a, b, c, d), tol_used, unc, unobs = _fullcar.minreal(*s._abcd(), None if tol is None else real(tol, "tol"))
-    names = s.state_names if a.shape[0] == s.nstates else None
-    r = StateSpace(a, b, c, d, names, s.input_names, s.output_names)
+    (a, b, c, d), tol_used, unc, unobs = _fullcar.minreal(*s._abcd(), None if tol is None else real(tol, "tol"), s.dt)
+    names = s.state_names if a.shape[0] == s.nstates else [f"x{i}" for i in range(a.shape[0])]
+    # (the core returns conforming finite arrays, also with 0 states)
+    r = StateSpace._from_core(a, b, c, d, names, s.input_names, s.output_names, s.dt)
     info = {"tol_used": tol_used, "removed_uncontrollable": unc, "removed_unobservable": unobs}
     return (r, info) if return_info else r
 

@@ -10,6 +10,7 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 from . import _fullcar
+from ._checks import integer
 
 
 def _scenario_arg(scenario) -> str:
@@ -180,11 +181,14 @@ def sweep(scenarios: Iterable, executor=None, chunk_size: int = 16) -> list[dict
         client = Client(LocalCluster(n_workers=2))
         results = fullcar.sweep(scenarios, executor=client.get_executor())
     """
+    if isinstance(scenarios, (str, bytes, os.PathLike, dict)):
+        # (a string is iterable: its characters would be taken as scenario names)
+        raise TypeError(f"scenarios must be an iterable of scenarios, got one {type(scenarios).__name__} "
+                        "(wrap a single scenario in a list)")
+    chunk_size = integer(chunk_size, "chunk_size", 1)
     specs = [_scenario_arg(s) for s in scenarios]
     if executor is None:
         return _run_chunk(specs)
-    if not (isinstance(chunk_size, int) and chunk_size >= 1):
-        raise ValueError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
     chunks = [specs[i:i + chunk_size] for i in range(0, len(specs), chunk_size)]
     return [r for chunk in executor.map(_run_chunk, chunks) for r in chunk]
 

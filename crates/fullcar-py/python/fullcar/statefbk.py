@@ -7,14 +7,15 @@ import numpy as np
 from . import _fullcar
 from ._checks import mat
 from .mateqn import care, dare
-from .statesp import StateSpace, as_ss
+from .statesp import StateSpace, as_ss, require_continuous, require_discrete
 
 
 def _lqr_args(args):
+    """``(A, B, Q, R[, N])`` and the system given (``None`` for matrices)."""
     if len(args) and not isinstance(args[0], (np.ndarray, list, tuple, int, float)):
         sys = as_ss(args[0])
-        return (sys.A, sys.B) + tuple(args[1:])
-    return tuple(args)
+        return (sys.A, sys.B) + tuple(args[1:]), sys
+    return tuple(args), None
 
 
 def lqr(*args):
@@ -30,7 +31,9 @@ def lqr(*args):
     >>> np.allclose(K, [[1, 3 ** 0.5]])
     True
     """
-    a = _lqr_args(args)
+    a, sys = _lqr_args(args)
+    if sys is not None:
+        require_continuous(sys, "lqr", "dlqr")
     if len(a) not in (4, 5):
         raise TypeError("lqr takes (A, B, Q, R[, N]) or (sys, Q, R[, N])")
     X, L, G = care(a[0], a[1], a[2], a[3], a[4] if len(a) == 5 else None)
@@ -38,8 +41,14 @@ def lqr(*args):
 
 
 def dlqr(*args):
-    """Discrete LQR: ``K, S, E = dlqr(A, B, Q, R[, N])`` (see :func:`lqr`)."""
-    a = _lqr_args(args)
+    """Discrete LQR: ``K, S, E = dlqr(A, B, Q, R[, N])`` or ``dlqr(sys, Q, R[, N])`` (see :func:`lqr`).
+
+    A system given must be discrete-time (python-control refuses a
+    continuous one too).
+    """
+    a, sys = _lqr_args(args)
+    if sys is not None:
+        require_discrete(sys, "dlqr", "lqr, or c2d first")
     if len(a) not in (4, 5):
         raise TypeError("dlqr takes (A, B, Q, R[, N]) or (sys, Q, R[, N])")
     X, L, G = dare(a[0], a[1], a[2], a[3], a[4] if len(a) == 5 else None)
@@ -59,9 +68,13 @@ def obsv(A, C):
 
 
 def gram(sys, type: str):
-    """Controllability (``"c"``) or observability (``"o"``) gramian of a stable system."""
+    """Controllability (``"c"``) or observability (``"o"``) gramian of a stable system.
+
+    Discrete time: the Stein equation ``A P A' - P + B B' = 0`` (``"o"``:
+    ``A' Q A - Q + C' C = 0``), as python-control.
+    """
     s = as_ss(sys)
-    return _fullcar.gram(*s._abcd(), type)
+    return _fullcar.gram(*s._abcd(), type, s.dt)
 
 
 __all__ = ["lqr", "dlqr", "ctrb", "obsv", "gram", "StateSpace"]

@@ -7,7 +7,7 @@ from typing import Sequence
 import numpy as np
 
 from . import _fullcar
-from ._checks import mat
+from ._checks import mat, real
 
 
 class StateSpace:
@@ -24,7 +24,11 @@ class StateSpace:
     state_names, input_names, output_names : sequence of str, optional
         Default ``x0..``, ``u0..``, ``y0..``.
     dt : float, optional
-        Sample time of a discrete-time system.
+        Sample time of a discrete-time system, s (finite, > 0). ``None`` or
+        ``0`` (python-control's continuous-time value): continuous time.
+        python-control's ``dt=True`` (discrete time with an unspecified
+        sample time) is refused with a TypeError: discrete responses need
+        the sample time.
 
     Examples
     --------
@@ -39,12 +43,15 @@ class StateSpace:
     def __init__(self, A, B, C, D, state_names: Sequence[str] | None = None,
                  input_names: Sequence[str] | None = None,
                  output_names: Sequence[str] | None = None, dt: float | None = None):
+        self.dt = _sample_time(dt)
         self.A = mat(A, "A")
         n = self.A.shape[0]
         if self.A.shape != (n, n):
             raise ValueError(f"A must be square, got shape {self.A.shape}")
-        self.B = mat(B, "B", rows=n) if np.size(B) else np.zeros((n, 0))
-        self.C = mat(C, "C", cols=n) if np.size(C) else np.zeros((0, n))
+        # (An empty B or C of a conforming 2-D shape keeps it: a 0-state
+        # system still has its inputs and outputs.)
+        self.B = mat(B, "B", rows=n) if np.size(B) or np.shape(B)[:1] == (n,) and np.ndim(B) == 2 else np.zeros((n, 0))
+        self.C = mat(C, "C", cols=n) if np.size(C) or np.shape(C)[1:] == (n,) and np.ndim(C) == 2 else np.zeros((0, n))
         m, p = self.B.shape[1], self.C.shape[0]
         self.D = mat(D, "D", rows=p, cols=m) if np.size(D) else np.zeros((p, m))
         self.state_names = list(state_names) if state_names is not None else [f"x{i}" for i in range(n)]
@@ -54,7 +61,6 @@ class StateSpace:
                                ("output_names", self.output_names, p)):
             if len(names) != k:
                 raise ValueError(f"{what} has {len(names)} names for {k} signals")
-        self.dt = dt
 
     @classmethod
     def _from_core(cls, A, B, C, D, state_names, input_names, output_names, dt=None) -> "StateSpace":
@@ -114,12 +120,44 @@ class StateSpace:
     def from_control(cls, sys) -> "StateSpace":
         """A ``StateSpace`` from a ``control.StateSpace``."""
         names = lambda attr: list(getattr(sys, attr)) if getattr(sys, attr, None) is not None else None
-        dt = sys.dt if getattr(sys, "dt", 0) not in (0, None, False) else None
+        dt = getattr(sys, "dt", None)
+        # python-control: 0 continuous, None unspecified (taken as
+        # continuous); True (unspecified sample time) is refused below
+        dt = None if dt is None or (dt is not True and not isinstance(dt, (bool, np.bool_)) and dt == 0) else dt
         return cls(sys.A, sys.B, sys.C, sys.D, names("state_labels"), names("input_labels"), names("output_labels"), dt)
 
     def __repr__(self) -> str:
         kind = "continuous" if self.dt is None else f"discrete (dt={self.dt})"
         return f"<StateSpace {kind}: {self.nstates} states, {self.ninputs} inputs, {self.noutputs} outputs>"
+
+
+def _sample_time(dt) -> float | None:
+    """``dt`` as a sample time: ``None`` (or ``0``) continuous, else finite and > 0."""
+    if dt is None:
+        return None
+    if isinstance(dt, (bool, np.bool_)):
+        raise TypeError(f"dt must be a sample time in seconds or None, got {dt!r} (python-control's "
+                        "dt=True, a discrete system without a sample time, is not supported: give the sample time)")
+    v = real(dt, "dt")
+    if v == 0.0:
+        return None
+    if v < 0.0:
+        raise ValueError(f"dt must be > 0 (a sample time in seconds) or None, got {v}")
+    return v
+
+
+def require_continuous(s: StateSpace, function: str, instead: str | None = None) -> None:
+    """Refuses a discrete-time ``s`` for ``function`` (ValueError naming it and ``dt``)."""
+    if s.dt is not None:
+        hint = f" (use {instead})" if instead else ""
+        raise ValueError(f"{function} needs a continuous-time system, got a discrete one with dt = {s.dt}{hint}")
+
+
+def require_discrete(s: StateSpace, function: str, instead: str | None = None) -> None:
+    """Refuses a continuous-time ``s`` for ``function`` (ValueError naming it)."""
+    if s.dt is None:
+        hint = f" (use {instead})" if instead else ""
+        raise ValueError(f"{function} needs a discrete-time system, got a continuous one (dt = None){hint}")
 
 
 def as_ss(sys) -> StateSpace:

@@ -8,7 +8,7 @@ import numpy as np
 
 from . import _fullcar
 from ._checks import _as_float_array, mat, real, vec
-from .statesp import StateSpace, as_ss
+from .statesp import StateSpace, as_ss, require_continuous
 
 
 @dataclass
@@ -26,11 +26,13 @@ class TimeResponse:
 
 
 def forced_response(sys, T, U=0.0, X0=0.0, hold: str = "foh") -> TimeResponse:
-    """Response of a continuous-time system to inputs ``U`` at uniformly spaced times ``T``.
+    """Response of a system to inputs ``U`` at uniformly spaced times ``T``.
 
-    Exact (matrix exponential) for piecewise-linear inputs (``hold="foh"``,
-    python-control's and scipy ``lsim``'s assumption) or piecewise-constant
-    ones (``hold="zoh"``).
+    Continuous time: exact (matrix exponential) for piecewise-linear inputs
+    (``hold="foh"``, python-control's and scipy ``lsim``'s assumption) or
+    piecewise-constant ones (``hold="zoh"``). Discrete time (``sys.dt`` set):
+    the difference equation ``x[k+1] = A x[k] + B u[k]`` as python-control,
+    ``T`` spaced by ``sys.dt`` (``hold`` does not apply).
 
     Examples
     --------
@@ -53,15 +55,14 @@ def forced_response(sys, T, U=0.0, X0=0.0, hold: str = "foh") -> TimeResponse:
     Ua = mat(Ua, "U", rows=s.ninputs, cols=nt)
     X0a = _as_float_array(X0, "X0").reshape(np.shape(X0))
     X0a = np.full(s.nstates, float(X0a)) if X0a.ndim == 0 else vec(X0a, "X0")
-    states, outputs = _fullcar.forced_response(*s._abcd(), T, Ua, X0a, hold)
+    states, outputs = _fullcar.forced_response(*s._abcd(), T, Ua, X0a, hold, s.dt)
     return TimeResponse(T, outputs, states, Ua)
 
 
 def c2d(sys, dt: float) -> StateSpace:
     """Zero-order-hold discretisation with sample time ``dt`` (matrix exponential, Higham 2005)."""
     s = as_ss(sys)
-    if s.dt is not None:
-        raise ValueError(f"c2d needs a continuous-time system, got one with dt = {s.dt}")
+    require_continuous(s, "c2d")
     dt = real(dt, "dt")
     # Only (A, B) change: C and D are copied here, not converted twice.
     a, b = _fullcar.c2d_ab(s.A, s.B, dt)
@@ -70,6 +71,10 @@ def c2d(sys, dt: float) -> StateSpace:
 
 
 def freqresp(sys, omega) -> np.ndarray:
-    """Complex frequency response ``C (j w I - A)^-1 B + D``, shape ``(ny, nu, len(omega))``."""
+    """Complex frequency response ``C (j w I - A)^-1 B + D``, shape ``(ny, nu, len(omega))``.
+
+    A discrete-time system is evaluated at ``z = exp(j w dt)``
+    (python-control's ``frequency_response``), ``omega`` in rad/s.
+    """
     s = as_ss(sys)
-    return _fullcar.freqresp(*s._abcd(), vec(omega, "omega"))
+    return _fullcar.freqresp(*s._abcd(), vec(omega, "omega"), s.dt)

@@ -1,0 +1,256 @@
+"""Discrete-time systems through every public function that takes a system.
+
+Each function either handles discrete time as python-control does
+(checked here against python-control, scipy or a reference written in
+the test) or refuses the system with a ValueError naming the function and
+the system's ``dt``. ``SYSTEM_FUNCTIONS`` lists every public callable that
+takes a system and ``OTHER_CALLABLES`` every other one; a test checks the
+two cover ``fullcar.__all__``, so that a new function cannot be left out.
+"""
+
+import inspect
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import fullcar
+
+control = pytest.importorskip("control")
+
+DT = 0.1
+# A stable second-order system with distinct, well separated modes.
+A2 = np.array([[-1.0, 0.5], [0.0, -3.0]])
+B2 = np.array([[1.0], [1.0]])
+C2 = np.array([[1.0, 0.3]])
+D2 = np.array([[0.0]])
+
+
+def _cont():
+    return fullcar.StateSpace(A2, B2, C2, D2)
+
+
+def _disc():
+    return fullcar.c2d(_cont(), DT)
+
+
+def _ctrl_disc():
+    """python-control's own ZOH discretisation (the reference system)."""
+    return control.c2d(control.ss(A2, B2, C2, D2), DT, method="zoh")
+
+
+def test_c2d_agrees_with_python_control():
+    d, ref = _disc(), _ctrl_disc()
+    assert d.dt == DT
+    for got, want in zip(d._abcd(), (ref.A, ref.B, ref.C, ref.D)):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-14)
+
+
+def test_first_order_step_matches_python_control():
+    # The issue's case: y(1 s) of c2d(1 / (s + 1), 0.1) under a unit step is
+    # 1 - exp(-1) = 0.632 (the discrete matrices stepped as continuous ones gave 0.155).
+    d = fullcar.c2d(fullcar.StateSpace([[-1]], [[1]], [[1]], [[0]]), DT)
+    T = np.arange(11) * DT
+    r = fullcar.forced_response(d, T, np.ones(11))
+    assert abs(r.outputs[0, -1] - (1 - np.exp(-1.0))) < 1e-12
+    ref = control.forced_response(control.c2d(control.ss(-1, 1, 1, 0), DT), T, np.ones(11))
+    np.testing.assert_allclose(r.outputs[0], ref.outputs, rtol=1e-12, atol=1e-15)
+
+
+def test_forced_response_with_initial_state_matches_python_control():
+    d, ref = _disc(), _ctrl_disc()
+    T = np.arange(40) * DT
+    U = np.sin(3.0 * T)
+    X0 = [0.5, -1.0]
+    r = fullcar.forced_response(d, T, U, X0)
+    want = control.forced_response(ref, T, U, X0)
+    np.testing.assert_allclose(r.outputs[0], want.outputs, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(r.states, want.states, rtol=1e-12, atol=1e-14)
+
+
+def test_forced_response_refuses_a_grid_not_at_the_sample_time():
+    with pytest.raises(ValueError, match="sample time"):
+        fullcar.forced_response(_disc(), np.arange(10) * 0.05, 1.0)
+
+
+def test_freqresp_is_on_the_unit_circle():
+    d, ref = _disc(), _ctrl_disc()
+    w = np.array([0.0, 0.5, 3.0, 20.0, np.pi / DT * 0.99])
+    g = fullcar.freqresp(d, w)[0, 0]
+    want = np.array([complex(np.squeeze(ref(np.exp(1j * wk * DT)))) for wk in w])
+    np.testing.assert_allclose(g, want, rtol=1e-12)
+    # DC gain of the ZOH discretisation is the continuous one: -C A^-1 B
+    assert abs(g[0] - (-C2 @ np.linalg.solve(A2, B2))[0, 0]) < 1e-12
+
+
+@pytest.mark.parametrize("kind", ["c", "o"])
+def test_gram_solves_the_stein_equation(kind):
+    d, ref = _disc(), _ctrl_disc()
+    got = fullcar.gram(d, kind)
+    np.testing.assert_allclose(got, control.gram(ref, kind), rtol=1e-10, atol=1e-14)
+    if kind == "c":
+        want = scipy.linalg.solve_discrete_lyapunov(d.A, d.B @ d.B.T)
+    else:
+        want = scipy.linalg.solve_discrete_lyapunov(d.A.T, d.C.T @ d.C)
+    np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-14)
+
+
+def _discrete_hsv(A, B, C):
+    P = scipy.linalg.solve_discrete_lyapunov(A, B @ B.T)
+    Q = scipy.linalg.solve_discrete_lyapunov(A.T, C.T @ C)
+    return np.sort(np.sqrt(np.abs(np.linalg.eigvals(P @ Q))))[::-1]
+
+
+def test_hsvd_of_a_discrete_system_from_its_discrete_gramians():
+    d = _disc()
+    np.testing.assert_allclose(fullcar.hsvd(d), _discrete_hsv(d.A, d.B, d.C), rtol=1e-10)
+
+
+def _reference_truncation(A, B, C, D, r):
+    """Square-root balanced truncation of a stable discrete system (numpy/scipy)."""
+    P = scipy.linalg.solve_discrete_lyapunov(A, B @ B.T)
+    Q = scipy.linalg.solve_discrete_lyapunov(A.T, C.T @ C)
+    Lc, Lo = np.linalg.cholesky(P), np.linalg.cholesky(Q)
+    U, s, Vt = np.linalg.svd(Lo.T @ Lc)
+    S = np.diag(s[:r] ** -0.5)
+    Tl, Tr = S @ U[:, :r].T @ Lo.T, Lc @ Vt[:r].T @ S
+    return Tl @ A @ Tr, Tl @ B, C @ Tr, D, s
+
+
+def _tf(A, B, C, D, z):
+    return (C @ np.linalg.solve(z * np.eye(A.shape[0]) - A, B) + D)[0, 0]
+
+
+def test_balred_truncation_matches_a_reference_and_keeps_dt():
+    d = _disc()
+    r, info = fullcar.balred(d, 1, return_info=True)
+    assert r.dt == DT and r.nstates == 1
+    Ar, Br, Cr, Dr, s = _reference_truncation(d.A, d.B, d.C, d.D, 1)
+    np.testing.assert_allclose(info.hsv, s, rtol=1e-10)
+    for w in np.linspace(0, np.pi / DT, 25):
+        z = np.exp(1j * w * DT)
+        assert abs(_tf(*r._abcd(), z) - _tf(Ar, Br, Cr, Dr, z)) < 1e-10
+        # the Enns bound, in discrete time as in continuous time
+        assert abs(_tf(*r._abcd(), z) - _tf(*d._abcd(), z)) <= 2 * s[1] * (1 + 1e-9)
+
+
+def test_balred_matchdc_keeps_the_gain_at_z_1():
+    d = _disc()
+    r = fullcar.balred(d, 1, method="matchdc")
+    assert r.dt == DT
+    assert abs(_tf(*r._abcd(), 1.0) - _tf(*d._abcd(), 1.0)) < 1e-10
+
+
+def test_minreal_keeps_dt_and_the_transfer_function():
+    # two identical discrete lags in parallel: one state is redundant
+    d = fullcar.StateSpace(np.diag([0.5, 0.5]), [[1], [1]], [[1, 1]], [[0]], dt=DT)
+    m = fullcar.minreal(d)
+    assert m.dt == DT and m.nstates == 1
+    ref = control.minreal(control.ss(np.diag([0.5, 0.5]), [[1], [1]], [[1, 1]], [[0]], DT), verbose=False)
+    assert ref.nstates == 1 and ref.dt == DT
+    for z in (1.0, np.exp(0.7j), -1.0):
+        assert abs(_tf(*m._abcd(), z) - _tf(ref.A, ref.B, ref.C, ref.D, z)) < 1e-12
+
+
+def test_dlqr_on_a_discrete_system_matches_python_control():
+    d, ref = _disc(), _ctrl_disc()
+    K, S, E = fullcar.dlqr(d, np.eye(2), [[1.0]])
+    Kr, Sr, Er = control.dlqr(ref, np.eye(2), [[1.0]])
+    np.testing.assert_allclose(K, Kr, rtol=1e-10)
+    np.testing.assert_allclose(S, Sr, rtol=1e-10)
+
+
+def test_lqr_refuses_a_discrete_system_and_dlqr_a_continuous_one():
+    with pytest.raises(ValueError, match=r"lqr needs a continuous-time system.*dt = 0\.1.*dlqr"):
+        fullcar.lqr(_disc(), np.eye(2), [[1.0]])
+    with pytest.raises(ValueError, match="dlqr needs a discrete-time system"):
+        fullcar.dlqr(_cont(), np.eye(2), [[1.0]])
+    # python-control refuses the continuous one too
+    with pytest.raises(Exception, match="discrete"):
+        control.dlqr(control.ss(A2, B2, C2, D2), np.eye(2), [[1.0]])
+
+
+def test_python_control_systems_keep_their_sample_time():
+    s = fullcar.StateSpace.from_control(_ctrl_disc())
+    assert s.dt == DT
+    assert s.to_control().dt == DT
+    assert fullcar.StateSpace.from_control(control.ss(A2, B2, C2, D2)).dt is None
+    with pytest.raises(TypeError, match="dt=True"):
+        fullcar.StateSpace.from_control(control.ss(A2, B2, C2, D2, True))
+    # python-control systems are taken directly, their dt included
+    np.testing.assert_allclose(fullcar.hsvd(_ctrl_disc()), fullcar.hsvd(_disc()), rtol=1e-12)
+
+
+# --- every public function that takes a system -------------------------------------------
+
+def _handles(check):
+    return ("handles", check)
+
+
+def _refuses(call, function):
+    return ("refuses", (call, function))
+
+
+SYSTEM_FUNCTIONS = {
+    # name: ("handles", check(discrete_sys)) -- checked against a reference above
+    #       ("refuses", (call(discrete_sys), name in the message))
+    "forced_response": _handles(lambda d: test_forced_response_with_initial_state_matches_python_control()),
+    "freqresp": _handles(lambda d: test_freqresp_is_on_the_unit_circle()),
+    "gram": _handles(lambda d: [test_gram_solves_the_stein_equation(k) for k in "co"]),
+    "hsvd": _handles(lambda d: test_hsvd_of_a_discrete_system_from_its_discrete_gramians()),
+    "balred": _handles(lambda d: (test_balred_truncation_matches_a_reference_and_keeps_dt(),
+                                  test_balred_matchdc_keeps_the_gain_at_z_1())),
+    "minreal": _handles(lambda d: test_minreal_keeps_dt_and_the_transfer_function()),
+    "dlqr": _handles(lambda d: test_dlqr_on_a_discrete_system_matches_python_control()),
+    "lqr": _refuses(lambda d: fullcar.lqr(d, np.eye(2), [[1.0]]), "lqr"),
+    "c2d": _refuses(lambda d: fullcar.c2d(d, 0.01), "c2d"),
+}
+
+# Public callables that take no system (matrices, scenarios, names ...), with
+# the kind of argument they take instead.
+OTHER_CALLABLES = {
+    "FullcarError": "an exception class",
+    "StateSpace": "the system class itself (dt checked in test_errors.py)",
+    "model": "a vehicle description; returns a continuous system",
+    "vehicle_params": "a vehicle description",
+    "care": "matrices", "dare": "matrices", "lyap": "matrices", "dlyap": "matrices",
+    "ctrb": "matrices", "obsv": "matrices",
+    "BalredResult": "a result class", "TimeResponse": "a result class",
+    "simulate": "a scenario", "compare": "a scenario", "sweep": "scenarios", "SimResult": "a result class",
+    "builtin_scenarios": "nothing",
+    "read_mcap": "a file", "mcap_metadata": "a file",
+    "model_modes": "a vehicle description", "modes_of": "a state matrix",
+    "Mode": "a result class", "mechanical_matrices": "a vehicle description",
+    "comfort_label": "a number", "lqr_design": "a scenario", "LqrDesign": "a result class",
+}
+
+
+def test_the_tables_cover_every_public_callable():
+    public = {n for n in fullcar.__all__ if callable(getattr(fullcar, n)) and not inspect.ismodule(getattr(fullcar, n))}
+    listed = set(SYSTEM_FUNCTIONS) | set(OTHER_CALLABLES)
+    assert public == listed, f"unlisted: {sorted(public - listed)}, stale: {sorted(listed - public)}"
+    assert not set(SYSTEM_FUNCTIONS) & set(OTHER_CALLABLES)
+    # a function whose parameters name a system must be in SYSTEM_FUNCTIONS
+    for n in public - set(SYSTEM_FUNCTIONS):
+        obj = getattr(fullcar, n)
+        if inspect.isfunction(obj):
+            assert "sys" not in inspect.signature(obj).parameters, n
+
+
+@pytest.mark.parametrize("name", sorted(SYSTEM_FUNCTIONS))
+def test_every_system_function_handles_or_refuses_a_discrete_system(name):
+    how, what = SYSTEM_FUNCTIONS[name]
+    d = _disc()
+    if how == "handles":
+        what(d)
+    else:
+        call, function = what
+        with pytest.raises(ValueError, match=rf"{function}\b.*dt = {DT}"):
+            call(d)
+
+
+def test_state_space_methods_keep_dt():
+    d = _disc()
+    assert d.select().dt == DT
+    np.testing.assert_allclose(np.sort_complex(d.poles()), np.sort_complex(np.linalg.eigvals(_ctrl_disc().A)), rtol=1e-12)
+    assert "dt=0.1" in repr(d)
