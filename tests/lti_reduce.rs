@@ -400,7 +400,14 @@ fn bad_inputs_give_typed_errors() {
     }
     let discrete = c2d(&good, 0.1).unwrap();
     assert!(matches!(c2d(&discrete, 0.1), Err(Error::InvalidParameter { .. })));
-    assert!(matches!(freqresp(&discrete, &[1.0]), Err(Error::InvalidParameter { .. })));
+    // a discrete system's response is on the unit circle (lti::freqresp's
+    // tests); the H-infinity estimate stays continuous-only, and an edited
+    // sample time that is not > 0 is refused
+    assert!(freqresp(&discrete, &[1.0]).is_ok());
+    assert!(matches!(hinf_norm(&discrete), Err(Error::InvalidParameter { .. })));
+    let mut bad_dt = discrete.clone();
+    bad_dt.dt_s = Some(-1.0);
+    assert!(matches!(freqresp(&bad_dt, &[1.0]), Err(Error::InvalidParameter { .. })));
     let mut shape = good.clone();
     shape.b = Mat::zeros(3, 1);
     assert!(matches!(minreal(&shape, None), Err(Error::Dimension(_))));

@@ -32,6 +32,8 @@ def test_beyond_working_precision_is_a_clear_error_not_a_wrong_answer():
     try:
         X, _, _ = fullcar.care(A, B, Q, R)
     except fullcar.FullcarError as e:
-        assert "imaginary axis" in str(e)
+        # the Hamiltonian eigenvalue -1 is within 1e-8 ||H|| of the axis only
+        # because ||H|| is 1.6e8: reported as bad scaling, not as an axis mode
+        assert "badly scaled" in str(e)
     else:
         assert rel_error(X, X_true) < 1e-8

@@ -232,3 +232,10 @@ def test_minreal_with_a_huge_tolerance_returns_a_zero_state_system():
 def test_a_zero_state_system_keeps_its_inputs_and_outputs():
     s = fullcar.StateSpace(np.zeros((0, 0)), np.zeros((0, 3)), np.zeros((2, 0)), np.ones((2, 3)))
     assert (s.nstates, s.ninputs, s.noutputs) == (0, 3, 2)
+
+
+def test_care_with_a_tiny_r_says_the_problem_is_badly_scaled():
+    # was: "(Q, A) has an undetectable mode -2 on the imaginary axis" (-2 is not on the axis)
+    with pytest.raises(ValueError, match="badly scaled") as e:
+        fullcar.care([[-1.0, 1.0], [0.0, -2.0]], [[0.0], [1.0]], np.eye(2), [[1e-300]])
+    assert "undetectable" not in str(e.value)

@@ -116,12 +116,14 @@ fn problems(p: Problem) -> Result<(Care, Care)> {
 
 /// PBH tests, Schur method, refinement: every error of [`care`] comes from here.
 fn schur_path(original: &Care, scaled: &Care) -> Result<RiccatiSolution> {
+    let unscaled = fro(original.0.a_n.as_ref());
     scaled.0.require_well_posed(
         |l, s| l.re >= -BOUNDARY_TOL * s,
         |l, s| l.re.abs() <= BOUNDARY_TOL * s,
         "on the imaginary axis",
+        unscaled,
     )?;
-    let x0 = schur_method(&scaled.0)?;
+    let x0 = schur_method(&scaled.0, unscaled)?;
     solve(original, scaled, x0, RiccatiMethod::Schur)
 }
 
@@ -200,13 +202,26 @@ impl Equation for Care {
     }
 }
 
-/// Laub's Schur method on the Hamiltonian of `p` (already scaled).
-fn schur_method(p: &Problem) -> Result<Mat<f64>> {
+/// Laub's Schur method on the Hamiltonian of `p` (already scaled);
+/// `unscaled_norm` is `||A_N||_F` before scaling: an eigenvalue within the
+/// tolerance `BOUNDARY_TOL ||H||` of the axis but not within
+/// `BOUNDARY_TOL unscaled_norm` is on the axis only because `||H||` is huge
+/// (e.g. a tiny R), and is reported as a badly scaled problem.
+fn schur_method(p: &Problem, unscaled_norm: f64) -> Result<Mat<f64>> {
     let n = p.a.nrows();
     let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref());
     let mut s = complex_schur(h.as_ref())?;
     let tol = BOUNDARY_TOL * fro(h.as_ref());
     if let Some(l) = s.eigenvalues().into_iter().find(|l| l.re.abs() <= tol) {
+        if l.re.abs() > BOUNDARY_TOL * unscaled_norm {
+            return Err(Error::NoSolution(format!(
+                "the problem is too badly scaled to solve: the Hamiltonian's norm ||H|| = {:.3e} dwarfs its \
+                 eigenvalue {} (|Re| below {BOUNDARY_TOL:e} ||H||), so its stable and unstable halves cannot be \
+                 told apart; rescale the weights (e.g. R tiny against B' B)",
+                fro(h.as_ref()),
+                fmt_mode(l)
+            )));
+        }
         return Err(Error::NoSolution(format!(
             "the Hamiltonian has eigenvalue {} on the imaginary axis to working precision \
              (|Re| <= {BOUNDARY_TOL:e} ||H|| = {tol:.3e}): (Q, A) has an undetectable mode on the \
@@ -335,7 +350,34 @@ mod tests {
         let p = p.scaled();
         assert!(cayley_doubling(&p, 2).is_err());
         let x = cayley_doubling(&p, MAX_DOUBLING).unwrap();
-        let xs = schur_method(&p).unwrap();
+        let xs = schur_method(&p, fro(a.as_ref())).unwrap();
         assert!((&x - &xs).norm_l2() <= 1e-10 * xs.norm_l2(), "{x:?} vs {xs:?}");
+    }
+
+    /// A tiny R inflates the scaled problem and the Hamiltonian: a stable
+    /// mode (-2, or an open-loop eigenvalue 2 of H) then falls within the
+    /// boundary tolerance of the scaled norms. That is reported as a badly
+    /// scaled problem (it said "undetectable mode -2 on the imaginary
+    /// axis"); a genuine undetectable mode on the axis still is one.
+    #[test]
+    fn a_tiny_r_is_reported_as_bad_scaling_not_as_an_axis_mode() {
+        let q = Mat::<f64>::identity(2, 2);
+        for (a, b, r) in [
+            (mat![[-1.0, 1.0], [0.0, -2.0]], mat![[0.0], [1.0]], 1e-300),
+            (mat![[-1.0, 0.0], [0.0, -2.0]], mat![[1.0], [0.0]], 1e-30),
+        ] {
+            let err = care(a.as_ref(), b.as_ref(), q.as_ref(), mat![[r]].as_ref(), None).unwrap_err().to_string();
+            assert!(err.contains("badly scaled") && !err.contains("undetectable mode"), "{err}");
+        }
+        let err = care(
+            mat![[0.0, 0.0], [0.0, -1.0]].as_ref(),
+            mat![[1.0], [1.0]].as_ref(),
+            mat![[0.0, 0.0], [0.0, 1.0]].as_ref(),
+            mat![[1.0]].as_ref(),
+            None,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("undetectable mode 0 on the imaginary axis"), "{err}");
     }
 }

@@ -66,6 +66,7 @@ pub fn dare(
         |l, s| l.norm() >= 1.0 - s1(s),
         |l, s| (l.norm() - 1.0).abs() <= s1(s),
         "on the unit circle",
+        super::dense::fro(p.a_n.as_ref()),
     )?;
     let (x0, method) = match doubling(ps.a_n.as_ref(), ps.g.as_ref(), ps.q_n.as_ref(), MAX_DOUBLING, DOUBLING_TOL) {
         Ok(x) if stabilising(&ps, x.as_ref())? => (x, RiccatiMethod::Doubling),

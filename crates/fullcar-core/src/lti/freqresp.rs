@@ -84,8 +84,8 @@ mod tests {
     /// discrete system gave -0.105 for a DC gain of 1).
     #[test]
     fn discrete_response_is_on_the_unit_circle() {
-        let dt = 0.1;
-        let a = (-dt as f64).exp();
+        let dt = 0.1_f64;
+        let a = (-dt).exp();
         let sys = StateSpace::new(mat![[a]], mat![[1.0 - a]], mat![[1.0]], mat![[0.0]]).unwrap().with_sample_time(Some(dt)).unwrap();
         let g = freqresp(&sys, &[0.0]).unwrap();
         assert!((g[0][(0, 0)] - Complex64::new(1.0, 0.0)).norm() < 1e-14, "{:?}", g[0][(0, 0)]);

@@ -208,12 +208,18 @@ impl Problem {
     /// has no unobservable mode on the stability boundary (call it on the
     /// [`scaled`](Self::scaled) problem, where the blocks have comparable size). `unstable(l, s)`
     /// says whether eigenvalue `l` is not strictly stable (`s` = `||A||_F`),
-    /// `boundary(l, s)` whether it is on the boundary.
+    /// `boundary(l, s)` whether it is on the boundary. `unscaled_norm` is
+    /// `||A_N||_F` of the problem before scaling: a mode found on the
+    /// boundary only against the scaled norm (`boundary(l, unscaled_norm)`
+    /// false, e.g. -2 "on the imaginary axis" when R = 1e-300 inflates the
+    /// scaled `A_N`) is reported as a badly scaled problem, not as an
+    /// undetectable mode.
     pub fn require_well_posed(
         &self,
         unstable: impl Fn(Complex64, f64) -> bool,
         boundary: impl Fn(Complex64, f64) -> bool,
         region: &str,
+        unscaled_norm: f64,
     ) -> Result<()> {
         if let Some(l) = uncontrollable_mode(self.a.as_ref(), self.b.as_ref(), &unstable)? {
             return Err(Error::NoSolution(format!(
@@ -223,6 +229,15 @@ impl Problem {
         }
         let at = self.a_n.transpose().to_owned();
         if let Some(l) = uncontrollable_mode(at.as_ref(), self.q_n.as_ref(), &boundary)? {
+            if !boundary(l, unscaled_norm) {
+                return Err(Error::NoSolution(format!(
+                    "the problem is too badly scaled to decide detectability: mode {} of A is {region} only to the \
+                     tolerance of the scaled problem (||A_N||_F = {:.3e} scaled, {unscaled_norm:.3e} as given); \
+                     rescale the weights (e.g. R tiny against B' B)",
+                    fmt_mode(l),
+                    fro(self.a_n.as_ref())
+                )));
+            }
             return Err(Error::NoSolution(format!(
                 "(Q, A) has an undetectable mode {} {region}: no stabilising solution exists",
                 fmt_mode(l)

@@ -261,8 +261,8 @@ mod tests {
     /// discrete matrices as continuous ones gave 0.155).
     #[test]
     fn discrete_system_steps_its_difference_equation() {
-        let dt = 0.1;
-        let a = (-dt as f64).exp();
+        let dt = 0.1_f64;
+        let a = (-dt).exp();
         let sys = StateSpace::new(faer::mat![[a]], faer::mat![[1.0 - a]], faer::mat![[1.0]], faer::mat![[0.0]])
             .unwrap()
             .with_sample_time(Some(dt))
