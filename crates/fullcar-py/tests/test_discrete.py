@@ -254,3 +254,16 @@ def test_state_space_methods_keep_dt():
     assert d.select().dt == DT
     np.testing.assert_allclose(np.sort_complex(d.poles()), np.sort_complex(np.linalg.eigvals(_ctrl_disc().A)), rtol=1e-12)
     assert "dt=0.1" in repr(d)
+
+
+def test_hsvd_and_balred_of_the_discretised_car_model():
+    # the 14-state model mixes metres and newtons: HSVs against scipy's
+    # discrete Lyapunov solves, and the reduced model within the bound
+    m = fullcar.model().select(outputs=["heave", "pitch", "roll"])
+    d = fullcar.c2d(m, 0.01)
+    np.testing.assert_allclose(fullcar.hsvd(d), _discrete_hsv(d.A, d.B, d.C), rtol=0, atol=1e-9 * fullcar.hsvd(d)[0])
+    r, info = fullcar.balred(d, 10, return_info=True)
+    assert r.dt == 0.01 and r.nstates == 10
+    w = np.linspace(0, np.pi / 0.01, 50)
+    err = np.abs(fullcar.freqresp(d, w) - fullcar.freqresp(r, w))
+    assert err.max() <= info.error_bound
