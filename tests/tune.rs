@@ -82,7 +82,7 @@ fn bad_tuning_requests_are_errors() {
     let e = tune(&[s.clone()], &spec, &|_, _| {}).unwrap_err().to_string();
     assert!(e.contains("unknown metric 'heave_accel.nope'"), "{e}");
     let e = tune(&[s], &TuneSpec { budget: 1, ..TuneSpec::new("pid") }, &|_, _| {}).unwrap_err().to_string();
-    assert_eq!(e, "budget must be >= 2, got 1");
+    assert_eq!(e, "budget must be between 2 and 100000, got 1");
     assert!(tune(&[], &TuneSpec::new("pid"), &|_, _| {}).is_err());
     let e = Constraint::parse("susp_travel_peak<=abc").unwrap_err().to_string();
     assert!(e.contains("'abc' that is not a number"), "{e}");

@@ -4,6 +4,8 @@
 //! Exit codes: 0 success, 1 a run failed, 2 bad input (arguments, files,
 //! parameters).
 
+#[macro_use]
+mod out;
 mod cmd;
 mod error;
 mod model_args;
@@ -74,8 +76,14 @@ fn main() {
         Command::Sweep(c) => c.run(),
         Command::Tune(c) => c.run(),
     };
+    // A write error of stdout other than a closed pipe fails a command that
+    // otherwise succeeded (see `out`).
+    let result = result.and_then(|()| match out::finish() {
+        Some(e) => Err(error::CliError::Run(format!("writing to standard output: {e}"))),
+        None => Ok(()),
+    });
     if let Err(e) = result {
-        eprintln!("error: {e}");
+        out::eprint_line(&format!("error: {e}"));
         std::process::exit(e.exit_code());
     }
 }

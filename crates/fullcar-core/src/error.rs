@@ -10,7 +10,7 @@ use thiserror::Error;
 pub enum Error {
     /// A parameter failed validation. `field` is the dotted path
     /// (`vehicle.sprung_mass_kg`), `rule` the violated rule (`must be > 0`).
-    #[error("{field} {rule}, got {value}")]
+    #[error("{field} {rule}, got {}", echo(.value))]
     InvalidParameter {
         /// Dotted path of the parameter.
         field: String,
@@ -28,7 +28,7 @@ pub enum Error {
         reason: String,
     },
     /// A TOML document could not be read (syntax error, unknown key, wrong type).
-    #[error("{source_name}: {message}")]
+    #[error("{source_name}: {}", echo_message(.message))]
     Toml {
         /// Where the document came from (a file path or `<string>`).
         source_name: String,
@@ -37,7 +37,7 @@ pub enum Error {
     },
     /// A line of a text data file (e.g. a road CSV) is malformed. `line` is
     /// 1-based, counting the header.
-    #[error("{source_name} line {line}: {message}")]
+    #[error("{source_name} line {line}: {}", echo_message(.message))]
     DataLine {
         /// Where the data came from (a file path or `<string>`).
         source_name: String,
@@ -55,7 +55,7 @@ pub enum Error {
         message: String,
     },
     /// An unknown name was given (preset, model kind, signal name ...).
-    #[error("unknown {what} '{name}' (expected one of: {expected})")]
+    #[error("unknown {what} '{}' (expected one of: {expected})", echo(.name))]
     UnknownName {
         /// What kind of name, e.g. `vehicle preset`.
         what: String,
@@ -95,15 +95,59 @@ impl Error {
     }
 }
 
-/// Formats a number as users typed it: `-5` rather than `-5.0`, `NaN`, `inf`.
-pub(crate) fn format_value(v: f64) -> String {
+/// Formats a number as users typed it: `-5` rather than `-5.0`, `NaN`,
+/// `inf`; beyond `1e16` or below `1e-5` in magnitude in the shortest
+/// exponent form (`1e300`, `5e-324`), never as hundreds of digits.
+///
+/// ```
+/// use fullcar_core::error::format_value;
+/// assert_eq!(format_value(-5.0), "-5");
+/// assert_eq!(format_value(0.25), "0.25");
+/// assert_eq!(format_value(1e300), "1e300");
+/// assert_eq!(format_value(5e-324), "5e-324");
+/// assert_eq!(format_value(f64::NEG_INFINITY), "-inf");
+/// ```
+pub fn format_value(v: f64) -> String {
     if v.is_nan() {
         "NaN".to_string()
     } else if v.is_infinite() {
         if v > 0.0 { "inf".into() } else { "-inf".into() }
-    } else {
+    } else if v == 0.0 || (1e-5..1e16).contains(&v.abs()) {
         format!("{v}")
+    } else {
+        format!("{v:e}")
     }
+}
+
+/// Longest message (a parser's or a data line's) an error shows, characters.
+const MAX_MESSAGE_CHARS: usize = 500;
+
+/// `s` cut to `max` characters, saying how long it was.
+fn cut(s: &str, max: usize) -> std::borrow::Cow<'_, str> {
+    match s.char_indices().nth(max) {
+        None => s.into(),
+        Some((end, _)) => format!("{}... ({} characters)", &s[..end], s.chars().count()).into(),
+    }
+}
+
+/// A value or name as an error shows it: at most
+/// [`MAX_ECHO_CHARS`](crate::limits::MAX_ECHO_CHARS) characters, longer
+/// ones cut with their length said (a 50 MB field gives one short line).
+///
+/// ```
+/// use fullcar_core::error::echo;
+/// assert_eq!(echo("heave"), "heave");
+/// let long = "9".repeat(1_000_000);
+/// assert_eq!(echo(&long), format!("{}... (1000000 characters)", &long[..80]));
+/// ```
+pub fn echo(s: &str) -> std::borrow::Cow<'_, str> {
+    cut(s, crate::limits::MAX_ECHO_CHARS)
+}
+
+/// A message holding user text (a TOML parser's, a data line's): at most
+/// 500 characters.
+pub fn echo_message(s: &str) -> std::borrow::Cow<'_, str> {
+    cut(s, MAX_MESSAGE_CHARS)
 }
 
 /// Runs `f`, turning a panic inside the engine into an error of this call

@@ -29,6 +29,7 @@ pub mod scenario;
 pub mod log;
 pub mod sweep;
 pub mod tune;
+pub mod limits;
 
 pub use error::{Error, Result};
 

@@ -10,7 +10,7 @@ use fullcar_core::lti::StateSpace;
 use fullcar_core::model::{build_model, modes, Layout, MechanicalMatrices, ModelKind};
 use fullcar_core::params::ActuatorSpec;
 use fullcar_core::sim::Plant;
-use numpy::PyReadonlyArray2;
+use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -49,6 +49,7 @@ fn model_modes<'py>(py: Python<'py>, vehicle_spec: &str, kind: &str, actuator_js
 #[pyfunction]
 #[pyo3(signature = (a, state_names=None))]
 fn modes_of<'py>(py: Python<'py>, a: PyReadonlyArray2<'py, f64>, state_names: Option<Vec<String>>) -> PyResult<Bound<'py, PyList>> {
+    guarded(|| fullcar_core::limits::check_dense_order("modes", &[("A", a.shape()[0]), ("A", a.shape()[1])]))?;
     let a = mat(&a);
     let m = guarded(|| {
         let n = a.nrows();

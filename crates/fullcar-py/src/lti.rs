@@ -6,7 +6,7 @@ use fullcar_core::faer::Mat;
 use fullcar_core::lti::{self, BalredMethod, GramKind, Hold, ReductionOrder, StateSpace};
 use fullcar_core::num_complex::Complex64;
 use numpy::ndarray::Array3;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -15,6 +15,20 @@ type Out2<'py> = Bound<'py, PyArray2<f64>>;
 
 fn ss(a: &A2, b: &A2, c: &A2, d: &A2) -> fullcar_core::Result<StateSpace> {
     StateSpace::new(mat(a), mat(b), mat(c), mat(d))
+}
+
+/// Refuses, before any copy, an array with more rows or columns than the
+/// core's [`MAX_DENSE_ORDER`](fullcar_core::limits::MAX_DENSE_ORDER): the
+/// dense solvers are O(n^3) and a call cannot be interrupted.
+fn bounded(what: &str, arrays: &[(&str, &A2<'_>)]) -> PyResult<()> {
+    guarded(|| {
+        for (name, a) in arrays {
+            let shape = a.shape();
+            let dims: Vec<(&str, usize)> = shape.iter().map(|&n| (*name, n)).collect();
+            fullcar_core::limits::check_dense_order(what, &dims)?;
+        }
+        Ok(())
+    })
 }
 
 /// A system whose names are never shown (empty names: no allocation; for
@@ -42,7 +56,11 @@ type RiccatiFn = fn(
 /// Solves a Riccati equation with the GIL released; returns
 /// (X, closed-loop eigenvalues, G, residual, condition, method), method
 /// one of "doubling", "schur", "hewer".
-fn riccati<'py>(py: Python<'py>, solve: RiccatiFn, a: A2<'py>, b: A2<'py>, q: A2<'py>, r: A2<'py>, s: Option<A2<'py>>) -> PyResult<RiccatiOut<'py>> {
+fn riccati<'py>(py: Python<'py>, what: &str, solve: RiccatiFn, a: A2<'py>, b: A2<'py>, q: A2<'py>, r: A2<'py>, s: Option<A2<'py>>) -> PyResult<RiccatiOut<'py>> {
+    bounded(what, &[("A", &a), ("B", &b), ("Q", &q), ("R", &r)])?;
+    if let Some(s) = &s {
+        bounded(what, &[("S", s)])?;
+    }
     let (a, b, q, r, s) = (mat(&a), mat(&b), mat(&q), mat(&r), opt_mat(&s));
     let sol = detached(py, || solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s.as_ref().map(|m| m.as_ref())))?;
     Ok((to_py(py, &sol.x), complex_to_py(py, &sol.closed_loop_poles), to_py(py, &sol.k), sol.residual, sol.condition, sol.method.name()))
@@ -52,19 +70,20 @@ fn riccati<'py>(py: Python<'py>, solve: RiccatiFn, a: A2<'py>, b: A2<'py>, q: A2
 #[pyfunction]
 #[pyo3(signature = (a, b, q, r, s=None))]
 fn care<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, q: A2<'py>, r: A2<'py>, s: Option<A2<'py>>) -> PyResult<RiccatiOut<'py>> {
-    riccati(py, lti::care, a, b, q, r, s)
+    riccati(py, "care", lti::care, a, b, q, r, s)
 }
 
 /// DARE: returns (X, closed-loop eigenvalues, G, residual, condition, method).
 #[pyfunction]
 #[pyo3(signature = (a, b, q, r, s=None))]
 fn dare<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, q: A2<'py>, r: A2<'py>, s: Option<A2<'py>>) -> PyResult<RiccatiOut<'py>> {
-    riccati(py, lti::dare, a, b, q, r, s)
+    riccati(py, "dare", lti::dare, a, b, q, r, s)
 }
 
 /// Continuous Lyapunov `A X + X A' + Q = 0`.
 #[pyfunction]
 fn lyap<'py>(py: Python<'py>, a: A2<'py>, q: A2<'py>) -> PyResult<Out2<'py>> {
+    bounded("lyap", &[("A", &a), ("Q", &q)])?;
     let (a, q) = (mat(&a), mat(&q));
     let s = detached(py, || lti::lyap(a.as_ref(), q.as_ref()))?;
     Ok(to_py(py, &s.x))
@@ -73,6 +92,7 @@ fn lyap<'py>(py: Python<'py>, a: A2<'py>, q: A2<'py>) -> PyResult<Out2<'py>> {
 /// Discrete Lyapunov `A X A' - X + Q = 0`.
 #[pyfunction]
 fn dlyap<'py>(py: Python<'py>, a: A2<'py>, q: A2<'py>) -> PyResult<Out2<'py>> {
+    bounded("dlyap", &[("A", &a), ("Q", &q)])?;
     let (a, q) = (mat(&a), mat(&q));
     let s = detached(py, || lti::dlyap(a.as_ref(), q.as_ref()))?;
     Ok(to_py(py, &s.x))
@@ -81,6 +101,7 @@ fn dlyap<'py>(py: Python<'py>, a: A2<'py>, q: A2<'py>) -> PyResult<Out2<'py>> {
 /// Controllability matrix.
 #[pyfunction]
 fn ctrb<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>) -> PyResult<Out2<'py>> {
+    bounded("ctrb", &[("A", &a), ("B", &b)])?;
     let m = guarded(|| lti::ctrb(mat(&a).as_ref(), mat(&b).as_ref()))?;
     Ok(to_py(py, &m))
 }
@@ -88,6 +109,7 @@ fn ctrb<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>) -> PyResult<Out2<'py>> {
 /// Observability matrix.
 #[pyfunction]
 fn obsv<'py>(py: Python<'py>, a: A2<'py>, c: A2<'py>) -> PyResult<Out2<'py>> {
+    bounded("obsv", &[("A", &a), ("C", &c)])?;
     let m = guarded(|| lti::obsv(mat(&a).as_ref(), mat(&c).as_ref()))?;
     Ok(to_py(py, &m))
 }
@@ -95,6 +117,7 @@ fn obsv<'py>(py: Python<'py>, a: A2<'py>, c: A2<'py>) -> PyResult<Out2<'py>> {
 /// Gramian: kind "c" or "o".
 #[pyfunction]
 fn gram<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, kind: &str) -> PyResult<Out2<'py>> {
+    bounded("gram", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
     let k = match kind {
         "c" => GramKind::Controllability,
         "o" => GramKind::Observability,
@@ -108,6 +131,7 @@ fn gram<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, ki
 /// Hankel singular values, descending.
 #[pyfunction]
 fn hsvd<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    bounded("hsvd", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
     let sys = guarded(|| ss_unnamed(&a, &b, &c, &d))?;
     let h = detached(py, || lti::hsvd(&sys))?;
     Ok(vec_to_py(py, h))
@@ -129,6 +153,7 @@ fn balred<'py>(
     method: &str,
     info: bool,
 ) -> PyResult<(Bound<'py, PyTuple>, Option<Bound<'py, PyArray1<f64>>>, f64, Option<Out2<'py>>, Option<Out2<'py>>, usize)> {
+    bounded("balred", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
     let m = match method {
         "truncate" => BalredMethod::Truncate,
         "matchdc" => BalredMethod::MatchDc,
@@ -156,6 +181,7 @@ fn minreal<'py>(
     d: A2<'py>,
     tol: Option<f64>,
 ) -> PyResult<(Bound<'py, PyTuple>, f64, Bound<'py, PyArray1<Complex64>>, Bound<'py, PyArray1<Complex64>>)> {
+    bounded("minreal", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
     let sys = guarded(|| ss(&a, &b, &c, &d))?;
     let r = detached(py, || lti::minreal(&sys, tol))?;
     Ok((ss_tuple(py, &r.sys)?, r.tol_used, complex_to_py(py, &r.removed_uncontrollable), complex_to_py(py, &r.removed_unobservable)))
@@ -165,6 +191,7 @@ fn minreal<'py>(
 /// (the caller keeps C and D: no conversions of the output matrices).
 #[pyfunction]
 fn c2d_ab<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, dt: f64) -> PyResult<(Out2<'py>, Out2<'py>)> {
+    bounded("c2d", &[("A", &a), ("B", &b)])?;
     let (a, b) = (mat(&a), mat(&b));
     let (ad, bd) = detached(py, || lti::c2d_ab(a.as_ref(), b.as_ref(), dt))?;
     Ok((to_py(py, &ad), to_py(py, &bd)))
@@ -180,8 +207,10 @@ fn freqresp<'py>(
     d: A2<'py>,
     omega: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray3<Complex64>>> {
+    bounded("freqresp", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
     let sys = guarded(|| ss(&a, &b, &c, &d))?;
     let w = vec1(&omega);
+    guarded(|| fullcar_core::limits::check_result_bytes("freqresp", 16.0 * (sys.ny() * sys.nu()) as f64 * w.len() as f64))?;
     let g = detached(py, || lti::freqresp(&sys, &w))?;
     let (ny, nu) = (sys.ny(), sys.nu());
     Ok(Array3::from_shape_fn((ny, nu, w.len()), |(i, j, k)| g[k][(i, j)]).into_pyarray(py))
@@ -202,6 +231,7 @@ fn forced_response<'py>(
     x0: Option<PyReadonlyArray1<'py, f64>>,
     hold: &str,
 ) -> PyResult<(Out2<'py>, Out2<'py>)> {
+    bounded("forced_response", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
     let h = match hold {
         "foh" => Hold::Foh,
         "zoh" => Hold::Zoh,
@@ -209,6 +239,7 @@ fn forced_response<'py>(
     };
     let sys = guarded(|| ss(&a, &b, &c, &d))?;
     let (t, u, x0) = (vec1(&t), mat(&u), x0.as_ref().map(vec1));
+    guarded(|| fullcar_core::limits::check_result_bytes("forced_response", 8.0 * (sys.nx() + sys.ny()) as f64 * t.len() as f64))?;
     let r = detached(py, || lti::forced_response_rows(&sys, &t, u.as_ref(), x0.as_deref(), h))?;
     // Row-major buffers become the numpy arrays without a copy.
     let nt = t.len();
@@ -218,6 +249,7 @@ fn forced_response<'py>(
 /// Eigenvalues of A (balanced first).
 #[pyfunction]
 fn poles<'py>(py: Python<'py>, a: A2<'py>) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+    bounded("poles", &[("A", &a)])?;
     let a = mat(&a);
     let n = a.nrows();
     if a.ncols() != n {

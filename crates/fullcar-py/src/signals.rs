@@ -4,6 +4,8 @@ use crate::convert::{vec1, vec_to_py};
 use crate::{detached, guarded};
 use fullcar_core::metrics::{weighted_rms as core_wrms, weighting as core_weighting, Weighting};
 use fullcar_core::num_complex::Complex64;
+use fullcar_core::error::format_value;
+use fullcar_core::limits::MAX_ROAD_SAMPLES;
 use fullcar_core::road::{Iso8608RoadSpec, RoadContext, RoadSpec, RoughnessClass};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -54,7 +56,15 @@ fn iso8608<'py>(
         let mut spec = Iso8608RoadSpec::new(RoughnessClass::parse(cls)?, speed_mps, seed);
         spec.length_m = Some(length_m);
         let road = RoadSpec::Iso8608(spec).resolve(&RoadContext::new(2.8, 1.5))?;
-        let n = (length_m / dx_m).floor() as usize + 1;
+        let samples = (length_m / dx_m).floor() + 1.0;
+        if samples > MAX_ROAD_SAMPLES as f64 {
+            return Err(fullcar_core::Error::invalid(
+                "dx_m",
+                format!("gives {} samples over length_m = {}; at most {MAX_ROAD_SAMPLES} (use a larger dx_m)", format_value(samples), format_value(length_m)),
+                dx_m,
+            ));
+        }
+        let n = samples as usize;
         let (mut x, mut l, mut r) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
         let (mut h, mut rate) = ([0.0; 4], [0.0; 4]);
         for k in 0..n {

@@ -51,9 +51,9 @@ impl CompareCmd {
         };
         let table = compare(&scenario, &specs, &metrics)?;
         if self.json {
-            println!("{}", serde_json::to_string_pretty(&table_json(&table))?);
+            outln!("{}", serde_json::to_string_pretty(&table_json(&table))?);
         } else {
-            print!("{}", render(&table));
+            out!("{}", render(&table));
         }
         Ok(())
     }

@@ -49,9 +49,9 @@ impl DesignCmd {
         };
         let d = design_lqr(&self.model.vehicle()?, self.model.kind()?, &self.model.actuator()?, &spec)?;
         if self.json {
-            println!("{}", serde_json::to_string(&design_json(&d))?);
+            outln!("{}", serde_json::to_string(&design_json(&d))?);
         } else {
-            print!("{}", self.summary(&d));
+            out!("{}", self.summary(&d));
         }
         Ok(())
     }

@@ -29,9 +29,9 @@ impl ModelCmd {
     pub fn run(&self) -> Result<(), CliError> {
         let sys = self.model.build()?;
         if self.json {
-            println!("{}", serde_json::to_string(&model_json(&sys)?)?);
+            outln!("{}", serde_json::to_string(&model_json(&sys)?)?);
         } else {
-            print!("{}", self.summary(&sys)?);
+            out!("{}", self.summary(&sys)?);
         }
         Ok(())
     }

@@ -46,7 +46,7 @@ impl ReduceCmd {
         let method = if self.method == "matchdc" { BalredMethod::MatchDc } else { BalredMethod::Truncate };
         let r = balred(&sys, ReductionOrder::Order(self.order), method)?;
         if self.json {
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string(&json!({
                     "hsv": r.hsv,
@@ -69,9 +69,9 @@ impl ReduceCmd {
             .enumerate()
             .map(|(i, h)| vec![format!("{}", i + 1), format!("{h:.4e}"), if i < r.order { "kept".into() } else { "discarded".into() }])
             .collect();
-        println!("balanced truncation of {} states to {} ({} unstable kept exactly)", sys.nx(), r.order, r.n_unstable);
-        print!("{}", table::render(&["#", "HSV", ""], &rows));
-        println!("error bound (2 x sum of discarded HSV): {:.4e}", r.error_bound);
+        outln!("balanced truncation of {} states to {} ({} unstable kept exactly)", sys.nx(), r.order, r.n_unstable);
+        out!("{}", table::render(&["#", "HSV", ""], &rows));
+        outln!("error bound (2 x sum of discarded HSV): {:.4e}", r.error_bound);
         Ok(())
     }
 }

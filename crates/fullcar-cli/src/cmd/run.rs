@@ -59,10 +59,14 @@ impl RunCmd {
         for p in mcap.iter().chain(&self.summary_json) {
             check_writable(p)?;
         }
+        // The MCAP log is assembled in memory: it counts in the run's budget.
+        if mcap.is_some() {
+            scenario.run_estimate()?.with_log().check()?;
+        }
         if self.scenario.is_none() && !self.quiet {
             let specs = [ControllerSpec::of_kind("passive"), ControllerSpec::of_kind("lqr")];
             let metrics: Vec<String> = DEFAULT_COMPARISON_METRICS.iter().map(|s| s.to_string()).collect();
-            print!("{}", render(&compare(&scenario, &specs, &metrics)?));
+            out!("{}", render(&compare(&scenario, &specs, &metrics)?));
         }
         let out = run_scenario(&scenario, None)?;
         if let Some(p) = &self.summary_json {
@@ -74,7 +78,7 @@ impl RunCmd {
         if !self.quiet {
             print_summary(&scenario, &out, self.verbose);
             if let Some(p) = &mcap {
-                println!("MCAP log written to {} (open it in Foxglove)", p.display());
+                outln!("MCAP log written to {} (open it in Foxglove)", p.display());
             }
         }
         Ok(())
@@ -85,24 +89,24 @@ fn print_summary(scenario: &Scenario, out: &RunOutput, verbose: bool) {
     let s = &out.summary;
     // A figure of an output the scenario does not record (`sim.outputs`) shows as "-".
     let get = |o: &str, m: &str, digits: usize| s.get(o, m).map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"));
-    println!("scenario '{}' with controller '{}': {} steps of {} s", scenario.name, out.controller, out.result.time_s.len() - 1, scenario.sim.dt_s);
+    outln!("scenario '{}' with controller '{}': {} steps of {} s", scenario.name, out.controller, out.result.time_s.len() - 1, scenario.sim.dt_s);
     if verbose {
         for (name, v) in s.flatten() {
-            println!("  {name} = {v:.6e}");
+            outln!("  {name} = {v:.6e}");
         }
         return;
     }
-    println!("  heave peak {} m, heave accel Wk RMS {} m/s^2", get("heave", "peak_abs", 4), get("heave_accel", "wk_rms", 4));
-    println!("  pitch peak {} rad, roll peak {} rad", get("pitch", "peak_abs", 5), get("roll", "peak_abs", 5));
-    println!(
+    outln!("  heave peak {} m, heave accel Wk RMS {} m/s^2", get("heave", "peak_abs", 4), get("heave_accel", "wk_rms", 4));
+    outln!("  pitch peak {} rad, roll peak {} rad", get("pitch", "peak_abs", 5), get("roll", "peak_abs", 5));
+    outln!(
         "  suspension travel peak {} m (rattle space {} m), tyre load ratio peak {}",
         get("overall", "susp_travel_peak", 4),
         get("overall", "rattle_space_m", 3),
         get("overall", "tyre_load_ratio_peak", 3)
     );
-    println!("  actuator force peak {} N", get("overall", "actuator_force_peak", 1));
+    outln!("  actuator force peak {} N", get("overall", "actuator_force_peak", 1));
     if let Some(stats) = &out.controller_stats {
         let items: Vec<String> = stats.iter().map(|(k, v)| format!("{k} {v:.4e}")).collect();
-        println!("  controller: {}", items.join(", "));
+        outln!("  controller: {}", items.join(", "));
     }
 }

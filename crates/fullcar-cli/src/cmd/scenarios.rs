@@ -29,7 +29,7 @@ impl ScenariosCmd {
                     BUILTIN_SCENARIOS.iter().map(|(n, _, _)| *n).collect::<Vec<_>>().join(", ")
                 ))
             })?;
-            print!("{text}");
+            out!("{text}");
             return Ok(());
         }
         if self.json {
@@ -37,11 +37,11 @@ impl ScenariosCmd {
                 .iter()
                 .map(|(n, d, _)| serde_json::json!({"name": n, "description": d}))
                 .collect();
-            println!("{}", serde_json::to_string_pretty(&v)?);
+            outln!("{}", serde_json::to_string_pretty(&v)?);
             return Ok(());
         }
         let rows: Vec<Vec<String>> = BUILTIN_SCENARIOS.iter().map(|(n, d, _)| vec![n.to_string(), d.to_string()]).collect();
-        print!("{}", table::render(&["name", "description"], &rows));
+        out!("{}", table::render(&["name", "description"], &rows));
         Ok(())
     }
 }

@@ -3,6 +3,7 @@
 
 use crate::error::CliError;
 use clap::Args;
+use fullcar_core::limits::MAX_SWEEP_JOBS;
 use fullcar_core::log::write_mcap;
 use fullcar_core::scenario::RunOutput;
 use fullcar_core::sweep::{format_param, prepare_output_dir, run_parallel, RunRow, RunSpec, SummaryCsv, SweepSpec};
@@ -33,7 +34,7 @@ pub struct SweepCmd {
     /// Also write one MCAP log per run.
     #[arg(long)]
     mcap: bool,
-    /// Parallel runs (default: one per core).
+    /// Parallel runs, 1 to 256 (default: one per core).
     #[arg(long, short, value_name = "N")]
     jobs: Option<usize>,
     /// No progress bar or final report.
@@ -50,8 +51,10 @@ struct Sink {
 impl SweepCmd {
     /// Runs the command.
     pub fn run(&self) -> Result<(), CliError> {
-        if self.jobs == Some(0) {
-            return Err(CliError::Input("--jobs must be at least 1, got 0".into()));
+        if let Some(j) = self.jobs {
+            if !(1..=MAX_SWEEP_JOBS).contains(&j) {
+                return Err(CliError::Input(format!("--jobs must be between 1 and {MAX_SWEEP_JOBS}, got {j}")));
+            }
         }
         let spec = SweepSpec::from_file(&self.sweep)?;
         let runs = spec.expand()?;
@@ -66,7 +69,7 @@ impl SweepCmd {
             let quiet = self.quiet;
             ctrlc::set_handler(move || {
                 if !quiet {
-                    eprintln!("\ninterrupted: finishing the running runs; rerun the same command to resume");
+                    crate::out::eprint_line("\ninterrupted: finishing the running runs; rerun the same command to resume");
                 }
                 stop.store(true, Ordering::SeqCst);
             })
@@ -128,7 +131,7 @@ impl SweepCmd {
             )));
         }
         if !self.quiet {
-            println!(
+            outln!(
                 "{} runs ({} done now, {} already recorded): {} ok, {} failed; results in {}",
                 runs.len(),
                 ran,

@@ -76,9 +76,9 @@ impl TuneCmd {
         let r = result?;
         let snippet = r.toml_snippet()?;
         if self.json {
-            println!("{}", serde_json::to_string_pretty(&result_json(&r, &snippet))?);
+            outln!("{}", serde_json::to_string_pretty(&result_json(&r, &snippet))?);
         } else {
-            print!("{}", render(&r, &snippet));
+            out!("{}", render(&r, &snippet));
         }
         Ok(())
     }

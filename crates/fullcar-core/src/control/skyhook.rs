@@ -16,6 +16,7 @@
 //! bounds `|F| <= c_max |susp_vel|` (the hardest setting of the damper).
 
 use super::corner::{CornerLaw, CornerSignals};
+use crate::sim::clamp_or_nan;
 use crate::error::{Error, Result};
 use crate::params::Rule;
 
@@ -132,14 +133,20 @@ impl SkyhookLaw {
 /// assert_eq!(clip_dissipative(500.0, 0.2, None), 0.0);
 /// assert_eq!(clip_dissipative(-500.0, 0.2, Some(1000.0)), -200.0);
 /// ```
+///
+/// A NaN force or velocity gives NaN (never a panic): the run then fails
+/// as diverged, naming the time.
 pub fn clip_dissipative(f: f64, susp_vel_mps: f64, c_max_ns_per_m: Option<f64>) -> f64 {
+    if f.is_nan() || susp_vel_mps.is_nan() {
+        return f64::NAN;
+    }
     if f * susp_vel_mps >= 0.0 {
         return 0.0;
     }
     match c_max_ns_per_m {
         Some(c) => {
             let bound = c * susp_vel_mps.abs();
-            f.clamp(-bound, bound)
+            clamp_or_nan(f, -bound, bound)
         }
         None => f,
     }
@@ -156,5 +163,27 @@ impl CornerLaw for SkyhookLaw {
         } else {
             f
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clip_of_non_finite_signals_never_panics() {
+        // `f64::clamp` panics on a NaN bound: a NaN velocity used to make one.
+        for (f, v, c) in [
+            (-500.0, f64::NAN, Some(1000.0)),
+            (f64::NAN, 0.2, Some(1000.0)),
+            (-500.0, f64::INFINITY, Some(0.0)),
+            (f64::NAN, f64::NAN, None),
+        ] {
+            let out = std::panic::catch_unwind(|| clip_dissipative(f, v, c));
+            assert!(out.is_ok_and(|x| x.is_nan()), "f {f}, v {v}, c {c:?}");
+        }
+        // Finite inputs keep their values.
+        assert_eq!(clip_dissipative(-500.0, 0.2, Some(1000.0)), -200.0);
+        assert_eq!(clip_dissipative(-500.0, f64::INFINITY, Some(1000.0)), -500.0);
     }
 }

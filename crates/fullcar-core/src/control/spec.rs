@@ -11,6 +11,7 @@ use super::skyhook::{SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER
 use super::weights::WeightsSpec;
 use super::Controller;
 use crate::error::{Error, Result};
+use crate::limits::{check_count, MAX_MPC_HORIZON, MAX_MPC_ITERATIONS};
 use crate::model::ModelKind;
 use crate::params::{Actuator, VehicleParams};
 use crate::road::Road;
@@ -260,6 +261,12 @@ impl ControllerSpec {
             "fuzzy" => FuzzyController::new(self.fuzzy_scales()).map(|_| ()),
             "skyhook" | "groundhook" | "hybrid" => self.hook_law(kind).validate(),
             _ => {
+                if let Some(h) = self.horizon {
+                    check_count("controller.horizon", h as u64, 1, MAX_MPC_HORIZON as u64)?;
+                }
+                if let Some(i) = self.max_iterations {
+                    check_count("controller.max_iterations", i.into(), 1, MAX_MPC_ITERATIONS.into())?;
+                }
                 if let Some(WeightsSpec::Ride { ride }) = &self.weights {
                     ride.validate()?;
                 }

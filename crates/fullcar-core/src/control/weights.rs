@@ -47,8 +47,17 @@ pub const RIDE_SCALES: [(&str, f64); 4] =
     [("heave_accel", 0.5), ("pitch_accel", 0.5), ("roll_accel", 0.5), ("tyre_defl_", 0.01)];
 
 /// Which weights an LQR uses (the `weights` key of `[controller]`).
+/// Unknown keys of a table are errors (`N` for `n` would otherwise drop
+/// the cross term):
+///
+/// ```
+/// use fullcar_core::control::ControllerSpec;
+/// let e = toml::from_str::<ControllerSpec>("weights = { q = [[1.0]], r = [[1.0]], N = [[0.0]] }").unwrap_err();
+/// assert!(e.to_string().contains("unknown key 'N'"), "{e}");
+/// assert!(toml::from_str::<ControllerSpec>("weights = { ride = { accel = 2.0 }, colour = 1 }").is_err());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, try_from = "RawWeights")]
 pub enum WeightsSpec {
     /// `"bryson"` or `"ride"`.
     Named(String),
@@ -67,6 +76,59 @@ pub enum WeightsSpec {
         /// Multipliers of the ride-cost terms.
         ride: RideMultipliers,
     },
+}
+
+/// What the `weights` key holds before its table's keys are checked.
+#[derive(Deserialize)]
+#[serde(untagged, expecting = "\"ride\", \"bryson\", a table { q, r, n } or { ride = { .. } }")]
+enum RawWeights {
+    Named(String),
+    Table(toml::Table),
+}
+
+/// The explicit matrices of a `weights` table (its keys checked first).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExplicitWeights {
+    q: Vec<Vec<f64>>,
+    r: Vec<Vec<f64>>,
+    #[serde(default)]
+    n: Option<Vec<Vec<f64>>>,
+}
+
+/// The ride multipliers of a `weights` table.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RideWeights {
+    ride: RideMultipliers,
+}
+
+impl TryFrom<RawWeights> for WeightsSpec {
+    type Error = String;
+
+    fn try_from(raw: RawWeights) -> std::result::Result<Self, String> {
+        let table = match raw {
+            RawWeights::Named(n) => return Ok(WeightsSpec::Named(n)),
+            RawWeights::Table(t) => t,
+        };
+        let ride = table.contains_key("ride");
+        let allowed: &[&str] = if ride { &["ride"] } else { &["q", "r", "n"] };
+        if let Some(k) = table.keys().find(|k| !allowed.contains(&k.as_str())) {
+            return Err(format!(
+                "controller.weights: unknown key '{}' (expected {})",
+                crate::error::echo(k),
+                if ride { "ride = { .. } alone" } else { "q, r and optionally n; or ride" }
+            ));
+        }
+        let value = toml::Value::Table(table);
+        if ride {
+            let w: RideWeights = value.try_into().map_err(|e| format!("controller.weights: {e}"))?;
+            Ok(WeightsSpec::Ride { ride: w.ride })
+        } else {
+            let w: ExplicitWeights = value.try_into().map_err(|e| format!("controller.weights: {e}"))?;
+            Ok(WeightsSpec::Explicit { q: w.q, r: w.r, n: w.n })
+        }
+    }
 }
 
 fn one() -> f64 {

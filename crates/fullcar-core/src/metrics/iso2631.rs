@@ -270,7 +270,14 @@ pub fn weighted_rms(signal: &[f64], fs_hz: f64, w: Weighting) -> Result<f64> {
 /// an allocation that aborts the process.
 pub const MAX_WEIGHTING_FFT_LEN: usize = 1 << 25;
 
-fn check_fft_len(n: usize, fs_hz: f64) -> Result<()> {
+/// The FFT length of the padded weighting of `n` samples at `fs_hz`
+/// (samples plus the settling pad, rounded up to a power of two).
+pub(crate) fn padded_fft_len(n: usize, fs_hz: f64) -> f64 {
+    (n as f64 + (SETTLE_S * fs_hz).ceil()).log2().ceil().exp2()
+}
+
+/// The rule of [`MAX_WEIGHTING_FFT_LEN`] for `n` samples at `fs_hz`.
+pub(crate) fn check_fft_len(n: usize, fs_hz: f64) -> Result<()> {
     let points = n as f64 + (SETTLE_S * fs_hz).ceil();
     if points > MAX_WEIGHTING_FFT_LEN as f64 {
         return Err(crate::error::Error::invalid(

@@ -25,7 +25,9 @@ mod timing;
 
 pub use basic::{peak_abs, percent_improvement, rms, vdv};
 pub use comfort::{comfort_class, comfort_label, ComfortClass};
-pub use iso2631::{weighted_rms, weighted_signal, weighting, Weighting};
+pub use iso2631::{weighted_rms, weighted_signal, weighting, Weighting, MAX_WEIGHTING_FFT_LEN};
+pub(crate) use iso2631::padded_fft_len;
+pub(crate) use summary::is_weighted;
 pub use summary::{metric_columns, summarize, Summary, OPTIONAL_METRICS};
 pub use timing::{rise_time_s, settling_time_band_s, settling_time_s};
 

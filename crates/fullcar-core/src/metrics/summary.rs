@@ -96,6 +96,12 @@ fn static_wheel_load_n(v: &VehicleParams, corner: &str) -> f64 {
     (v.sprung_mass_kg * body_share + mu) * G
 }
 
+/// Whether the summary of the output `name` holds an ISO 2631 weighted RMS
+/// (the accelerations).
+pub(crate) fn is_weighted(name: &str) -> bool {
+    name.ends_with("_accel") || name.starts_with("body_accel_")
+}
+
 /// Computes the summary of `r` (see the module docs for the names).
 pub fn summarize(r: &SimResult, vehicle: &VehicleParams) -> Result<Summary> {
     let fs = r.fs_hz();
@@ -118,7 +124,7 @@ pub fn summarize(r: &SimResult, vehicle: &VehicleParams) -> Result<Summary> {
         if let Some(r) = rise_time_s(s, dt)? {
             m.insert("rise_time_s".to_string(), r);
         }
-        if name.ends_with("_accel") || name.starts_with("body_accel_") {
+        if is_weighted(name) {
             m.insert("vdv".to_string(), vdv(s, dt)?);
             if name == "pitch_accel" || name == "roll_accel" {
                 m.insert("we_rms".to_string(), weighted_rms(s, fs, Weighting::We)?);

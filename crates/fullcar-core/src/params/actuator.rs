@@ -44,6 +44,7 @@ use serde::{Deserialize, Serialize};
 /// Systems Magazine 17(3):45-59, 1997 (the same values and the servo-valve
 /// time constant `tau = 1/30 s`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ElectroHydraulicParams {
     /// Piston area `A`, m^2.
     pub piston_area_m2: f64,

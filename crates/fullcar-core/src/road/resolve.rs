@@ -8,7 +8,8 @@ use super::resolved::{Road, Source};
 use super::spec::{BumpSpec, Iso8608RoadSpec, RoadSpec, WHEEL_BUMPS_DEFAULT_SPEED_MPS};
 
 const WHEELS: [&str; 4] = ["fl", "fr", "rl", "rr"];
-use crate::error::{Error, Result};
+use crate::error::{format_value, Error, Result};
+use crate::limits::{check_time, MAX_ROAD_SAMPLES, MIN_SPEED_MPS, MIN_TIME_S};
 use crate::params::Rule;
 
 impl BumpSpec {
@@ -16,7 +17,7 @@ impl BumpSpec {
     pub fn validate(&self, prefix: &str) -> Result<()> {
         Rule::Finite.check(&format!("{prefix}.height_m"), self.height_m)?;
         Rule::NonNegative.check(&format!("{prefix}.start_s"), self.start_s)?;
-        Rule::Positive.check(&format!("{prefix}.width_s"), self.width_s)
+        check_time(&format!("{prefix}.width_s"), self.width_s)
     }
 
     fn event(&self) -> Event {
@@ -28,7 +29,11 @@ impl BumpSpec {
 }
 
 fn check_speed(speed_mps: f64) -> Result<()> {
-    Rule::Positive.check("road.speed_mps", speed_mps)
+    Rule::Positive.check("road.speed_mps", speed_mps)?;
+    if speed_mps < MIN_SPEED_MPS {
+        return Err(Error::invalid("road.speed_mps", format!("must be >= {MIN_SPEED_MPS} m/s"), speed_mps));
+    }
+    Ok(())
 }
 
 impl RoadSpec {
@@ -99,7 +104,7 @@ impl RoadSpec {
                     })?;
                     Rule::Finite.check(&format!("{prefix}.height_m"), b.height_m)?;
                     Rule::NonNegative.check(&format!("{prefix}.start_s"), b.start_s)?;
-                    Rule::Positive.check(&format!("{prefix}.width_s"), b.width_s)?;
+                    check_time(&format!("{prefix}.width_s"), b.width_s)?;
                     let shape = Shape::Bump { height_m: b.height_m, start_s: b.start_s, width_s: b.width_s };
                     evs.push(Event { shape, wheels: std::array::from_fn(|w| w == wheel) });
                 }
@@ -115,6 +120,9 @@ impl RoadSpec {
             RoadSpec::Sine(s) => {
                 Rule::Finite.check("road.amplitude_m", s.amplitude_m)?;
                 Rule::Positive.check("road.frequency_hz", s.frequency_hz)?;
+                if s.frequency_hz > 1.0 / MIN_TIME_S {
+                    return Err(Error::invalid("road.frequency_hz", format!("must be <= {:e} Hz (a period of at least {MIN_TIME_S:e} s)", 1.0 / MIN_TIME_S), s.frequency_hz));
+                }
                 Rule::NonNegative.check("road.start_s", s.start_s)?;
                 let shape = Shape::Sine { amplitude_m: s.amplitude_m, frequency_hz: s.frequency_hz, start_s: s.start_s };
                 Ok(events(vec![Event { shape, wheels: s.sides.mask() }], s.in_phase_rear))
@@ -150,7 +158,7 @@ impl Iso8608RoadSpec {
         Rule::Positive.check("road.n_min_cycles_per_m", n_min)?;
         Rule::Positive.check("road.n_max_cycles_per_m", n_max)?;
         if n_max <= n_min {
-            return Err(Error::invalid("road.n_max_cycles_per_m", format!("must be > road.n_min_cycles_per_m = {n_min}"), n_max));
+            return Err(Error::invalid("road.n_max_cycles_per_m", format!("must be > road.n_min_cycles_per_m = {}", format_value(n_min)), n_max));
         }
         Rule::NonNegative.check("road.coherence_decay", self.coherence_decay)?;
         Rule::NonNegative.check("road.fade_in_m", self.fade_in_m)?;
@@ -176,11 +184,16 @@ impl Iso8608RoadSpec {
         };
         let (k_lo, k_hi) = band_lines(length_m, n_min, n_max);
         if k_hi < k_lo {
-            return Err(Error::invalid("road.length_m", format!("must hold one wavelength of the band, >= {}", 1.0 / n_max), length_m));
+            return Err(Error::invalid("road.length_m", format!("must hold one wavelength of the band, >= {}", format_value(1.0 / n_max)), length_m));
         }
-        // 10 samples per shortest wavelength, two f64 per sample and track: cap at 2^26 samples.
-        if length_m * 10.0 * n_max > (1u64 << 26) as f64 {
-            return Err(Error::invalid("road.length_m", format!("is too long for road.n_max_cycles_per_m = {n_max} (at most {} m)", (1u64 << 26) as f64 / (10.0 * n_max)), length_m));
+        // 10 samples per shortest wavelength, at most MAX_ROAD_SAMPLES.
+        let cap = MAX_ROAD_SAMPLES as f64;
+        if length_m * 10.0 * n_max > cap {
+            return Err(Error::invalid(
+                "road.length_m",
+                format!("is too long for road.n_max_cycles_per_m = {} (at most {} m: {MAX_ROAD_SAMPLES} samples)", format_value(n_max), format_value(cap / (10.0 * n_max))),
+                length_m,
+            ));
         }
         Ok(RandomRoad {
             class: self.class,

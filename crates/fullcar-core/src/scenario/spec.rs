@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::model::ModelKind;
 use crate::params::{parse_toml, read_toml_file, Actuator, ActuatorSpec, VehicleOverrides, VehicleParams};
 use crate::road::{Road, RoadContext, RoadSpec};
-use crate::sim::{ActuatorLimits, SimSettings, SimSpec};
+use crate::sim::{ActuatorLimits, RunEstimate, SimSettings, SimSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -103,6 +103,8 @@ impl ScenarioSpec {
         limits.validate()?;
         self.controller.validate()?;
         let sim = self.sim.resolve()?;
+        // The run's memory, before the road is generated.
+        run_estimate(&vehicle, kind, &actuator, &sim)?.check()?;
         let ctx = RoadContext::for_vehicle(&vehicle).with_duration_s(sim.duration_s).with_base_dir(base_dir);
         let road = self.road.resolve(&ctx)?;
         Ok(Scenario {
@@ -128,5 +130,30 @@ impl Scenario {
     pub fn load(name_or_path: &str) -> Result<Self> {
         let (spec, dir) = ScenarioSpec::load(name_or_path)?;
         spec.resolve(&dir)
+    }
+}
+
+/// The memory estimate of a run of a car with `vehicle`, `kind`,
+/// `actuator` and `sim` (without its log); the commands are counted as
+/// every input of the model (an upper bound). An output list naming an
+/// unknown output counts every output (the run itself reports the name).
+fn run_estimate(vehicle: &VehicleParams, kind: ModelKind, actuator: &Actuator, sim: &SimSettings) -> Result<RunEstimate> {
+    let sys = crate::model::build_model(vehicle, kind, actuator)?;
+    let rows = sim.output_rows(&sys.output_names).unwrap_or_else(|_| (0..sys.ny()).collect());
+    Ok(RunEstimate::for_outputs(sim, &sys.output_names, &rows, sys.nu()))
+}
+
+impl Scenario {
+    /// The memory estimate of this scenario's run (see [`RunEstimate`]);
+    /// [`ScenarioSpec::resolve`] has checked it without the log, a caller
+    /// that writes the MCAP log checks `with_log()`.
+    ///
+    /// ```
+    /// use fullcar_core::scenario::Scenario;
+    /// let s = Scenario::load("single-bump-up").unwrap();
+    /// assert!(s.run_estimate().unwrap().with_log().check().is_ok());
+    /// ```
+    pub fn run_estimate(&self) -> Result<RunEstimate> {
+        run_estimate(&self.vehicle, self.kind, &self.actuator, &self.sim)
     }
 }

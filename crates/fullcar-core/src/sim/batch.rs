@@ -109,6 +109,7 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
     let Some(first) = runs.first() else { return Ok(Vec::new()) };
     let (nx, nc) = (first.plant.sys.nx(), first.plant.n_commands());
     let rows = settings.output_rows(&first.plant.sys.output_names)?;
+    super::RunEstimate::for_outputs(settings, &first.plant.sys.output_names, &rows, nc).check()?;
     for (i, r) in runs.iter().enumerate() {
         r.limits.validate()?;
         if !same_structure(first.plant, r.plant) {

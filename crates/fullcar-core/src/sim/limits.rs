@@ -38,15 +38,47 @@ impl ActuatorLimits {
             let orig = *ui;
             if let Some(r) = self.rate_limit_n_per_s {
                 let step = r * dt_s;
-                *ui = ui.clamp(up - step, up + step);
+                *ui = clamp_or_nan(*ui, up - step, up + step);
             }
             if let Some(f) = self.force_limit_n {
-                *ui = ui.clamp(-f, f);
+                *ui = clamp_or_nan(*ui, -f, f);
             }
-            if *ui != orig {
+            if *ui != orig && !(ui.is_nan() && orig.is_nan()) {
                 clipped += 1;
             }
         }
         clipped
+    }
+}
+
+/// `x` clamped to `[lo, hi]`, or NaN where `f64::clamp` would panic (a NaN
+/// bound, `lo > hi`): a NaN command makes the run fail as diverged instead
+/// of a panic.
+///
+/// ```
+/// use fullcar_core::sim::clamp_or_nan;
+/// assert_eq!(clamp_or_nan(5.0, -1.0, 1.0), 1.0);
+/// assert!(clamp_or_nan(0.0, f64::NAN, f64::NAN).is_nan());
+/// ```
+#[inline]
+pub fn clamp_or_nan(x: f64, lo: f64, hi: f64) -> f64 {
+    if lo <= hi { x.clamp(lo, hi) } else { f64::NAN }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nan_previous_command_gives_nan_not_a_panic() {
+        let l = ActuatorLimits { force_limit_n: Some(1000.0), rate_limit_n_per_s: Some(1e5) };
+        let mut u = [500.0, 2000.0];
+        let out = std::panic::catch_unwind(move || {
+            l.apply(&mut u, &[f64::NAN, 0.0], 1e-3);
+            u
+        });
+        let u = out.expect("no panic");
+        assert!(u[0].is_nan());
+        assert_eq!(u[1], 100.0); // the rate limit: 1e5 N/s over 1 ms
     }
 }

@@ -31,6 +31,7 @@
 
 pub mod batch;
 mod batch_lean;
+mod budget;
 mod closed_loop;
 mod limits;
 mod plant;
@@ -40,8 +41,9 @@ mod rk4;
 mod run;
 mod settings;
 
+pub use budget::RunEstimate;
 pub use closed_loop::{ClosedLoop, DIVERGENCE_LIMIT};
-pub use limits::ActuatorLimits;
+pub use limits::{clamp_or_nan, ActuatorLimits};
 pub use plant::{Plant, CORNERS};
 pub use result::SimResult;
 pub use rk4::{rk4_largest_stable_dt, rk4_stable};

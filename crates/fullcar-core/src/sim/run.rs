@@ -1,5 +1,6 @@
 //! The fixed-step simulation loop.
 
+use super::budget::RunEstimate;
 use super::closed_loop::{diverged, ClosedLoop, Lean};
 use super::limits::ActuatorLimits;
 use super::plant::Plant;
@@ -139,6 +140,7 @@ pub fn simulate_into(
     let dt = settings.dt_s;
     let steps = settings.steps();
     let rows = settings.output_rows(&plant.sys.output_names)?;
+    RunEstimate::for_outputs(settings, &plant.sys.output_names, &rows, plant.n_commands()).check()?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
     // (`out` is taken only once the run can start: a refused run leaves it as it was.)
     let mut rec = Recorder::reusing(&plant.sys, &rows, plant.n_commands(), steps + 1, std::mem::take(out));

@@ -1,6 +1,7 @@
 //! Simulation settings: the `[sim]` table of a scenario.
 
-use crate::error::{Error, Result};
+use crate::error::{format_value, Error, Result};
+use crate::limits::{check_time, MAX_SIM_STEPS};
 use crate::params::Rule;
 use serde::{Deserialize, Serialize};
 
@@ -82,20 +83,20 @@ impl SimSettings {
     /// Checks positivity and that the step fits the duration and log rate.
     pub fn validate(&self) -> Result<()> {
         Rule::Positive.check("sim.duration_s", self.duration_s)?;
-        Rule::Positive.check("sim.dt_s", self.dt_s)?;
+        check_time("sim.dt_s", self.dt_s)?;
         Rule::Positive.check("sim.log_rate_hz", self.log_rate_hz)?;
         if self.dt_s > self.duration_s {
-            return Err(Error::invalid("sim.dt_s", format!("must be <= sim.duration_s ({})", self.duration_s), self.dt_s));
+            return Err(Error::invalid("sim.dt_s", format!("must be <= sim.duration_s ({})", format_value(self.duration_s)), self.dt_s));
         }
         if self.log_rate_hz * self.dt_s > 1.0 + 1e-9 {
             return Err(Error::invalid(
                 "sim.log_rate_hz",
-                format!("must be <= 1 / sim.dt_s ({})", 1.0 / self.dt_s),
+                format!("must be <= 1 / sim.dt_s ({})", format_value(1.0 / self.dt_s)),
                 self.log_rate_hz,
             ));
         }
-        if self.steps() > 50_000_000 {
-            return Err(Error::invalid("sim.dt_s", "gives more than 50 million steps; use a larger step", self.dt_s));
+        if self.steps() > MAX_SIM_STEPS {
+            return Err(Error::invalid("sim.dt_s", format!("gives more than {MAX_SIM_STEPS} steps; use a larger step"), self.dt_s));
         }
         if let Some(list) = &self.outputs {
             if list.is_empty() {

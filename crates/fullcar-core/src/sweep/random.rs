@@ -69,7 +69,7 @@ pub fn parse_random(path: &str, v: &Value) -> Result<Draw> {
     let min = number(&format!("{field}.min"), t.get("min"))?;
     let max = number(&format!("{field}.max"), t.get("max"))?;
     if max < min {
-        return Err(Error::invalid(format!("{field}.max"), format!("must be >= min ({min})"), max));
+        return Err(Error::invalid(format!("{field}.max"), format!("must be >= min ({})", crate::error::format_value(min)), max));
     }
     Ok(Draw::Uniform { min, max })
 }

@@ -17,13 +17,15 @@ pub fn execute(run: &RunSpec, base_dir: &Path) -> Result<(Scenario, RunOutput)> 
     })
 }
 
-/// Runs `runs` on `jobs` threads (0: one per core), calling `on_done` from
+/// Runs `runs` on `jobs` threads (0: one per core; at most
+/// [`MAX_SWEEP_JOBS`](crate::limits::MAX_SWEEP_JOBS)), calling `on_done` from
 /// the worker thread as each finishes. Once `stop` is set no new run
 /// starts; running ones finish and are reported. Returns how many ran.
 pub fn run_parallel<F>(runs: &[&RunSpec], base_dir: &Path, jobs: usize, stop: &AtomicBool, on_done: F) -> Result<usize>
 where
     F: Fn(&RunSpec, Result<(Scenario, RunOutput)>) + Sync,
 {
+    crate::limits::check_count("jobs", jobs as u64, 0, crate::limits::MAX_SWEEP_JOBS as u64)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()

@@ -30,6 +30,7 @@ pub use space::{SearchSpace, TUNABLE_KINDS};
 
 use crate::control::ControllerSpec;
 use crate::error::{Error, Result};
+use crate::limits::{check_count, MAX_TUNE_BUDGET, MAX_TUNE_PARTICLES};
 use crate::scenario::{run_scenario, Scenario};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -121,12 +122,8 @@ fn penalised(obj: f64, values: &[f64], cons: &[Constraint], scale: f64) -> f64 {
 /// total)` is called after each evaluation, from any thread.
 pub fn tune(scenarios: &[Scenario], spec: &TuneSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<TuneResult> {
     let first = scenarios.first().ok_or_else(|| Error::invalid("scenarios", "must name at least one scenario", 0.0))?;
-    if spec.budget < 2 {
-        return Err(Error::invalid("budget", "must be >= 2", spec.budget as f64));
-    }
-    if spec.particles < 1 {
-        return Err(Error::invalid("particles", "must be >= 1", spec.particles as f64));
-    }
+    check_count("budget", spec.budget as u64, 2, MAX_TUNE_BUDGET as u64)?;
+    check_count("particles", spec.particles as u64, 1, MAX_TUNE_PARTICLES as u64)?;
     let base = first.controller.with_kind(&spec.kind);
     base.validate()?;
     let space = SearchSpace::new(base)?;

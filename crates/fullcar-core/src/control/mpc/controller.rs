@@ -7,7 +7,8 @@ use super::solver::{Outcome, QpSolver};
 use super::stats::MpcStats;
 use super::unconstrained::Unconstrained;
 use crate::control::{Controller, LqrDesign};
-use crate::error::{Error, Result};
+use crate::error::{format_value, Error, Result};
+use crate::limits::{check_count, check_time, MAX_MPC_HORIZON, MAX_MPC_ITERATIONS};
 use crate::params::Rule;
 use crate::road::Road;
 use crate::lti::ColMajor;
@@ -89,9 +90,7 @@ impl MpcOptions {
     /// Validates the options (simulation step `dt_s`); returns the number
     /// of simulation steps per MPC sample.
     pub fn validate(&self, dt_s: f64) -> Result<usize> {
-        if self.horizon == 0 {
-            return Err(Error::invalid("controller.horizon", "must be >= 1", 0.0));
-        }
+        check_count("controller.horizon", self.horizon as u64, 1, MAX_MPC_HORIZON as u64)?;
         Rule::Positive.check("controller.mpc_force_limit_n", self.force_limit_n)?;
         Rule::Positive.check("controller.travel_penalty", self.travel_penalty)?;
         if let Some(l) = self.travel_limit_m {
@@ -100,18 +99,16 @@ impl MpcOptions {
         if !(self.preview_s.is_finite() && self.preview_s >= 0.0) {
             return Err(Error::invalid("controller.preview_s", "must be finite and >= 0", self.preview_s));
         }
-        if self.max_iterations == 0 {
-            return Err(Error::invalid("controller.max_iterations", "must be >= 1", 0.0));
-        }
+        check_count("controller.max_iterations", self.max_iterations.into(), 1, MAX_MPC_ITERATIONS.into())?;
         match self.sample_time_s {
             None => Ok(((DEFAULT_SAMPLE_TIME_S / dt_s).round() as usize).max(1)),
             Some(ts) => {
-                Rule::Positive.check("controller.sample_time_s", ts)?;
+                check_time("controller.sample_time_s", ts)?;
                 let ratio = (ts / dt_s).round();
                 if ratio < 1.0 || (ratio * dt_s - ts).abs() > 1e-9 * ts {
                     return Err(Error::invalid(
                         "controller.sample_time_s",
-                        format!("must be a whole multiple of sim.dt_s = {dt_s}"),
+                        format!("must be a whole multiple of sim.dt_s = {}", format_value(dt_s)),
                         ts,
                     ));
                 }

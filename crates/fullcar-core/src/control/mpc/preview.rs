@@ -61,7 +61,16 @@ impl RoadForecast {
         };
         let rear_delay_s = if rear_preview { need_road("controller.rear_preview", 1.0)?.rear_delay_s() } else { 0.0 };
         let sensor = if preview_s > 0.0 { Some((need_road("controller.preview_s", preview_s)?.clone(), preview_s)) } else { None };
-        let cap = (rear_delay_s / dt_s).ceil() as usize + 2;
+        // The ring holds the rear delay in steps: at most a longest run's.
+        let delay_steps = (rear_delay_s / dt_s).ceil();
+        if !(delay_steps <= crate::limits::MAX_SIM_STEPS as f64) {
+            return Err(Error::invalid(
+                "controller.rear_preview",
+                format!("needs a rear delay (wheelbase / speed) of at most {} steps of sim.dt_s, the delay is {} s", crate::limits::MAX_SIM_STEPS, crate::error::format_value(rear_delay_s)),
+                1.0,
+            ));
+        }
+        let cap = delay_steps as usize + 2;
         Ok(Self {
             dt_s,
             ts_s,
