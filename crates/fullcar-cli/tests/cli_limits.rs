@@ -62,7 +62,7 @@ fn a_run_beyond_the_memory_budget_is_refused_before_it_starts() {
     // recorded acceleration would exceed its size: the same check says so.
     let (out, _) = run_toml(
         "fft",
-        &format!("{BUMP}[controller]\nkind = \"passive\"\n[sim]\nduration_s = 34000.0\ndt_s = 0.001\nlog_rate_hz = 1.0\noutputs = [\"heave_accel\"]\n"),
+        &format!("model = \"quarter\"\n{BUMP}[controller]\nkind = \"passive\"\n[sim]\nduration_s = 34000.0\ndt_s = 0.001\noutputs = [\"heave_accel\"]\n"),
     );
     refused(&out, &["sim.duration_s", "FFT points", "33554432"]);
 }
@@ -113,7 +113,7 @@ fn sweep_jobs_are_capped() {
 }
 
 fn csv_rows(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().map(|l| parse_csv_line(l).unwrap()).collect()
+    std::fs::read_to_string(path).unwrap().lines().map(parse_csv_line).collect()
 }
 
 #[test]
