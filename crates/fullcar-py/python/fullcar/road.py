@@ -12,7 +12,8 @@ def iso8608(cls: str, length_m: float, speed_mps: float, seed: int = 0, dx_m: fl
     """An ISO 8608 random road of class ``"A"`` .. ``"H"``: ``(distance_m, left_m, right_m)``.
 
     Seeded and reproducible; left/right coherence as documented in the Rust
-    ``road`` module.
+    ``road`` module. At most 2**24 samples (``length_m / dx_m + 1``): a
+    smaller ``dx_m`` is a ValueError (the documented limits: README, Limits).
 
     Examples
     --------
