@@ -47,6 +47,7 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> fullcar_core
 #[pymodule]
 fn _fullcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FullcarError", m.py().get_type::<FullcarError>())?;
+    m.add("MIN_SPEED_MPS", fullcar_core::limits::MIN_SPEED_MPS)?;
     analysis::register(m)?;
     files::register(m)?;
     lti::register(m)?;

@@ -212,8 +212,8 @@ def test_weighted_rms_refuses_an_empty_signal_and_a_sampling_rate_below_the_band
 
 
 def test_iso8608_refuses_a_speed_below_the_documented_minimum():
-    for v in (5e-324, 0.05):
-        with pytest.raises(ValueError, match="speed_mps must be >= 0.1"):
+    for v in (5e-324, 0.005):
+        with pytest.raises(ValueError, match="speed_mps must be >= 0.01"):
             fullcar.road.iso8608("C", 10.0, v)
     x, l, r = fullcar.road.iso8608("C", 10.0, fullcar.road.MIN_SPEED_MPS)
     assert np.isfinite(l).all() and np.isfinite(r).all()

@@ -73,17 +73,21 @@ impl RunCmd {
             .filter_map(|(flag, o)| o.as_ref().map(|o| (flag, o)))
             .collect();
         check_distinct(&outputs, &[("the scenario file", Path::new(name))])?;
+        // The MCAP log is assembled in memory: it counts in the run's budget.
+        if mcap_out.is_some() {
+            scenario.run_estimate()?.with_log().check()?;
+        }
         // Ctrl-C removes the temporary file of a write under way (the
         // default action would leave it, full size, beside the output).
         ctrlc::set_handler(|| {
             remove_temp_files();
-            eprintln!("error: interrupted");
+            crate::out::eprint_line("error: interrupted");
             std::process::exit(130);
         })
         .map_err(|e| CliError::Run(format!("installing the Ctrl-C handler: {e}")))?;
         // With an output on standard output, the printed summary goes to stderr.
         let mut text: Box<dyn Write> =
-            if outputs.iter().any(|(_, o)| o.is_stdout()) { Box::new(std::io::stderr()) } else { Box::new(std::io::stdout()) };
+            if outputs.iter().any(|(_, o)| o.is_stdout()) { Box::new(crate::out::Stderr) } else { Box::new(crate::out::Stdout) };
         if self.scenario.is_none() && !self.quiet {
             let specs = [ControllerSpec::of_kind("passive"), ControllerSpec::of_kind("lqr")];
             let metrics: Vec<String> = DEFAULT_COMPARISON_METRICS.iter().map(|s| s.to_string()).collect();

@@ -246,12 +246,20 @@ impl Output {
     }
 
     /// Writes `bytes` by this output's rule. Errors name the path as given.
+    ///
+    /// A stream whose reader has gone (`fullcar run -o - | head -c 100`: a
+    /// closed pipe) is not an error: the reader wanted no more, as ripgrep
+    /// and cargo treat it.
     pub fn write(&self, bytes: &[u8]) -> Result<()> {
         let err = |e: std::io::Error| Error::Io { path: self.given.display().to_string(), message: e.to_string() };
+        let closed_pipe_is_done = |r: std::io::Result<()>| match r {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            r => r.map_err(err),
+        };
         match self.kind {
             OutputKind::Stdout => {
                 let mut out = std::io::stdout().lock();
-                out.write_all(bytes).and_then(|_| out.flush()).map_err(err)
+                closed_pipe_is_done(out.write_all(bytes).and_then(|_| out.flush()))
             }
             OutputKind::Stderr => {
                 let mut out = std::io::stderr().lock();
@@ -259,7 +267,7 @@ impl Output {
             }
             OutputKind::Stream => {
                 let mut f: &File = self.stream.as_deref().ok_or_else(|| refuse(&self.given, "the stream is not open"))?;
-                f.write_all(bytes).and_then(|_| f.flush()).map_err(err)
+                closed_pipe_is_done(f.write_all(bytes).and_then(|_| f.flush()))
             }
             OutputKind::Replace | OutputKind::Create => {
                 let dir = parent_dir(&self.target);
