@@ -88,7 +88,7 @@ fn step_loop(c: &mut Criterion) {
     g.throughput(Throughput::Elements(STEPS as u64));
     for (kind, integrator) in [("lqr", Integrator::Zoh), ("lqg", Integrator::Zoh), ("passive", Integrator::Rk4)] {
         let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("controller");
-        let settings = SimSettings { duration_s: STEPS as f64 * 1e-3, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None };
+        let settings = SimSettings { duration_s: STEPS as f64 * 1e-3, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
         // Starts at the bump (t = 4 s) so the road is not flat.
         let road = Shifted { road: &s.road, t0_s: 3.9 };
         g.bench_function(BenchmarkId::new(format!("{kind} {integrator:?}"), STEPS), |b| {
@@ -175,7 +175,7 @@ fn yardstick(c: &mut Criterion) {
             black_box(&xs);
         })
     });
-    let settings = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None };
+    let settings = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
     let mut lqr = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("lqr");
     c.bench_function("engine: simulate LQR closed loop 10 s at 1 kHz (49 outputs logged)", |b| {
         b.iter(|| simulate(&plant, lqr.controller.as_mut(), &s.road, &s.limits, &settings, None).expect("sim"))

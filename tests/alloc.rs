@@ -48,7 +48,7 @@ fn allocations(kind: &str, integrator: Integrator, duration_s: f64) -> usize {
     let s = Scenario::load("double-bump-up").unwrap();
     let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
-    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None };
+    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
     let c: &mut dyn Controller = built.controller.as_mut();
     let before = ALLOCS.with(Cell::get);
     COUNTING.with(|f| f.set(true));
@@ -77,7 +77,7 @@ fn bytes_into(out: &mut fullcar::sim::SimResult, duration_s: f64) -> usize {
     let s = Scenario::load("double-bump-up").unwrap();
     let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let mut built = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
-    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None };
+    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
     let before = BYTES.with(Cell::get);
     COUNTING.with(|f| f.set(true));
     let r = fullcar::sim::simulate_into(&plant, built.controller.as_mut(), &s.road, &s.limits, &settings, None, out);

@@ -127,7 +127,7 @@ fn lqg_estimates_the_state_and_approaches_lqr() {
     let sensors: Vec<String> = DEFAULT_SENSORS.iter().map(|s| s.to_string()).collect();
     let mut lqg = Lqg::new("lqg", &p, &d.design_sys, &d.k_named, &sensors, 1e-3).unwrap();
     let mut lqr = d.controller("lqr", &p).unwrap();
-    let s = SimSettings { duration_s: 3.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None };
+    let s = SimSettings { duration_s: 3.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
     let lim = ActuatorLimits::default();
     let r_lqg = simulate(&p, &mut lqg, &Bump, &lim, &s, None).unwrap();
     let r_lqr = simulate(&p, &mut lqr, &Bump, &lim, &s, None).unwrap();

@@ -244,11 +244,55 @@ fn electro_hydraulic_actuator_couples_to_suspension_velocity() {
     let kh = 4.515e13 * 3.35e-4 * 3.35e-4;
     assert!((sys.a[(f, hv)] + kh).abs() < 1e-6 * kh);
     assert!((sys.a[(f, wv)] - kh).abs() < 1e-6 * kh);
-    assert!((sys.a[(f, valve)] - 1.0).abs() < 1e-15);
+    // beta_total = beta + alpha C_bp: the leakage across the piston and through the bypass.
+    let beta_total = 1.0 + 4.515e13 * p.bypass_leakage_m3_per_s_pa;
+    assert!((sys.a[(f, valve)] - beta_total).abs() < 1e-12 * beta_total);
+    assert!((sys.a[(f, f)] + beta_total).abs() < 1e-12 * beta_total);
     assert!((sys.a[(valve, valve)] + 30.0).abs() < 1e-12);
     // At steady state (no motion) the force equals the command.
     let dc = dc_gain(&sys);
     let col = sys.input_index("cmd_fl").unwrap();
     assert!((dc[(sys.output_index("actuator_force_fl").unwrap(), col)] - 1.0).abs() < 1e-9);
     assert!(dc[(sys.output_index("actuator_force_fr").unwrap(), col)].abs() < 1e-9);
+}
+
+/// Damping ratios `-Re / |pole|` of the oscillatory poles (Im > 0), computed here.
+fn damping_ratios(sys: &fullcar::lti::StateSpace) -> Vec<(f64, Complex64)> {
+    sys.poles().unwrap().into_iter().filter(|p| p.im > 1e-9).map(|p| (-p.re / p.norm(), p)).collect()
+}
+
+#[test]
+fn zero_command_electro_hydraulic_car_is_a_damped_passive_car() {
+    let v = thesis();
+    let p = ElectroHydraulicParams::default();
+    let eh = build_model(&v, ModelKind::Full, &Actuator::ElectroHydraulic(p)).unwrap();
+    // The bypass makes the zero-command actuator a damper A^2 / (C_tp + C_bp) = 2000 N s/m.
+    let c_bp = 3.35e-4_f64.powi(2) / (1.0 / 4.515e13 + p.bypass_leakage_m3_per_s_pa);
+    assert!((c_bp - 2000.0).abs() < 1.0, "{c_bp}");
+    assert!((p.zero_command_damping_ns_per_m() - c_bp).abs() < 1e-9 * c_bp);
+    // Every mode damped as a car's are (the locked cylinder had 0.0006).
+    let zeta = damping_ratios(&eh);
+    let lowest = zeta.iter().map(|z| z.0).fold(f64::INFINITY, f64::min);
+    assert!(lowest > 0.1, "lowest damping ratio {lowest}: {zeta:?}");
+    // Below the actuator's corner frequency (beta_total = 2531 rad/s) it is the
+    // passive car with that damper added at each corner: the body and wheel modes match.
+    let mut damped = v.clone();
+    damped.damper_front_ns_per_m += c_bp;
+    damped.damper_rear_ns_per_m += c_bp;
+    let reference = build_model(&damped, ModelKind::Full, &Actuator::Ideal).unwrap().poles().unwrap();
+    let eh_poles = eh.poles().unwrap();
+    assert_eq!(reference.len(), 14);
+    for r in &reference {
+        let closest = eh_poles.iter().map(|q| (q - r).norm()).fold(f64::INFINITY, f64::min);
+        // (Within 10 %: the overdamped wheel modes are real pairs just past
+        // their split, where a small series compliance moves them most; the
+        // oscillatory modes agree to 3 %.)
+        let tol = if r.im.abs() > 1e-9 { 0.03 } else { 0.1 };
+        assert!(closest < tol * r.norm(), "no EH pole near the damped passive car's {r}: {eh_poles:?}");
+    }
+    // Without the bypass the cylinder locks: the body rides on the tyres, nearly undamped.
+    let locked = ElectroHydraulicParams { bypass_leakage_m3_per_s_pa: 0.0, ..p };
+    let zl = damping_ratios(&build_model(&v, ModelKind::Full, &Actuator::ElectroHydraulic(locked)).unwrap());
+    let lowest_locked = zl.iter().map(|z| z.0).fold(f64::INFINITY, f64::min);
+    assert!(lowest_locked < 0.01, "locked cylinder: lowest damping ratio {lowest_locked}");
 }

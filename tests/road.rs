@@ -316,3 +316,44 @@ fn bad_specs_give_clear_errors() {
     let bad_ctx = RoadSpec::from_toml_str(BUMP, "<road>").unwrap().resolve(&RoadContext::new(0.0, 1.5)).unwrap_err();
     assert_eq!(bad_ctx.to_string(), "wheelbase_m must be > 0, got 0");
 }
+
+#[test]
+fn random_and_measured_roads_start_at_zero_under_every_wheel() {
+    // A car starts at rest in equilibrium on a flat road at height 0: the
+    // road must meet it there, not centimetres off (a step at t = 0).
+    for (class, seed) in [("C", 1), ("E", 7), ("H", 3)] {
+        let r = iso(class, seed, 400.0);
+        assert_eq!(heights(&r, 0.0), [0.0; 4], "class {class} seed {seed}");
+        // The rear wheels stay on the flat start until they reach distance 0.
+        let delay = WHEELBASE_M / 20.0;
+        assert_eq!(heights(&r, 0.9 * delay)[2..], [0.0, 0.0]);
+        // Continuous from there: 2 mm past the start, millimetres at most (a slope), not a step.
+        let (z, z_rear) = (heights(&r, 1e-4), heights(&r, delay + 1e-4));
+        for h in z.iter().take(2).chain(&z_rear[2..]) {
+            assert!(h.abs() < 2e-3, "a jump of {h} m at the start");
+        }
+        // Still rough: the shift is a constant, not a fade.
+        let (left, _) = tracks(&r, 0.05, 2000);
+        let rms = (left.iter().map(|v| v * v).sum::<f64>() / left.len() as f64).sqrt();
+        assert!(rms > 1e-4, "class {class}: rms {rms}");
+    }
+    // Identical tracks (no decorrelation) stay identical after the shift.
+    let flat = road("kind = \"iso8608\"\nclass = \"C\"\nspeed_mps = 20.0\nseed = 1\nlength_m = 400.0\ncoherence_decay = 0.0");
+    let z = heights(&flat, 2.0);
+    assert_eq!(z[0], z[1]);
+    // A measured profile that starts off zero is shifted by its first row.
+    let dir = std::env::temp_dir().join(format!("fullcar-road-start-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("off.csv"), "distance_m,left_m,right_m\n0,0.02,-0.01\n1,0.03,-0.01\n2,0.01,0.0\n").unwrap();
+    let spec = RoadSpec::from_toml_str("kind = \"csv\"\npath = \"off.csv\"\nspeed_mps = 1.0", "<road>").unwrap();
+    let r = spec.resolve(&ctx().with_base_dir(&dir)).unwrap();
+    assert_eq!(heights(&r, 0.0), [0.0; 4]);
+    let z = heights(&r, 1.0);
+    assert!((z[0] - 0.01).abs() < 1e-15 && z[1].abs() < 1e-15, "{z:?}");
+    assert!((heights(&r, 9.0)[1] - 0.01).abs() < 1e-15, "the end is held, shifted");
+    // fade_in_m blends it in with a raised cosine: half way, half the height.
+    let spec = RoadSpec::from_toml_str("kind = \"csv\"\npath = \"off.csv\"\nspeed_mps = 1.0\nfade_in_m = 2.0", "<road>").unwrap();
+    let r = spec.resolve(&ctx().with_base_dir(&dir)).unwrap();
+    assert!((heights(&r, 1.0)[0] - 0.5 * 0.01).abs() < 1e-15);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

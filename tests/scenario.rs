@@ -112,3 +112,152 @@ fn vehicle_file_in_a_scenario_is_relative_to_the_scenario() {
     assert_eq!(s.vehicle.roll_inertia_kgm2, 550.0);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+fn toml_scenario(text: &str) -> Scenario {
+    ScenarioSpec::from_toml_str(text, "test.toml").unwrap().resolve(Path::new(".")).unwrap()
+}
+
+const FLAT_BUMP: &str = "[road]\nkind = \"bump\"\nheight_m = 0.05\nstart_s = 0.2\nwidth_s = 0.25\nspeed_mps = 10.0\n[sim]\nduration_s = 2.0\n";
+
+#[test]
+fn default_comparison_metrics_follow_the_model_kind() {
+    use fullcar::scenario::default_comparison_metrics;
+    for (model, absent) in [("quarter", &["pitch.rms", "roll.rms"][..]), ("half", &["roll.rms"][..]), ("full", &[][..])] {
+        let s = toml_scenario(&format!("model = \"{model}\"\n{FLAT_BUMP}"));
+        let metrics = default_comparison_metrics(s.kind);
+        let t = compare(&s, &[ControllerSpec::of_kind("passive"), ControllerSpec::of_kind("lqr")], &metrics)
+            .unwrap_or_else(|e| panic!("{model}: {e}"));
+        assert_eq!(t.rows.len(), metrics.len());
+        for m in absent {
+            assert!(!metrics.iter().any(|x| x == m), "{model} has no {m}");
+        }
+        for m in ["heave.rms", "heave_accel.wk_rms", "overall.susp_travel_peak", "susp_defl_fl.rms"] {
+            assert!(metrics.iter().any(|x| x == m), "{model} lacks {m}");
+        }
+    }
+    // The full car's set is the thesis's Tables 4.18/4.19 plus comfort and peaks, as before.
+    assert_eq!(
+        default_comparison_metrics(fullcar::model::ModelKind::Full),
+        [
+            "body_z_fl.rms", "susp_defl_fl.rms", "body_accel_fl.rms", "heave.rms", "heave_accel.rms", "pitch.rms", "roll.rms",
+            "heave_accel.wk_rms", "overall.susp_travel_peak", "overall.actuator_force_peak",
+        ]
+    );
+}
+
+#[test]
+fn model_kind_names_match_the_layout() {
+    use fullcar::model::{Layout, ModelKind};
+    let v = fullcar::params::VehicleParams::thesis();
+    for k in [ModelKind::Quarter, ModelKind::Half, ModelKind::Full] {
+        let l = Layout::new(&v, k);
+        assert_eq!(l.body.iter().map(|(d, _)| *d).collect::<Vec<_>>(), k.body_dofs());
+        assert_eq!(l.corners.iter().map(|c| c.name).collect::<Vec<_>>(), k.corner_names());
+    }
+}
+
+#[test]
+fn an_iso8608_run_starts_without_a_tyre_load_step() {
+    // iso8608-c: the car starts in equilibrium and the road starts at 0 under every wheel.
+    let s = Scenario::load("iso8608-c").unwrap();
+    for kind in ["passive", "lqr"] {
+        let out = run_scenario(&s, Some(&ControllerSpec::of_kind(kind))).unwrap();
+        let r = &out.result;
+        for c in ["fl", "fr", "rl", "rr"] {
+            let f = r.output(&format!("tyre_force_{c}")).unwrap();
+            assert_eq!(f[0], 0.0, "{kind}: tyre force {c} at t = 0");
+            // The peak of the run is not set by its first samples: the first
+            // 0.2 s (the front wheels' first 4 m) stay below the peak of the rest.
+            let n = (0.2 / r.dt_s) as usize;
+            let start = f[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let rest = f[n..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(start < rest, "{kind} {c}: peak {start} N in the first 0.2 s, {rest} N after");
+        }
+    }
+}
+
+/// The passive quarter car of the thesis vehicle written out from Newton's
+/// laws here (body `m_s` over one corner, wheel `m_u`, spring `k`, damper
+/// `c`, tyre `k_t`), stepped by RK4 at a step far below its periods:
+/// `(z_s, z_u)` every `every` of `n` steps of `h`.
+fn quarter_car_free_response(x0: [f64; 4], h: f64, n: usize, every: usize) -> Vec<(f64, f64)> {
+    let v = fullcar::params::VehicleParams::thesis();
+    let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
+    let ms = v.sprung_mass_kg * b / (2.0 * (a + b));
+    let (mu, k, c, kt) = (v.unsprung_mass_front_kg, v.spring_front_n_per_m, v.damper_front_ns_per_m, v.tyre_stiffness_front_n_per_m);
+    let f = |x: &[f64; 4]| {
+        let (zs, zu, vs, vu) = (x[0], x[1], x[2], x[3]);
+        let susp = k * (zs - zu) + c * (vs - vu);
+        [vs, vu, -susp / ms, (susp - kt * zu) / mu]
+    };
+    let add = |x: &[f64; 4], d: &[f64; 4], s: f64| [x[0] + s * d[0], x[1] + s * d[1], x[2] + s * d[2], x[3] + s * d[3]];
+    let mut x = x0;
+    let mut out = vec![(x[0], x[1])];
+    for i in 1..=n {
+        let k1 = f(&x);
+        let k2 = f(&add(&x, &k1, h / 2.0));
+        let k3 = f(&add(&x, &k2, h / 2.0));
+        let k4 = f(&add(&x, &k3, h));
+        for j in 0..4 {
+            x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        if i % every == 0 {
+            out.push((x[0], x[1]));
+        }
+    }
+    out
+}
+
+#[test]
+fn initial_state_gives_the_free_response_of_the_passive_quarter_car() {
+    // A flat road (a step of height 0) and 2 cm of initial heave.
+    let s = toml_scenario(
+        "model = \"quarter\"\n[controller]\nkind = \"passive\"\n[road]\nkind = \"step\"\nheight_m = 0.0\nspeed_mps = 10.0\n\
+         [sim]\nduration_s = 2.0\ninitial_state = { heave = 0.02 }\n",
+    );
+    let out = run_scenario(&s, None).unwrap();
+    let (heave, wheel) = (out.result.output("heave").unwrap(), out.result.output("wheel_z_fl").unwrap());
+    assert_eq!(heave[0], 0.02);
+    let reference = quarter_car_free_response([0.02, 0.0, 0.0, 0.0], 1e-5, 200_000, 100);
+    assert_eq!(reference.len(), heave.len());
+    let worst = reference.iter().zip(heave.iter().zip(wheel)).map(|((zs, zu), (h, w))| (zs - h).abs().max((zu - w).abs())).fold(0.0, f64::max);
+    assert!(worst < 1e-9, "worst deviation from the Newton reference {worst:e} m");
+    // It is a damped oscillation: the body overshoots below 0 and decays.
+    let min = heave.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(min < -1e-4 && heave.last().unwrap().abs() < 1e-3 * 0.02, "min {min}, end {}", heave.last().unwrap());
+    // The batch path takes it too.
+    let b = fullcar::scenario::run_batch(std::slice::from_ref(&s));
+    assert_eq!(b[0].as_ref().unwrap().result.output("heave").unwrap(), heave);
+}
+
+#[test]
+fn unknown_initial_state_names_are_errors_listing_the_states() {
+    let s = toml_scenario(&format!("model = \"quarter\"\n{FLAT_BUMP}initial_state = {{ pitch = 0.1 }}\n"));
+    let e = run_scenario(&s, None).unwrap_err().to_string();
+    assert!(e.contains("'pitch'") && e.contains("heave, wheel_z_fl, heave_rate, wheel_vel_fl"), "{e}");
+    let e = ScenarioSpec::from_toml_str(&format!("{FLAT_BUMP}initial_state = {{ heave = nan }}\n"), "t.toml")
+        .unwrap()
+        .resolve(Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "sim.initial_state.heave must be finite, got NaN");
+}
+
+#[test]
+fn zero_command_electro_hydraulic_car_rides_like_the_passive_car() {
+    // single-bump-up with zero command: heave Wk RMS within a factor 1.5 of
+    // the ideal-actuator passive car's (the locked cylinder gave 10x).
+    use fullcar::params::ActuatorSpec;
+    let wk = |actuator: ActuatorSpec| {
+        let (mut spec, dir) = ScenarioSpec::load("single-bump-up").unwrap();
+        spec.actuator = actuator;
+        let s = spec.resolve(&dir).unwrap();
+        let out = run_scenario(&s, Some(&ControllerSpec::of_kind("passive"))).unwrap();
+        out.summary.get("heave_accel", "wk_rms").unwrap()
+    };
+    let eh_spec = ActuatorSpec { model: Some("electro_hydraulic".into()), ..Default::default() };
+    let (ideal, eh) = (wk(ActuatorSpec::default()), wk(eh_spec.clone()));
+    assert!(eh < 1.5 * ideal && eh > ideal / 1.5, "EH {eh} vs ideal {ideal}");
+    let locked = wk(ActuatorSpec { bypass_leakage_m3_per_s_pa: Some(0.0), ..eh_spec });
+    assert!(locked > 5.0 * ideal, "locked cylinder {locked} vs ideal {ideal}");
+}

@@ -34,7 +34,7 @@ fn plant(act: Actuator) -> Plant {
 }
 
 fn settings(integrator: Integrator, dt: f64) -> SimSettings {
-    SimSettings { duration_s: 3.0, dt_s: dt, integrator, log_rate_hz: 100.0, outputs: None }
+    SimSettings { duration_s: 3.0, dt_s: dt, integrator, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() }
 }
 
 /// Very fine classic RK4 of x' = A x + B w(t) (no control), written here.
@@ -102,7 +102,7 @@ fn zoh_and_rk4_agree_with_a_fine_reference_on_a_passive_bump() {
 #[test]
 fn unstable_rk4_step_is_refused_with_the_largest_stable_step() {
     let p = plant(Actuator::ElectroHydraulic(Default::default()));
-    let s = SimSettings { duration_s: 1.0, dt_s: 0.02, integrator: Integrator::Rk4, log_rate_hz: 10.0, outputs: None };
+    let s = SimSettings { duration_s: 1.0, dt_s: 0.02, integrator: Integrator::Rk4, log_rate_hz: 10.0, outputs: None, initial_state: Vec::new() };
     let err = simulate(&p, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &s, None).unwrap_err().to_string();
     assert!(err.starts_with("sim.dt_s is an unstable RK4 step"), "{err}");
     assert!(err.contains("the largest stable dt_s is"), "{err}");
@@ -122,7 +122,7 @@ fn heave_feedback_run(gain: f64, duration_s: f64) -> String {
     }
     let mut c = StateFeedback::new("unstable", k);
     let x0: Vec<f64> = (0..14).map(|i| if i == 0 { 0.01 } else { 0.0 }).collect();
-    let s = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
+    let s = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None, initial_state: Vec::new() };
     simulate(&p, &mut c, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap_err().to_string()
 }
 
@@ -396,7 +396,7 @@ fn block_sampled_road_gives_the_step_by_step_loops_bits() {
     let k = Mat::from_fn(4, 14, |i, j| if j == 7 || j == 0 { 2e4 + 1e3 * i as f64 } else { 0.0 });
     let roads: [&dyn RoadSource; 2] = [&s.road, &TestBump];
     for (which, road, integrator) in [(0, roads[0], Integrator::Zoh), (1, roads[1], Integrator::Zoh), (0, roads[0], Integrator::Rk4)] {
-        let settings = SimSettings { duration_s: 4.6543, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None };
+        let settings = SimSettings { duration_s: 4.6543, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
         let mut law = StateFeedback::new("k", k.clone());
         let got = simulate(&p, &mut law, road, &s.limits, &settings, None).unwrap();
         let mut law = StateFeedback::new("k", k.clone());
@@ -481,7 +481,7 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
             // whose sample count or step count is a whole number of blocks.
             let runs = [(1.2345, None), (0.010, None), (0.063, None), (0.064, None), (0.127, None), (0.128, None), (1.2345, Some(vec!["heave_accel".to_string(), "susp_defl_*".to_string()]))];
             for (duration_s, outputs) in runs {
-                let s = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: outputs.clone() };
+                let s = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: outputs.clone(), initial_state: Vec::new() };
                 let rows = s.output_rows(&p.sys.output_names).unwrap();
                 let mut a = law();
                 let got = simulate(&p, a.as_mut(), &TestBump, &ActuatorLimits::default(), &s, Some(&x0)).unwrap();
@@ -523,7 +523,7 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
         // Positive heave feedback: the lean run and the stepped loop fail
         // at the same step with the same message (or both run through).
         let kd = Mat::from_fn(4, nx, |_, j| if j == 0 { -1e5 } else { 0.0 });
-        let s = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None };
+        let s = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 10.0, outputs: None, initial_state: Vec::new() };
         let lean = simulate(&p, &mut StateFeedback::new("u", kd.clone()), &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).err().map(|e| e.to_string());
         let mut law = StateFeedback::new("u", kd);
         let mut cl = ClosedLoop::new(&p, &mut law, ActuatorLimits::default(), Integrator::Zoh, 1e-3, Some(&x0)).unwrap();

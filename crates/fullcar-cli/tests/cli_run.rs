@@ -142,3 +142,43 @@ fn a_scenario_recording_some_outputs_summarises_those_and_names_what_is_missing(
     std::fs::write(&p, format!("{base}outputs = [\"heave_acel\"]\n")).unwrap();
     assert_exit(&["run", p.to_str().unwrap()], 2, "unknown sim.outputs entry (an output name or a prefix ending in *) 'heave_acel'");
 }
+
+#[test]
+fn compare_defaults_follow_the_model_kind() {
+    // The default metric set of a quarter or half car has no pitch or roll row.
+    for (model, has_pitch) in [("quarter", false), ("half", true)] {
+        let p = tmpdir().join(format!("{model}.toml"));
+        std::fs::write(
+            &p,
+            format!("model = \"{model}\"\n[road]\nkind = \"bump\"\nheight_m = 0.05\nwidth_s = 0.2\nspeed_mps = 10\n[sim]\nduration_s = 1\n"),
+        )
+        .unwrap();
+        let out = fullcar(&["compare", p.to_str().unwrap(), "--json"]);
+        assert!(out.status.success(), "{model}: {}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let rows: Vec<&str> = v["rows"].as_array().unwrap().iter().map(|r| r["metric"].as_str().unwrap()).collect();
+        assert!(rows.contains(&"heave_accel.wk_rms") && !rows.contains(&"roll.rms"), "{model}: {rows:?}");
+        assert_eq!(rows.contains(&"pitch.rms"), has_pitch, "{model}: {rows:?}");
+    }
+}
+
+#[test]
+fn scenarios_show_names_the_default_controller() {
+    let out = fullcar(&["scenarios", "--show", "iso8608-c"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("# No [controller] table: this scenario runs the default controller, kind = \"lqr\""), "{text}");
+    let run = fullcar(&["run", "iso8608-c", "--quiet", "--summary-json", tmpdir().join("iso.json").to_str().unwrap()]);
+    assert!(run.status.success());
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmpdir().join("iso.json")).unwrap()).unwrap();
+    assert_eq!(v["controller"], "lqr");
+}
+
+#[test]
+fn unknown_initial_state_exits_2_naming_the_states() {
+    let p = tmpdir().join("x0.toml");
+    std::fs::write(&p, "model = \"quarter\"\n[road]\nkind = \"step\"\nheight_m = 0.0\nspeed_mps = 10\n[sim]\nduration_s = 1\ninitial_state = { roll = 0.1 }\n").unwrap();
+    let out = fullcar(&["run", p.to_str().unwrap(), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("error: ") && err.contains("'roll'") && err.contains("heave, wheel_z_fl, heave_rate, wheel_vel_fl"), "{err}");
+}

@@ -72,3 +72,44 @@ fn compare_drops_lqr_keys_for_baselines() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("controller.design_model is not a parameter of the skyhook controller"));
 }
+
+#[test]
+fn tune_prints_every_overall_metric_beside_its_start() {
+    // A better objective can cost peak force or travel: the result must show them.
+    let out = fullcar(&["tune", "double-bump-up", "--controller", "skyhook", "--budget", "4", "--particles", "2", "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    for m in ["susp_travel_peak", "rattle_space_m", "tyre_load_ratio_peak", "actuator_force_peak", "actuator_power_mean_abs_w", "comfort_wk_rms"] {
+        let line = text.lines().find(|l| l.contains(&format!("overall.{m} "))).unwrap_or_else(|| panic!("overall.{m} missing:\n{text}"));
+        // scenario, metric, start, tuned, change
+        let cells: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(cells[0], "double-bump-up", "{line}");
+        assert!(cells[2].parse::<f64>().is_ok() && cells[3].parse::<f64>().is_ok(), "{line}");
+    }
+    let json = fullcar(&["tune", "double-bump-up", "--controller", "skyhook", "--budget", "4", "--particles", "2", "--quiet", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let force = v["overall"].as_array().unwrap().iter().find(|o| o["metric"] == "actuator_force_peak").unwrap();
+    assert!(force["start"].as_f64().unwrap() > 0.0 && force["tuned"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn help_examples_quote_shell_operators() {
+    // `susp_travel_peak<=0.08` unquoted is a redirection in a shell.
+    let out = fullcar(&["tune", "--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("--constraint 'susp_travel_peak<=0.08'"), "{text}");
+    for sub in ["run", "compare", "tune", "sweep", "scenarios", "model", "design", "reduce"] {
+        let out = fullcar(&[sub, "--help"]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        for line in text.lines().filter(|l| l.trim_start().starts_with("fullcar ")) {
+            // Outside single quotes an example has no `<` and no `>=` (a
+            // constraint pasted into a shell would redirect; the `>` and `|`
+            // of the examples that write a file or pipe are meant).
+            let unquoted: String = line.split('\'').step_by(2).collect();
+            let code = unquoted.split('#').next().unwrap_or("");
+            assert!(!code.contains('<') && !code.contains(">="), "{sub} --help: unquoted shell operator in `{line}`");
+        }
+    }
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    assert!(!readme.contains("--constraint susp"), "README: an unquoted --constraint example");
+}

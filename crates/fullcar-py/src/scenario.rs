@@ -5,7 +5,7 @@ use crate::{detached, guarded};
 use fullcar_core::control::ControllerSpec;
 use fullcar_core::model::{build_model, ModelKind};
 use fullcar_core::params::{ActuatorSpec, VehicleOverrides, VehicleParams};
-use fullcar_core::scenario::{compare as core_compare, run_batch_with, run_scenario, RunOutput, Scenario, ScenarioSpec, Series, BUILTIN_SCENARIOS};
+use fullcar_core::scenario::{compare as core_compare, default_comparison_metrics, run_batch_with, run_scenario, RunOutput, Scenario, ScenarioSpec, Series, BUILTIN_SCENARIOS};
 use fullcar_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -99,13 +99,41 @@ fn run_dict<'py>(py: Python<'py>, name: &str, out: &RunOutput, with_signals: boo
 }
 
 /// Runs one scenario: dict with scenario, controller, time, signals, metrics.
+/// `x0_named`: initial state by state name (replaces the scenario's
+/// `sim.initial_state`); `x0`: the whole initial state vector (nx entries,
+/// in the model's state order). At most one of them.
 #[pyfunction]
-#[pyo3(signature = (scenario_spec, controller=None, signals=true))]
-fn simulate<'py>(py: Python<'py>, scenario_spec: &str, controller: Option<&str>, signals: bool) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (scenario_spec, controller=None, signals=true, x0_named=None, x0=None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    scenario_spec: &str,
+    controller: Option<&str>,
+    signals: bool,
+    x0_named: Option<Vec<(String, f64)>>,
+    x0: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
     let spec = scenario_spec.to_string();
     let ctrl = controller.map(|c| c.to_string());
     let (name, log_rate, out) = detached(py, move || {
-        let s = scenario(&spec)?;
+        let mut s = scenario(&spec)?;
+        if let Some(named) = x0_named {
+            s.sim.initial_state = named;
+        }
+        if let Some(v) = x0 {
+            // A vector is given names through the model's states, so that it takes the one path.
+            let names = build_model(&s.vehicle, s.kind, &s.actuator)?.state_names;
+            if v.len() != names.len() {
+                return Err(Error::Dimension(format!(
+                    "x0 has {} entries, the {} model has {} states ({})",
+                    v.len(),
+                    s.kind.name(),
+                    names.len(),
+                    names.join(", ")
+                )));
+            }
+            s.sim.initial_state = names.into_iter().zip(v).collect();
+        }
+        s.sim.validate()?;
         let c = ctrl.map(|k| {
             let mut c = s.controller.clone();
             c.kind = Some(k);
@@ -161,9 +189,10 @@ fn run_many<'py>(py: Python<'py>, scenario_specs: Vec<String>, signals: bool) ->
 }
 
 /// Several controllers on one scenario: dict with baseline, controllers, rows.
+/// `metrics=None`: the default set for the scenario's model kind; `[]`: every metric.
 #[pyfunction]
-#[pyo3(signature = (scenario_spec, controllers, metrics=Vec::new()))]
-fn compare<'py>(py: Python<'py>, scenario_spec: &str, controllers: Vec<String>, metrics: Vec<String>) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (scenario_spec, controllers, metrics=None))]
+fn compare<'py>(py: Python<'py>, scenario_spec: &str, controllers: Vec<String>, metrics: Option<Vec<String>>) -> PyResult<Bound<'py, PyDict>> {
     let spec = scenario_spec.to_string();
     let t = detached(py, move || {
         let s = scenario(&spec)?;
@@ -175,6 +204,7 @@ fn compare<'py>(py: Python<'py>, scenario_spec: &str, controllers: Vec<String>, 
                 c.kind().map(|_| ()).map(|_| c)
             })
             .collect::<fullcar_core::Result<_>>()?;
+        let metrics = metrics.unwrap_or_else(|| default_comparison_metrics(s.kind));
         core_compare(&s, &specs, &metrics)
     })?;
     let d = PyDict::new(py);
@@ -193,10 +223,12 @@ fn compare<'py>(py: Python<'py>, scenario_spec: &str, controllers: Vec<String>, 
     Ok(d)
 }
 
-/// The metrics a comparison shows by default.
+/// The metrics a comparison shows by default for a model kind (`quarter`, `half`, `full`).
 #[pyfunction]
-fn default_comparison_metrics() -> Vec<&'static str> {
-    fullcar_core::scenario::DEFAULT_COMPARISON_METRICS.to_vec()
+#[pyo3(name = "default_comparison_metrics", signature = (model="full"))]
+fn default_comparison_metrics_of(model: &str) -> PyResult<Vec<String>> {
+    let kind = guarded(|| ModelKind::parse(model))?;
+    Ok(default_comparison_metrics(kind))
 }
 
 /// Built-in scenarios: list of (name, description, toml).
@@ -212,6 +244,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_many, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
-    m.add_function(wrap_pyfunction!(default_comparison_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(default_comparison_metrics_of, m)?)?;
     Ok(())
 }

@@ -36,10 +36,11 @@ fn weighted_rms(py: Python<'_>, signal: PyReadonlyArray1<'_, f64>, fs: f64, w: &
     detached(py, move || core_wrms(&s, fs, k))
 }
 
-/// An ISO 8608 profile: (distance_m, left_m, right_m) sampled every `dx_m`.
+/// An ISO 8608 profile: (distance_m, left_m, right_m) sampled every `dx_m`,
+/// the left and right tracks `track_m` apart in the coherence model.
 #[pyfunction]
-#[pyo3(signature = (cls, length_m, speed_mps, seed=0, dx_m=0.05))]
-#[allow(clippy::type_complexity)]
+#[pyo3(signature = (cls, length_m, speed_mps, seed=0, dx_m=0.05, track_m=1.5, coherence_decay=2.0, fade_in_m=0.0))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn iso8608<'py>(
     py: Python<'py>,
     cls: &str,
@@ -47,13 +48,19 @@ fn iso8608<'py>(
     speed_mps: f64,
     seed: u64,
     dx_m: f64,
+    track_m: f64,
+    coherence_decay: f64,
+    fade_in_m: f64,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
     let (x, l, r) = guarded(|| {
         fullcar_core::params::Rule::Positive.check("dx_m", dx_m)?;
         fullcar_core::params::Rule::Positive.check("length_m", length_m)?;
         let mut spec = Iso8608RoadSpec::new(RoughnessClass::parse(cls)?, speed_mps, seed);
         spec.length_m = Some(length_m);
-        let road = RoadSpec::Iso8608(spec).resolve(&RoadContext::new(2.8, 1.5))?;
+        spec.track_m = Some(track_m);
+        spec.coherence_decay = coherence_decay;
+        spec.fade_in_m = fade_in_m;
+        let road = RoadSpec::Iso8608(spec).resolve(&RoadContext::new(2.8, track_m))?;
         let n = (length_m / dx_m).floor() as usize + 1;
         let (mut x, mut l, mut r) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
         let (mut h, mut rate) = ([0.0; 4], [0.0; 4]);

@@ -108,3 +108,70 @@ def test_simulate_records_only_the_selected_outputs(tmp_path):
     assert np.array_equal(got["heave_accel"], some.signals["heave_accel"])
     with pytest.raises(fullcar.FullcarError, match="unknown sim.outputs entry .* 'heave_acel'"):
         fullcar.simulate({"road": road, "sim": {"duration_s": 2.0, "outputs": ["heave_acel"]}})
+
+
+def _quarter(model="quarter", **sim):
+    road = {"kind": "bump", "height_m": 0.05, "start_s": 0.2, "width_s": 0.25, "speed_mps": 10.0}
+    return {"model": model, "road": road, "sim": {"duration_s": 1.0, **sim}}
+
+
+@pytest.mark.parametrize("model,absent", [("quarter", {"pitch.rms", "roll.rms"}), ("half", {"roll.rms"})])
+def test_compare_defaults_follow_the_model_kind(model, absent):
+    t = fullcar.compare(_quarter(model), ["passive", "lqr"])
+    rows = set(t.index) if hasattr(t, "index") else {r["metric"] for r in t["rows"]}
+    assert "heave_accel.wk_rms" in rows and not rows & absent, rows
+    assert rows == set(fullcar._fullcar.default_comparison_metrics(model))
+
+
+def _quarter_car_matrix():
+    """The passive quarter car from Newton's laws, states (z_s, z_u, v_s, v_u)."""
+    v = fullcar.vehicle_params("thesis")
+    a, b = v["cg_to_front_axle_m"], v["cg_to_rear_axle_m"]
+    ms = v["sprung_mass_kg"] * b / (2 * (a + b))
+    mu, k, c, kt = v["unsprung_mass_front_kg"], v["spring_front_n_per_m"], v["damper_front_ns_per_m"], v["tyre_stiffness_front_n_per_m"]
+    return np.array([
+        [0, 0, 1, 0],
+        [0, 0, 0, 1],
+        [-k / ms, k / ms, -c / ms, c / ms],
+        [k / mu, -(k + kt) / mu, c / mu, -c / mu],
+    ])
+
+
+def test_simulate_x0_gives_the_free_response():
+    from scipy.linalg import expm
+    flat = {"model": "quarter", "controller": {"kind": "passive"},
+            "road": {"kind": "step", "height_m": 0.0, "speed_mps": 10.0}, "sim": {"duration_s": 1.5}}
+    r = fullcar.simulate(flat, x0={"heave": 0.02, "wheel_vel_fl": 0.1})
+    a = _quarter_car_matrix()
+    x0 = np.array([0.02, 0.0, 0.0, 0.1])
+    ref = np.array([expm(a * t) @ x0 for t in r.time])
+    assert np.max(np.abs(r.signals["heave"] - ref[:, 0])) < 1e-12
+    assert np.max(np.abs(r.signals["wheel_z_fl"] - ref[:, 1])) < 1e-12
+    # An array of every state (the model's order) is the same run.
+    names = fullcar.model(kind="quarter").state_names
+    arr = fullcar.simulate(flat, x0=[{"heave": 0.02, "wheel_vel_fl": 0.1}.get(n, 0.0) for n in names])
+    assert np.array_equal(arr.signals["heave"], r.signals["heave"])
+    # The scenario's own sim.initial_state is the same too.
+    flat["sim"]["initial_state"] = {"heave": 0.02, "wheel_vel_fl": 0.1}
+    assert np.array_equal(fullcar.simulate(flat).signals["heave"], r.signals["heave"])
+
+
+def test_simulate_x0_errors():
+    with pytest.raises(ValueError, match="'pitch'.*heave, wheel_z_fl, heave_rate, wheel_vel_fl"):
+        fullcar.simulate(_quarter(), x0={"pitch": 0.1})
+    with pytest.raises(ValueError, match="x0 has 3 entries"):
+        fullcar.simulate(_quarter(), x0=[0.0, 0.0, 0.0])
+    with pytest.raises(ValueError):
+        fullcar.simulate(_quarter(), x0={"heave": float("nan")})
+    with pytest.raises(TypeError):
+        fullcar.simulate(_quarter(), x0={1: 0.0})
+
+
+def test_iso8608_track_and_start():
+    x, l, r = fullcar.road.iso8608("C", 200.0, 20.0, seed=3)
+    assert l[0] == 0.0 and r[0] == 0.0
+    _, l2, r2 = fullcar.road.iso8608("C", 200.0, 20.0, seed=3, track_m=0.5)
+    # The common part is the same; a narrower track makes the tracks more alike.
+    assert np.std(l2 - r2) < np.std(l - r)
+    with pytest.raises(ValueError, match="road.track_m must be > 0"):
+        fullcar.road.iso8608("C", 200.0, 20.0, track_m=0.0)

@@ -4,7 +4,7 @@ use crate::error::CliError;
 use crate::table;
 use clap::Args;
 use fullcar_core::control::ControllerSpec;
-use fullcar_core::scenario::{compare, ComparisonTable, Scenario, DEFAULT_COMPARISON_METRICS};
+use fullcar_core::scenario::{compare, default_comparison_metrics, ComparisonTable, Scenario};
 use serde_json::json;
 
 /// Run several controllers on one scenario and tabulate their metrics.
@@ -22,6 +22,8 @@ pub struct CompareCmd {
     #[arg(long, value_delimiter = ',', default_value = "passive,lqr")]
     controllers: Vec<String>,
     /// Metrics (`output.metric`), comma separated; `all` for every one.
+    /// Default: the thesis's Table 4.18/4.19 set plus comfort and peaks,
+    /// for the outputs the scenario's model has (no pitch or roll for a quarter car).
     #[arg(long, value_delimiter = ',')]
     metrics: Vec<String>,
     /// Print the table as JSON.
@@ -45,7 +47,7 @@ impl CompareCmd {
         let metrics: Vec<String> = if self.metrics.iter().any(|m| m == "all") {
             Vec::new()
         } else if self.metrics.is_empty() {
-            DEFAULT_COMPARISON_METRICS.iter().map(|s| s.to_string()).collect()
+            default_comparison_metrics(scenario.kind)
         } else {
             self.metrics.clone()
         };

@@ -8,7 +8,7 @@ use crate::summary_json::{summary_json, write_json_file};
 use clap::Args;
 use fullcar_core::control::ControllerSpec;
 use fullcar_core::log::{check_writable, write_mcap};
-use fullcar_core::scenario::{compare, run_scenario, RunOutput, Scenario, DEFAULT_COMPARISON_METRICS};
+use fullcar_core::scenario::{compare, run_scenario, RunOutput, Scenario, default_comparison_metrics};
 use std::path::PathBuf;
 
 /// The demo's scenario.
@@ -61,7 +61,7 @@ impl RunCmd {
         }
         if self.scenario.is_none() && !self.quiet {
             let specs = [ControllerSpec::of_kind("passive"), ControllerSpec::of_kind("lqr")];
-            let metrics: Vec<String> = DEFAULT_COMPARISON_METRICS.iter().map(|s| s.to_string()).collect();
+            let metrics = default_comparison_metrics(scenario.kind);
             print!("{}", render(&compare(&scenario, &specs, &metrics)?));
         }
         let out = run_scenario(&scenario, None)?;

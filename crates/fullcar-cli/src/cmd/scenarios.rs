@@ -3,6 +3,7 @@
 use crate::error::CliError;
 use crate::table;
 use clap::Args;
+use fullcar_core::control::DEFAULT_CONTROLLER_KIND;
 use fullcar_core::scenario::BUILTIN_SCENARIOS;
 
 /// List the built-in scenarios (or print one as TOML to start your own).
@@ -29,6 +30,15 @@ impl ScenariosCmd {
                     BUILTIN_SCENARIOS.iter().map(|(n, _, _)| *n).collect::<Vec<_>>().join(", ")
                 ))
             })?;
+            // A scenario without [controller] runs the default law: say so where the user starts from.
+            if !text.contains("[controller]") {
+                println!(
+                    "# No [controller] table: this scenario runs the default controller, kind = \"{DEFAULT_CONTROLLER_KIND}\"\n\
+                     # (ride weights, full design model). Add one to choose, e.g.:\n\
+                     # [controller]\n\
+                     # kind = \"passive\"   # passive | lqr | lqg | pid | fuzzy | skyhook | groundhook | hybrid | mpc"
+                );
+            }
             print!("{text}");
             return Ok(());
         }

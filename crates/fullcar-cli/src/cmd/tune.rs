@@ -11,7 +11,7 @@ use serde_json::json;
 #[derive(Args, Debug)]
 #[command(after_help = "Examples:\n  \
 fullcar tune double-bump-up --controller skyhook\n  \
-fullcar tune double-bump-up --controller lqr --constraint susp_travel_peak<=0.08 --budget 96 --seed 3\n  \
+fullcar tune double-bump-up --controller lqr --constraint 'susp_travel_peak<=0.08' --budget 96 --seed 3\n  \
 fullcar tune --scenario double-bump-up,iso8608-c --controller pid --json\n\n\
 Searched parameters: lqr/lqg the log10 multipliers of the ride-cost terms (accel, susp_defl, \
 tyre_defl, force), pid kp/ki/kd, skyhook c_sky_ns_per_m. The objective is averaged over the \
@@ -30,7 +30,7 @@ pub struct TuneCmd {
     /// Objective metric (`output.metric`; `wk_rms` = heave_accel.wk_rms; a name without a dot is an overall metric).
     #[arg(long, default_value = "wk_rms")]
     objective: String,
-    /// Constraint METRIC<=VALUE or METRIC>=VALUE (repeatable).
+    /// Constraint 'METRIC<=VALUE' or 'METRIC>=VALUE' (repeatable; quote it: < and > are shell redirections).
     #[arg(long = "constraint")]
     constraints: Vec<String>,
     /// Evaluations (each runs every scenario).
@@ -99,6 +99,7 @@ fn result_json(r: &TuneResult, snippet: &str) -> serde_json::Value {
         "best": params,
         "constraints": cons,
         "history": r.history,
+        "overall": r.overall.iter().map(|o| json!({"scenario": o.scenario, "metric": o.metric, "start": o.start, "tuned": o.tuned})).collect::<Vec<_>>(),
         "controller": r.spec,
         "toml": snippet,
     })
@@ -122,6 +123,18 @@ fn render(r: &TuneResult, snippet: &str) -> String {
     for ((n, a), b) in r.names.iter().zip(&r.start).zip(&r.best) {
         s.push_str(&format!("{n}: {a:.6} -> {b:.6}\n"));
     }
+    // Every overall figure beside its starting value: tuning one objective
+    // can worsen another (peak force, travel), and the user must see it.
+    s.push('\n');
+    let rows: Vec<Vec<String>> = r
+        .overall
+        .iter()
+        .map(|o| {
+            let change = if o.start != 0.0 { format!("{:+.1}%", 100.0 * (o.tuned - o.start) / o.start.abs()) } else { "-".into() };
+            vec![o.scenario.clone(), format!("overall.{}", o.metric), format!("{:.6}", o.start), format!("{:.6}", o.tuned), change]
+        })
+        .collect();
+    s.push_str(&crate::table::render(&["scenario", "metric", "start", "tuned", "change"], &rows));
     s.push('\n');
     s.push_str(snippet);
     s

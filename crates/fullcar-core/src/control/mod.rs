@@ -28,7 +28,7 @@ pub use pid::{
     Pid, PidController, PidGains, DEFAULT_DERIVATIVE_FILTER_S, DEFAULT_KD_NS_PER_M, DEFAULT_KI_N_PER_MS, DEFAULT_KP_N_PER_M,
 };
 pub use skyhook::{clip_dissipative, SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
-pub use spec::{BuildContext, BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_REDUCED_ORDER};
+pub use spec::{BuildContext, BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_CONTROLLER_KIND, DEFAULT_REDUCED_ORDER};
 pub use state_feedback::StateFeedback;
 pub use weights::{command_inputs, RideMultipliers, Weights, WeightsSpec, BRYSON_LIMITS, FORCE_SCALE_N, RIDE_SCALES};
 

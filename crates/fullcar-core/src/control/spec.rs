@@ -17,6 +17,11 @@ use crate::road::Road;
 use crate::sim::{ActuatorLimits, Plant};
 use serde::{Deserialize, Serialize};
 
+/// The controller kind of a `[controller]` table without `kind`, and of a
+/// scenario without a `[controller]` table: an LQR with the ride weights on
+/// the full model (not the passive car).
+pub const DEFAULT_CONTROLLER_KIND: &str = "lqr";
+
 /// Controller kinds accepted by `kind`.
 pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg", "pid", "fuzzy", "skyhook", "groundhook", "hybrid", "mpc"];
 
@@ -341,9 +346,9 @@ impl ControllerSpec {
         }))
     }
 
-    /// The controller kind (default `lqr`), checked.
+    /// The controller kind (default [`DEFAULT_CONTROLLER_KIND`], `lqr`), checked.
     pub fn kind(&self) -> Result<&str> {
-        let k = self.kind.as_deref().unwrap_or("lqr");
+        let k = self.kind.as_deref().unwrap_or(DEFAULT_CONTROLLER_KIND);
         if CONTROLLER_KINDS.contains(&k) {
             Ok(k)
         } else {

@@ -59,7 +59,8 @@ fn corner_actuator(act: &Actuator) -> CornerActuator {
         }
         Actuator::ElectroHydraulic(p) => {
             let tau = p.valve_time_constant_s;
-            let beta = p.beta_per_s;
+            // Leakage across the piston and through the bypass (see ElectroHydraulicParams).
+            let beta = p.total_leakage_per_s();
             CornerActuator {
                 // states [valve (force-equivalent spool), force]
                 a: faer::mat![[-1.0 / tau, 0.0], [beta, -beta]],

@@ -37,6 +37,24 @@ impl ModelKind {
             Self::Full => "full",
         }
     }
+
+    /// The body DOFs of this kind, in state order (as [`Layout::new`] builds them).
+    pub fn body_dofs(self) -> &'static [BodyDof] {
+        match self {
+            Self::Quarter => &[BodyDof::Heave],
+            Self::Half => &[BodyDof::Heave, BodyDof::Pitch],
+            Self::Full => &[BodyDof::Heave, BodyDof::Pitch, BodyDof::Roll],
+        }
+    }
+
+    /// The corner names of this kind, in state order (as [`Layout::new`] builds them).
+    pub fn corner_names(self) -> &'static [&'static str] {
+        match self {
+            Self::Quarter => &["fl"],
+            Self::Half => &["fl", "rl"],
+            Self::Full => &["fl", "fr", "rl", "rr"],
+        }
+    }
 }
 
 /// A rigid-body degree of freedom of the body.

@@ -42,7 +42,44 @@ use serde::{Deserialize, Serialize};
 /// 1995 (`A`, `alpha`, `beta`, `gamma`, `P_s`), and J.-S. Lin and
 /// I. Kanellakopoulos, "Nonlinear design of active suspensions", IEEE Control
 /// Systems Magazine 17(3):45-59, 1997 (the same values and the servo-valve
-/// time constant `tau = 1/30 s`).
+/// time constant `tau = 1/30 s`). They are SI values of one actuator on a
+/// quarter-car rig (sprung mass 290 kg, about a quarter of the thesis car's
+/// 1136 kg), so they are used unchanged at each corner of the full car.
+///
+/// # What a zero command means, and the bypass
+///
+/// With the spool centred (`x_v = 0`, zero command) no oil flows through
+/// the servo-valve: the cylinder's chambers are closed except for the
+/// cross-piston leakage `C_tp` (`beta = alpha C_tp = 1/s`, i.e.
+/// `C_tp = 2.2e-14 m^3/(s Pa)`). A closed cylinder is a hydraulic lock: the
+/// force law above with `s = 0`, `dF/dt = -beta F - alpha A^2 v_defl`, is a
+/// spring `k_h = alpha A^2` (5.07 MN/m) in series with a damper
+/// `k_h / beta = A^2 / C_tp` (5 MN s/m), nearly a rigid link between body
+/// and wheel (the car then rides on its tyres, a mode with damping ratio
+/// below 0.001). Real suspension actuators are not locked when unpowered:
+/// they have a bypass (a bypass valve or orifice between the chambers, or
+/// the spool's own underlap) that lets oil flow from one chamber to the
+/// other. Linearised, a bypass of flow coefficient `C_bp` (m^3/(s Pa),
+/// flow `C_bp P_L`) adds to the leakage in the pressure equation:
+///
+/// ```text
+/// dP_L/dt = (4 beta_e / V_t) (Q_valve - A v_defl - (C_tp + C_bp) P_L)
+///         = -(beta + alpha C_bp) P_L - alpha A v_defl + gamma sqrt(P_s) x_v
+/// ```
+///
+/// so the total leakage rate is `beta_total = beta + alpha C_bp`, and with a
+/// zero command the actuator is the spring `k_h` in series with a damper
+/// `c_bypass = k_h / beta_total = A^2 / (C_tp + C_bp)`. Below the corner
+/// frequency `beta_total` (rad/s) that is a damper `c_bypass` in parallel
+/// with the passive suspension. The default `C_bp = 5.61e-11 m^3/(s Pa)`
+/// gives `c_bypass` = 2000 N s/m (half the thesis car's front damper):
+/// the zero-command car is then a well-damped passive car. At 1 MPa across
+/// the piston the bypass passes 5.6e-5 m^3/s (3.4 L/min), a small orifice.
+/// With a command the spool state still holds the blocked-piston force (a
+/// larger physical valve opening makes up for the flow lost through the
+/// bypass), and a moving piston loses `c_bypass v_defl` of it at low
+/// frequency: `F -> s - c_bypass v_defl`. `bypass_leakage_m3_per_s_pa = 0`
+/// gives the locked actuator of the cited papers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ElectroHydraulicParams {
     /// Piston area `A`, m^2.
@@ -57,6 +94,19 @@ pub struct ElectroHydraulicParams {
     pub supply_pressure_pa: f64,
     /// Servo-valve time constant `tau`, s.
     pub valve_time_constant_s: f64,
+    /// Flow coefficient `C_bp` of the bypass between the chambers,
+    /// m^3/(s Pa) (>= 0; default 5.61e-11, a bypass damping of 2000 N s/m;
+    /// 0: a locked cylinder at zero command). See the type's docs.
+    #[serde(default = "default_bypass")]
+    pub bypass_leakage_m3_per_s_pa: f64,
+}
+
+/// Default bypass flow coefficient, m^3/(s Pa): `A^2 / 2000 N s/m` for the
+/// default piston area (a zero-command bypass damping of 2000 N s/m).
+pub const DEFAULT_BYPASS_LEAKAGE_M3_PER_S_PA: f64 = 3.35e-4 * 3.35e-4 / 2000.0;
+
+fn default_bypass() -> f64 {
+    DEFAULT_BYPASS_LEAKAGE_M3_PER_S_PA
 }
 
 impl Default for ElectroHydraulicParams {
@@ -68,6 +118,7 @@ impl Default for ElectroHydraulicParams {
             gamma: 1.545e9,
             supply_pressure_pa: 10_342_500.0,
             valve_time_constant_s: 1.0 / 30.0,
+            bypass_leakage_m3_per_s_pa: DEFAULT_BYPASS_LEAKAGE_M3_PER_S_PA,
         }
     }
 }
@@ -78,8 +129,21 @@ impl ElectroHydraulicParams {
         self.alpha_n_per_m5 * self.piston_area_m2 * self.piston_area_m2
     }
 
-    /// Validates every field (all finite and > 0).
+    /// Total leakage rate `beta_total = beta + alpha C_bp`, 1/s: the rate in
+    /// `dF/dt = beta_total (s - F) - alpha A^2 v_defl`.
+    pub fn total_leakage_per_s(&self) -> f64 {
+        self.beta_per_s + self.alpha_n_per_m5 * self.bypass_leakage_m3_per_s_pa
+    }
+
+    /// The damping of the zero-command actuator below its corner frequency,
+    /// N s/m: `alpha A^2 / beta_total = A^2 / (C_tp + C_bp)`.
+    pub fn zero_command_damping_ns_per_m(&self) -> f64 {
+        self.hydraulic_stiffness_n_per_m() / self.total_leakage_per_s()
+    }
+
+    /// Validates every field (all finite and > 0; the bypass >= 0).
     pub fn validate(&self) -> Result<()> {
+        Rule::NonNegative.check("actuator.bypass_leakage_m3_per_s_pa", self.bypass_leakage_m3_per_s_pa)?;
         for (name, v) in [
             ("piston_area_m2", self.piston_area_m2),
             ("alpha_n_per_m5", self.alpha_n_per_m5),
@@ -217,6 +281,9 @@ pub struct ActuatorSpec {
     /// Electro-hydraulic servo-valve time constant, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub valve_time_constant_s: Option<f64>,
+    /// Electro-hydraulic bypass flow coefficient, m^3/(s Pa).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bypass_leakage_m3_per_s_pa: Option<f64>,
     /// Command saturation, N (any model; used by the simulation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force_limit_n: Option<f64>,
@@ -248,6 +315,7 @@ impl ActuatorSpec {
             ("gamma", self.gamma),
             ("supply_pressure_pa", self.supply_pressure_pa),
             ("valve_time_constant_s", self.valve_time_constant_s),
+            ("bypass_leakage_m3_per_s_pa", self.bypass_leakage_m3_per_s_pa),
         ];
         let reject = |name: &str| -> Result<Actuator> {
             Err(Error::InapplicableParameter {
@@ -277,6 +345,7 @@ impl ActuatorSpec {
                     gamma: self.gamma.unwrap_or(d.gamma),
                     supply_pressure_pa: self.supply_pressure_pa.unwrap_or(d.supply_pressure_pa),
                     valve_time_constant_s: self.valve_time_constant_s.unwrap_or(d.valve_time_constant_s),
+                    bypass_leakage_m3_per_s_pa: self.bypass_leakage_m3_per_s_pa.unwrap_or(d.bypass_leakage_m3_per_s_pa),
                 })
             }
         };

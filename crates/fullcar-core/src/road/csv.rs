@@ -86,8 +86,10 @@ impl MeasuredProfile {
 
     /// Both tracks on the profile's own grid, slopes piecewise constant
     /// (the exact derivative of the linear interpolation, taken from the
-    /// interval ahead of each sample); values held outside the range.
-    pub(crate) fn to_tracks(&self) -> TrackPair {
+    /// interval ahead of each sample); zero before the first row, the last
+    /// value held after the last. Heights are as in the file (the road
+    /// shifts them to start at zero, see [`CsvRoadSpec`](super::CsvRoadSpec)).
+    pub(crate) fn to_tracks(&self, fade_in_m: f64) -> TrackPair {
         let slopes = |z: &[f64]| -> Vec<f64> {
             let d = &self.distance_m;
             let mut s: Vec<f64> = (0..d.len() - 1).map(|i| (z[i + 1] - z[i]) / (d[i + 1] - d[i])).collect();
@@ -98,7 +100,8 @@ impl MeasuredProfile {
             grid: Grid::Points(self.distance_m.clone()),
             left: Track { z_m: self.left_m.clone(), slope: slopes(&self.left_m) },
             right: Track { z_m: self.right_m.clone(), slope: slopes(&self.right_m) },
-            fade_in_m: 0.0,
+            start_m: self.distance_m[0],
+            fade_in_m,
         }
     }
 }

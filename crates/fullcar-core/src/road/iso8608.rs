@@ -133,6 +133,6 @@ impl RandomRoad {
         };
         let left = make_track(&own_left);
         let right = make_track(&own_right);
-        TrackPair { grid: Grid::Periodic { dx_m }, left, right, fade_in_m: self.fade_in_m }
+        TrackPair { grid: Grid::Periodic { dx_m }, left, right, start_m: 0.0, fade_in_m: self.fade_in_m }.starting_at_zero()
     }
 }

@@ -14,6 +14,23 @@
 //! Bumps, steps and sines are defined in time at the front axle; random and
 //! measured roads are defined in distance and driven at `speed_mps`.
 //!
+//! # Where a road starts
+//!
+//! A simulation starts with the car at rest in static equilibrium on a flat
+//! road at height 0 (all states 0, unless `[sim] initial_state` says
+//! otherwise). Every road therefore starts at zero height under each wheel
+//! at `t = 0`: bumps, steps and sines by their definition, random and
+//! measured roads because each track is shifted by its height at the start
+//! (distance 0, or the first row of a CSV file) and the road is flat at 0
+//! behind the start (the rear wheels, a wheelbase behind, drive onto it
+//! `wheelbase / speed` later). Without this an ISO 8608 class C road is
+//! typically centimetres off zero under the wheels at `t = 0`, a step larger
+//! than the static tyre deflection, and peaks such as
+//! `overall.tyre_load_ratio_peak` would be set by that artificial start.
+//! The slope is not shifted: a wheel meets the road's slope at once
+//! (a kink, no step in height). `fade_in_m` (default 0) also fades the
+//! profile in with a raised cosine over that distance.
+//!
 //! # ISO 8608 random roads
 //!
 //! ISO 8608:2016 (and 1995) classifies roads by the displacement power
@@ -42,7 +59,9 @@
 //! coh(n) = exp(-c n B)
 //! ```
 //!
-//! `c` = `coherence_decay` (default 2). This exponential law is a simple
+//! `B` is the road field `track_m`, by default the vehicle's front track
+//! (`2 half_track_front_m`, 1.01 m for the thesis car); `c` =
+//! `coherence_decay` (default 2). This exponential law is a simple
 //! engineering model, not a fit to measurements: it has the measured trend
 //! (coherence near 1 at long wavelengths, falling as the wavelength shrinks
 //! towards the track width; see e.g. the comparison of coherence models in

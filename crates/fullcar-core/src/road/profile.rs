@@ -18,13 +18,18 @@ pub(crate) struct Track {
     pub slope: Vec<f64>,
 }
 
-/// Left and right tracks on a common grid, with an optional raised-cosine
-/// fade-in over `[0, fade_in_m]` (zero height before distance 0).
+/// Left and right tracks on a common grid. The road starts at the first
+/// sample, distance `start_m` (0 for a generated road, the first row of a
+/// measured one): it is flat at zero height before it, and an optional
+/// raised-cosine fade-in over `[start_m, start_m + fade_in_m]` blends it in.
+/// [`starting_at_zero`](Self::starting_at_zero) shifts each track so that it
+/// starts at zero height.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct TrackPair {
     pub grid: Grid,
     pub left: Track,
     pub right: Track,
+    pub start_m: f64,
     pub fade_in_m: f64,
 }
 
@@ -70,8 +75,25 @@ impl Track {
 }
 
 impl TrackPair {
+    /// The tracks shifted by a constant each so that both start at zero
+    /// height at `start_m` (their first sample). A constant offset of the
+    /// road is no roughness (ISO 8608 classifies by the PSD, which a
+    /// constant changes at n = 0 only), but a car that starts in
+    /// equilibrium on a flat road at height 0 meets it as a step at t = 0.
+    pub fn starting_at_zero(mut self) -> Self {
+        for t in [&mut self.left, &mut self.right] {
+            let z0 = t.z_m[0];
+            t.z_m.iter_mut().for_each(|z| *z -= z0);
+        }
+        self
+    }
+
     /// Height (m) and slope dz/dx of the left (`left = true`) or right track at distance `x_m`.
     pub fn eval(&self, x_m: f64, left: bool) -> (f64, f64) {
+        let u = x_m - self.start_m;
+        if u <= 0.0 {
+            return (0.0, 0.0);
+        }
         let track = if left { &self.left } else { &self.right };
         let l = self.grid.locate(x_m, track.z_m.len());
         let z = Track::lerp(&track.z_m, &l);
@@ -81,15 +103,12 @@ impl TrackPair {
             (Grid::Points(_), true) => track.slope[l.i],
             (Grid::Periodic { .. }, true) => Track::lerp(&track.slope, &l),
         };
-        if self.fade_in_m <= 0.0 || x_m >= self.fade_in_m {
+        if self.fade_in_m <= 0.0 || u >= self.fade_in_m {
             return (z, s);
         }
-        if x_m <= 0.0 {
-            return (0.0, 0.0);
-        }
         let k = std::f64::consts::PI / self.fade_in_m;
-        let w = 0.5 * (1.0 - (k * x_m).cos());
-        let dw = 0.5 * k * (k * x_m).sin();
+        let w = 0.5 * (1.0 - (k * u).cos());
+        let dw = 0.5 * k * (k * u).sin();
         (w * z, w * s + dw * z)
     }
 }

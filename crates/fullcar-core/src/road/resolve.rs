@@ -121,12 +121,13 @@ impl RoadSpec {
             }
             RoadSpec::Csv(s) => {
                 let path = if s.path.is_absolute() { s.path.clone() } else { ctx.base_dir.join(&s.path) };
+                Rule::NonNegative.check("road.fade_in_m", s.fade_in_m)?;
                 let p = MeasuredProfile::read_csv(&path)?;
                 let (first, last) = (p.distance_m[0], p.distance_m[p.distance_m.len() - 1]);
                 Ok(Road {
                     speed_mps: speed,
                     rear_delay_s: delay,
-                    source: Source::Tracks { tracks: p.to_tracks(), origin_m: first },
+                    source: Source::Tracks { tracks: p.to_tracks(s.fade_in_m).starting_at_zero(), origin_m: first },
                     duration_hint_s: Some((last - first) / speed),
                 })
             }

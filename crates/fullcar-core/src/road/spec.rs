@@ -195,12 +195,18 @@ pub struct Iso8608RoadSpec {
     /// `c` of the coherence model `coh(n) = exp(-c n track)` (default 2; 0: identical tracks).
     #[serde(default = "default_coherence_decay")]
     pub coherence_decay: f64,
-    /// Track width for the coherence, m (default: the vehicle's front track).
+    /// Lateral distance `B` between the left and right wheel tracks in the
+    /// coherence model `coh(n) = exp(-c n B)`, m (> 0). Default: the
+    /// vehicle's front track `2 half_track_front_m` (1.01 m for the thesis
+    /// car); `fullcar.road.iso8608` in Python takes it as `track_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track_m: Option<f64>,
-    /// Length of a raised-cosine fade-in from zero height, m (default 0:
-    /// none, the periodic profile is used as it is, also behind distance 0).
-    /// With a fade-in the road is 0 before distance 0.
+    /// Length of a raised-cosine fade-in, m (>= 0, default 0: none). The
+    /// profile always starts at zero height under every wheel (each track
+    /// is shifted by its height at distance 0, and the road is flat at 0
+    /// before distance 0, where the rear wheels are at `t = 0`), so the car
+    /// starts in equilibrium on it; a fade-in also blends in the slope,
+    /// `z_faded(x) = z(x) (1 - cos(pi x / fade_in_m)) / 2` on `[0, fade_in_m]`.
     #[serde(default)]
     pub fade_in_m: f64,
 }
@@ -236,12 +242,17 @@ impl Iso8608RoadSpec {
 
 /// `kind = "csv"`: a measured profile (see [`MeasuredProfile`](super::MeasuredProfile)
 /// for the format). The front axle is at the first distance at `t = 0` and
-/// moves at `speed_mps`; outside the file's range the end heights are held
-/// (rates 0).
+/// moves at `speed_mps`. Each track is shifted by its first height, so the
+/// road starts at zero height under every wheel and the car, which starts
+/// in equilibrium on a flat road at height 0, meets no step at `t = 0`;
+/// before the first distance (where the rear wheels are at `t = 0`) the
+/// road is flat at 0, after the last the last height is held (rates 0).
+/// `fade_in_m` (default 0) blends the profile in with a raised cosine over
+/// that distance from the first row, as for ISO 8608 roads.
 ///
 /// ```
 /// use fullcar_core::road::CsvRoadSpec;
-/// let s = CsvRoadSpec { path: "roads/lane.csv".into(), speed_mps: 15.0 };
+/// let s = CsvRoadSpec { path: "roads/lane.csv".into(), speed_mps: 15.0, fade_in_m: 0.0 };
 /// assert!(s.path.is_relative());
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -251,6 +262,9 @@ pub struct CsvRoadSpec {
     pub path: PathBuf,
     /// Forward speed, m/s (> 0).
     pub speed_mps: f64,
+    /// Length of a raised-cosine fade-in from the first row, m (>= 0, default 0: none).
+    #[serde(default)]
+    pub fade_in_m: f64,
 }
 
 /// `kind = "step"`: `z = height_m` for `t >= start_s` (front axle), 0

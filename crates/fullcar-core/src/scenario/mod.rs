@@ -15,8 +15,8 @@
 //! force_limit_n = 3000.0          # optional saturation
 //! rate_limit_n_per_s = 100000.0   # optional rate limit
 //!
-//! [controller]
-//! kind = "lqr"                    # passive | lqr | lqg | pid | fuzzy | skyhook | groundhook | hybrid
+//! [controller]                    # optional: without it, kind = "lqr" (DEFAULT_CONTROLLER_KIND)
+//! kind = "lqr"                    # passive | lqr | lqg | pid | fuzzy | skyhook | groundhook | hybrid | mpc
 //! design_model = "reduced"        # full | reduced
 //! reduced_order = 10
 //! include_actuator_dynamics = true
@@ -34,7 +34,12 @@
 //! dt_s = 0.001
 //! integrator = "zoh"              # zoh | rk4
 //! log_rate_hz = 100.0
+//! initial_state = { heave = 0.02 } # optional: named states, relative to equilibrium
 //! ```
+//!
+//! A scenario without `[controller]` runs an LQR
+//! ([`DEFAULT_CONTROLLER_KIND`](crate::control::DEFAULT_CONTROLLER_KIND)),
+//! not the passive car.
 
 mod batch;
 mod builtin;
@@ -43,5 +48,5 @@ mod spec;
 
 pub use batch::{run_batch, run_batch_with, Series};
 pub use builtin::BUILTIN_SCENARIOS;
-pub use run::{compare, run_scenario, ComparisonRow, ComparisonTable, RunOutput, DEFAULT_COMPARISON_METRICS};
+pub use run::{compare, run_scenario, ComparisonRow, ComparisonTable, RunOutput, default_comparison_metrics};
 pub use spec::{Scenario, ScenarioSpec, VehicleSpec};

@@ -4,7 +4,7 @@ use super::spec::Scenario;
 use crate::control::{BuildContext, ControllerSpec, LqrDesign};
 use crate::error::{Error, Result};
 use crate::metrics::{percent_improvement, summarize, Summary};
-use crate::model::build_model;
+use crate::model::{build_model, BodyDof, ModelKind};
 use crate::sim::{simulate, Plant, SimResult};
 use std::collections::BTreeMap;
 
@@ -47,22 +47,30 @@ pub fn run_scenario(scenario: &Scenario, controller: Option<&ControllerSpec>) ->
     })
 }
 
-/// The metrics a comparison shows by default: the thesis's Tables 4.18/4.19
-/// (RMS of corner displacement, suspension travel, corner acceleration, body
-/// heave, heave acceleration, pitch, roll) plus ISO 2631 comfort, peak
-/// travel and peak force.
-pub const DEFAULT_COMPARISON_METRICS: &[&str] = &[
-    "body_z_fl.rms",
-    "susp_defl_fl.rms",
-    "body_accel_fl.rms",
-    "heave.rms",
-    "heave_accel.rms",
-    "pitch.rms",
-    "roll.rms",
-    "heave_accel.wk_rms",
-    "overall.susp_travel_peak",
-    "overall.actuator_force_peak",
-];
+/// The metrics a comparison shows by default for a model of `kind`: the
+/// thesis's Tables 4.18/4.19 (RMS of corner displacement, suspension
+/// travel and corner acceleration at the first corner, body heave, heave
+/// acceleration, and pitch and roll where the model has them) plus ISO 2631
+/// comfort, peak travel and peak force. Built from the kind's body DOFs and
+/// corners, so every name is an output of that model (a quarter car has no
+/// `pitch.rms`).
+///
+/// ```
+/// use fullcar_core::{model::ModelKind, scenario::default_comparison_metrics};
+/// let q = default_comparison_metrics(ModelKind::Quarter);
+/// assert!(q.contains(&"heave_accel.wk_rms".to_string()) && !q.iter().any(|m| m.starts_with("pitch")));
+/// assert!(default_comparison_metrics(ModelKind::Full).contains(&"roll.rms".to_string()));
+/// ```
+pub fn default_comparison_metrics(kind: ModelKind) -> Vec<String> {
+    let corner = kind.corner_names()[0];
+    let mut m: Vec<String> =
+        ["body_z", "susp_defl", "body_accel"].iter().map(|o| format!("{o}_{corner}.rms")).collect();
+    m.push("heave.rms".into());
+    m.push("heave_accel.rms".into());
+    m.extend(kind.body_dofs().iter().filter(|d| **d != BodyDof::Heave).map(|d| format!("{}.rms", d.name())));
+    m.extend(["heave_accel.wk_rms", "overall.susp_travel_peak", "overall.actuator_force_peak"].map(String::from));
+    m
+}
 
 /// One metric across controllers.
 #[derive(Debug, Clone, PartialEq)]

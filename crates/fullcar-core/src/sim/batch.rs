@@ -100,11 +100,19 @@ fn same_structure(a: &Plant, b: &Plant) -> bool {
 /// plant has the full car's input layout, else the general ones; see the
 /// module docs). The outer error is for the batch as a whole
 /// (settings, structure, gain shapes); each run's own failure (divergence,
-/// a singular discretisation) is its entry.
+/// a singular discretisation) is its entry. Every run starts at rest
+/// (settings with an `initial_state` are refused).
 pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<Vec<Result<SimResult>>> {
     settings.validate()?;
     if settings.integrator != Integrator::Zoh {
         return Err(Error::invalid("sim.integrator", "must be zoh for a batched run (rk4 runs one by one)", f64::NAN));
+    }
+    if !settings.initial_state.is_empty() {
+        // The lanes start every run at rest; refuse rather than ignore it.
+        return Err(Error::InapplicableParameter {
+            field: "sim.initial_state".into(),
+            reason: "is not taken by a batched run (every run starts at rest); run one by one with simulate".into(),
+        });
     }
     let Some(first) = runs.first() else { return Ok(Vec::new()) };
     let (nx, nc) = (first.plant.sys.nx(), first.plant.n_commands());

@@ -56,7 +56,9 @@ pub(crate) const LEAN_STATES: usize = 64;
 /// ZOH); also the chunk of states the lean loop logs at once.
 const ROAD_BLOCK: usize = CHUNK;
 
-/// Simulates `plant` under `controller` over `road` from `x0` (zero if `None`).
+/// Simulates `plant` under `controller` over `road` from `x0` (if `None`,
+/// the settings' [`initial_state`](SimSettings::initial_state) by name, or
+/// zero: at rest in equilibrium).
 ///
 /// Before an RK4 run the step is checked against the closed loop's
 /// eigenvalues (the controller's linear closed loop if it has one, else the
@@ -139,6 +141,9 @@ pub fn simulate_into(
     let dt = settings.dt_s;
     let steps = settings.steps();
     let rows = settings.output_rows(&plant.sys.output_names)?;
+    // An explicit `x0` wins over the settings' named initial state.
+    let named = if x0.is_none() { settings.initial_state_vector(&plant.sys.state_names)? } else { None };
+    let x0 = x0.or(named.as_deref());
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
     // (`out` is taken only once the run can start: a refused run leaves it as it was.)
     let mut rec = Recorder::reusing(&plant.sys, &rows, plant.n_commands(), steps + 1, std::mem::take(out));

@@ -3,6 +3,7 @@
 use crate::error::{Error, Result};
 use crate::params::Rule;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// How the plant is advanced between control updates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -32,16 +33,29 @@ pub struct SimSettings {
     /// and sweeps lighter; the summary then holds metrics of the recorded
     /// outputs only.
     pub outputs: Option<Vec<String>>,
+    /// The initial state by state name (`heave`, `pitch_rate`,
+    /// `wheel_z_fl`, ... as in the model's `state_names`), SI units,
+    /// relative to static equilibrium; states not named start at 0. Empty
+    /// (the default): the car starts at rest in equilibrium. Resolved
+    /// against a model by [`initial_state_vector`](Self::initial_state_vector);
+    /// an explicit `x0` given to [`simulate`](super::simulate) takes its place.
+    pub initial_state: Vec<(String, f64)>,
 }
 
 impl Default for SimSettings {
     fn default() -> Self {
-        Self { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None }
+        Self { duration_s: 10.0, dt_s: 1e-3, integrator: Integrator::Zoh, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() }
     }
 }
 
 /// The `[sim]` table: every key optional (defaults: 10 s, 1 ms, `zoh`,
-/// 100 Hz, every output recorded).
+/// 100 Hz, every output recorded, starting in equilibrium).
+///
+/// ```toml
+/// [sim]
+/// duration_s = 3.0
+/// initial_state = { heave = 0.02, pitch_rate = 0.1 }   # a free response from 2 cm up
+/// ```
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimSpec {
@@ -60,6 +74,9 @@ pub struct SimSpec {
     /// Recorded outputs: names or `prefix*` patterns (default: all).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Vec<String>>,
+    /// Initial state by state name, relative to equilibrium (default: all 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_state: Option<BTreeMap<String, f64>>,
 }
 
 impl SimSpec {
@@ -72,6 +89,7 @@ impl SimSpec {
             integrator: self.integrator.unwrap_or(d.integrator),
             log_rate_hz: self.log_rate_hz.unwrap_or(d.log_rate_hz),
             outputs: self.outputs.clone(),
+            initial_state: self.initial_state.iter().flatten().map(|(k, v)| (k.clone(), *v)).collect(),
         };
         s.validate()?;
         Ok(s)
@@ -106,7 +124,52 @@ impl SimSettings {
                 });
             }
         }
+        for (name, v) in &self.initial_state {
+            Rule::Finite.check(&format!("sim.initial_state.{name}"), *v)?;
+        }
         Ok(())
+    }
+
+    /// The initial state vector for a model whose states are `state_names`:
+    /// `None` without [`initial_state`](Self::initial_state) (start at 0),
+    /// else the named entries set and the others 0.
+    ///
+    /// Errors: a name that is not a state ([`Error::UnknownName`] listing
+    /// the model's states), a name given twice.
+    ///
+    /// ```
+    /// use fullcar_core::sim::SimSettings;
+    /// let names: Vec<String> = ["heave", "wheel_z_fl", "heave_rate", "wheel_vel_fl"].map(String::from).into();
+    /// let s = SimSettings { initial_state: vec![("heave".into(), 0.02)], ..SimSettings::default() };
+    /// assert_eq!(s.initial_state_vector(&names).unwrap(), Some(vec![0.02, 0.0, 0.0, 0.0]));
+    /// let bad = SimSettings { initial_state: vec![("pitch".into(), 0.1)], ..SimSettings::default() };
+    /// let e = bad.initial_state_vector(&names).unwrap_err().to_string();
+    /// assert!(e.contains("pitch") && e.contains("heave, wheel_z_fl, heave_rate, wheel_vel_fl"));
+    /// ```
+    pub fn initial_state_vector(&self, state_names: &[String]) -> Result<Option<Vec<f64>>> {
+        if self.initial_state.is_empty() {
+            return Ok(None);
+        }
+        let mut x = vec![0.0; state_names.len()];
+        let mut set = vec![false; state_names.len()];
+        for (name, v) in &self.initial_state {
+            let i = state_names.iter().position(|n| n == name).ok_or_else(|| Error::UnknownName {
+                what: "sim.initial_state state".into(),
+                name: name.clone(),
+                expected: state_names.join(", "),
+            })?;
+            if set[i] {
+                return Err(Error::InvalidParameter {
+                    field: format!("sim.initial_state.{name}"),
+                    rule: "must be given once".into(),
+                    value: format!("{v}"),
+                });
+            }
+            Rule::Finite.check(&format!("sim.initial_state.{name}"), *v)?;
+            set[i] = true;
+            x[i] = *v;
+        }
+        Ok(Some(x))
     }
 
     /// The rows (indices into `names`, in model order, each once) of the

@@ -31,6 +31,7 @@ pub use space::{SearchSpace, TUNABLE_KINDS};
 use crate::control::ControllerSpec;
 use crate::error::{Error, Result};
 use crate::scenario::{run_scenario, Scenario};
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Weight of the constraint penalty, relative to the starting objective.
@@ -87,6 +88,24 @@ pub struct TuneResult {
     pub evaluations: usize,
     /// Best cost after each generation.
     pub history: Vec<f64>,
+    /// Every `overall` metric of every scenario at the start and at the
+    /// best point: a tuning that improves the objective may worsen another
+    /// figure (peak actuator force, travel), and a report of the result
+    /// shows them side by side.
+    pub overall: Vec<OverallChange>,
+}
+
+/// One `overall` metric of one scenario before and after tuning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OverallChange {
+    /// Scenario name.
+    pub scenario: String,
+    /// Metric name within `overall` (`actuator_force_peak`, ...).
+    pub metric: String,
+    /// Value with the starting parameters.
+    pub start: f64,
+    /// Value with the tuned parameters.
+    pub tuned: f64,
 }
 
 impl TuneResult {
@@ -97,19 +116,38 @@ impl TuneResult {
     }
 }
 
-/// Objective (mean) and constraint values (worst) of `spec` on `scenarios`.
-fn evaluate(scenarios: &[Scenario], spec: &ControllerSpec, objective: &str, cons: &[Constraint]) -> Result<(f64, Vec<f64>)> {
+/// The `overall` metrics of each scenario's run.
+type Overall = Vec<BTreeMap<String, f64>>;
+
+/// Objective (mean), constraint values (worst) and each run's `overall`
+/// metrics of `spec` on `scenarios`.
+fn evaluate(scenarios: &[Scenario], spec: &ControllerSpec, objective: &str, cons: &[Constraint]) -> Result<(f64, Vec<f64>, Overall)> {
     let mut obj = 0.0;
     let mut values: Vec<f64> = cons.iter().map(|c| if c.upper { f64::NEG_INFINITY } else { f64::INFINITY }).collect();
+    let mut overall = Vec::with_capacity(scenarios.len());
     for s in scenarios {
-        let run = run_scenario(s, Some(spec))?;
+        let mut run = run_scenario(s, Some(spec))?;
         obj += metric_value(&run.summary, objective)?;
         for (v, c) in values.iter_mut().zip(cons) {
             let x = metric_value(&run.summary, &c.metric)?;
             *v = if c.upper { v.max(x) } else { v.min(x) };
         }
+        overall.push(run.summary.metrics.remove("overall").unwrap_or_default());
     }
-    Ok((obj / scenarios.len() as f64, values))
+    Ok((obj / scenarios.len() as f64, values, overall))
+}
+
+/// Pairs the starting and tuned `overall` metrics, scenario by scenario.
+fn overall_changes(scenarios: &[Scenario], start: &Overall, tuned: &Overall) -> Vec<OverallChange> {
+    let mut out = Vec::new();
+    for ((s, a), b) in scenarios.iter().zip(start).zip(tuned) {
+        for (metric, &x) in a {
+            if let Some(&y) = b.get(metric) {
+                out.push(OverallChange { scenario: s.name.clone(), metric: metric.clone(), start: x, tuned: y });
+            }
+        }
+    }
+    out
 }
 
 fn penalised(obj: f64, values: &[f64], cons: &[Constraint], scale: f64) -> f64 {
@@ -138,12 +176,12 @@ pub fn tune(scenarios: &[Scenario], spec: &TuneSpec, progress: &(dyn Fn(usize, u
     let done = AtomicUsize::new(0);
     let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
 
-    let (obj0, values0) = evaluate(scenarios, &space.spec_at(&space.start), &objective, cons)?;
+    let (obj0, values0, overall0) = evaluate(scenarios, &space.spec_at(&space.start), &objective, cons)?;
     tick();
     let scale = if obj0 != 0.0 { obj0.abs() } else { 1.0 };
     let cost = |x: &[f64]| {
         let c = match evaluate(scenarios, &space.spec_at(x), &objective, cons) {
-            Ok((o, v)) => penalised(o, &v, cons, scale),
+            Ok((o, v, _)) => penalised(o, &v, cons, scale),
             Err(_) => f64::INFINITY,
         };
         tick();
@@ -152,7 +190,11 @@ pub fn tune(scenarios: &[Scenario], spec: &TuneSpec, progress: &(dyn Fn(usize, u
     let start_cost = penalised(obj0, &values0, cons, scale);
     let r = particle_swarm(&space.bounds, &space.start, Some(start_cost), particles, generations, spec.seed, &cost);
     let best_spec = space.spec_at(&r.best_x);
-    let (obj_best, values) = if r.best_x == space.start { (obj0, values0) } else { evaluate(scenarios, &best_spec, &objective, cons)? };
+    let (obj_best, values, overall_best) = if r.best_x == space.start {
+        (obj0, values0, overall0.clone())
+    } else {
+        evaluate(scenarios, &best_spec, &objective, cons)?
+    };
     let feasible = cons.iter().zip(&values).all(|(c, v)| c.violation(*v) == 0.0);
     Ok(TuneResult {
         names: space.names.clone(),
@@ -167,5 +209,6 @@ pub fn tune(scenarios: &[Scenario], spec: &TuneSpec, progress: &(dyn Fn(usize, u
         feasible,
         evaluations: r.evaluations + 1,
         history: r.history,
+        overall: overall_changes(scenarios, &overall0, &overall_best),
     })
 }

@@ -10,6 +10,7 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 from . import _fullcar
+from ._checks import real, vec
 
 
 def _scenario_arg(scenario) -> str:
@@ -94,10 +95,18 @@ def _result(d: dict, source: str) -> SimResult:
                      source=source)
 
 
-def simulate(scenario, controller: str | None = None) -> SimResult:
+def simulate(scenario, controller: str | None = None, x0=None) -> SimResult:
     """Run a scenario: a built-in name, a TOML path, or a dict of the same structure.
 
-    ``controller`` overrides the scenario's controller kind. The GIL is
+    ``controller`` overrides the scenario's controller kind. ``x0`` sets the
+    initial state, relative to static equilibrium, in SI units, in place
+    of the scenario's ``sim.initial_state``: a dict of state names
+    (``{"heave": 0.02}``; the names of ``fullcar.model(...).state_names``,
+    others start at 0; an unknown name is an error listing the states) or
+    an array of all ``nx`` states in the model's order. (``x0`` is the
+    name ``fullcar.forced_response`` uses too; python-control's
+    ``forced_response`` calls it ``X0``.) The default (``None``) starts
+    from the scenario's ``initial_state``, else at rest. The GIL is
     released while the engine runs. ``sim.outputs`` (output names or
     ``prefix*`` patterns) records only those outputs, which makes long runs
     and sweeps lighter; ``metrics`` then holds the metrics of those outputs
@@ -116,14 +125,25 @@ def simulate(scenario, controller: str | None = None) -> SimResult:
     """
     spec = _scenario_arg(scenario)
     source = os.path.abspath(spec) if os.path.isfile(spec) else spec
-    return _result(_fullcar.simulate(spec, controller, True), source)
+    named = vector = None
+    if isinstance(x0, dict):
+        for k in x0:
+            if not isinstance(k, str):
+                raise TypeError(f"x0 keys must be state names (str), got {type(k).__name__}")
+        named = [(k, real(v, f"x0[{k!r}]")) for k, v in x0.items()]
+    elif x0 is not None:
+        vector = [float(v) for v in vec(x0, "x0")]
+    return _result(_fullcar.simulate(spec, controller, True, named, vector), source)
 
 
 def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] | str | None = None):
     """Several controllers on one scenario; the first is the baseline.
 
     ``metrics``: ``output.metric`` names; default the CLI's default set (the
-    thesis's Tables 4.18/4.19 plus comfort); ``"all"`` for every metric.
+    thesis's Tables 4.18/4.19 plus comfort, for the outputs of the
+    scenario's model kind: no pitch or roll for a quarter car, see
+    ``fullcar._fullcar.default_comparison_metrics(model)``); ``"all"`` for
+    every metric.
 
     Returns a ``pandas.DataFrame`` (metric rows, one column per controller
     plus ``<ctrl> vs <baseline> [%]`` columns, improvement =
@@ -131,7 +151,7 @@ def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: 
     dict with ``baseline``, ``controllers`` and ``rows``.
     """
     if metrics is None:
-        names = list(_fullcar.default_comparison_metrics())
+        names = None  # the engine picks the default set for the scenario's model kind
     elif metrics == "all":
         names = []
     else:

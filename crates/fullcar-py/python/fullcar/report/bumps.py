@@ -144,16 +144,28 @@ def section(ctx: Context, actuator: str, extra_actuators: list[str]) -> str:
                              _settle_cell(v, "heave")))
         first = runs(SCENARIOS[0], act, ctx.fast)
         wk = {k: _metric(v, "heave_accel", "wk_rms") for k, v in first.items()}
+        base = builtin_scenario(SCENARIOS[0])
+        base["controller"] = {"kind": "passive"}
+        if ctx.fast:
+            base["sim"]["dt_s"] = 2e-3
+        ideal = _metric(simulate(base), "heave_accel", "wk_rms")
         out.append(f"\n### The same scenarios on the {act} plant\n\nThe linearised servo-valve and cylinder "
-                   "(Alleyne & Hedrick parameters) is a stiff hydraulic spring in series with a slow leak: with the "
-                   "valve closed the suspension is nearly rigid, and the body rings on the tyres. On "
-                   f"`{SCENARIOS[0]}` the heave-acceleration Wk RMS is {num(wk['passive'])} m/s^2 with zero command, "
+                   "(Alleyne & Hedrick parameters) with a bypass between the chambers "
+                   "(`bypass_leakage_m3_per_s_pa`, see `ElectroHydraulicParams`): with zero command the actuator is "
+                   "a damper of 2000 N s/m per corner in series with the 5 MN/m hydraulic spring. (Without the "
+                   "bypass the closed valve locks the cylinder, the suspension is nearly rigid and the body rings "
+                   "on the tyres.) On "
+                   f"`{SCENARIOS[0]}` the heave-acceleration Wk RMS is {num(wk['passive'])} m/s^2 with zero command "
+                   f"({num(ideal)} for the passive car with the ideal actuator), "
                    f"{num(wk['without'])} with the LQR designed without and {num(wk['with'])} with the actuator "
                    "dynamics (section 3 lists the closed-loop damping).\n\n")
-        ctx.gap(f"On the {act} plant neither LQR gives a good ride (Wk RMS {num(wk['without'])} and {num(wk['with'])} "
-                f"m/s^2 on {SCENARIOS[0]}, passive-command {num(wk['passive'])}): the linearised actuator with its "
-                "literature parameters is nearly rigid, and the ride cost cannot make it soft. The thesis's claim "
-                "that including actuator dynamics makes the LQR clearly better is not borne out on either plant.")
+        if min(wk["without"], wk["with"]) >= wk["passive"]:
+            ctx.gap(f"On the {act} plant neither LQR improves on the zero-command ride (Wk RMS {num(wk['without'])} "
+                    f"and {num(wk['with'])} m/s^2 on {SCENARIOS[0]}, zero command {num(wk['passive'])}).")
+        elif wk["with"] >= wk["without"]:
+            ctx.gap(f"On the {act} plant the LQR designed with the actuator dynamics is not better than the one "
+                    f"designed without them (Wk RMS {num(wk['with'])} vs {num(wk['without'])} m/s^2 on "
+                    f"{SCENARIOS[0]}), against the thesis's claim that including them makes the LQR clearly better.")
         out.append(table(["scenario", "controller", "heave peak [m]", "Wk RMS [m/s^2]", "travel peak [m]",
                           "force peak [N]", "heave settling [s]"], rows))
     return "\n".join(out)
