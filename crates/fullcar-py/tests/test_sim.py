@@ -173,5 +173,5 @@ def test_iso8608_track_and_start():
     _, l2, r2 = fullcar.road.iso8608("C", 200.0, 20.0, seed=3, track_m=0.5)
     # The common part is the same; a narrower track makes the tracks more alike.
     assert np.std(l2 - r2) < np.std(l - r)
-    with pytest.raises(ValueError, match="road.track_m must be > 0"):
+    with pytest.raises(ValueError, match="track_m must be > 0, got 0"):
         fullcar.road.iso8608("C", 200.0, 20.0, track_m=0.0)
