@@ -159,6 +159,14 @@ def section(ctx: Context, actuator: str, extra_actuators: list[str]) -> str:
                    f"({num(ideal)} for the passive car with the ideal actuator), "
                    f"{num(wk['without'])} with the LQR designed without and {num(wk['with'])} with the actuator "
                    "dynamics (section 3 lists the closed-loop damping).\n\n")
+        travel = {k: _metric(v, "overall", "susp_travel_peak") for k, v in first.items()}
+        rattle = _metric(first["with"], "overall", "rattle_space_m")
+        over = [k for k in ("without", "with") if travel[k] is not None and rattle is not None and travel[k] > rattle]
+        if over:
+            ctx.gap(f"On the {act} plant the LQR designed {' and '.join(over)} the actuator dynamics buys its comfort "
+                    f"with suspension travel beyond the rattle space on {SCENARIOS[0]} (peak "
+                    + ", ".join(f"{num(travel[k])} m {k}" for k in over) + f" vs {num(rattle)} m): the linear "
+                    "model has no bump stop, so that ride is not reachable on a real car.")
         if min(wk["without"], wk["with"]) >= wk["passive"]:
             ctx.gap(f"On the {act} plant neither LQR improves on the zero-command ride (Wk RMS {num(wk['without'])} "
                     f"and {num(wk['with'])} m/s^2 on {SCENARIOS[0]}, zero command {num(wk['passive'])}).")
