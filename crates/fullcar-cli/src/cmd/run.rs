@@ -9,7 +9,7 @@ use clap::Args;
 use fullcar_core::control::ControllerSpec;
 use fullcar_core::io::{check_distinct, check_output, remove_temp_files, Output};
 use fullcar_core::log::mcap_bytes;
-use fullcar_core::scenario::{compare, run_scenario, RunOutput, Scenario, DEFAULT_COMPARISON_METRICS};
+use fullcar_core::scenario::{compare, run_scenario, default_comparison_metrics, RunOutput, Scenario};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -90,7 +90,7 @@ impl RunCmd {
             if outputs.iter().any(|(_, o)| o.is_stdout()) { Box::new(crate::out::Stderr) } else { Box::new(crate::out::Stdout) };
         if self.scenario.is_none() && !self.quiet {
             let specs = [ControllerSpec::of_kind("passive"), ControllerSpec::of_kind("lqr")];
-            let metrics: Vec<String> = DEFAULT_COMPARISON_METRICS.iter().map(|s| s.to_string()).collect();
+            let metrics = default_comparison_metrics(scenario.kind);
             write!(text, "{}", render(&compare(&scenario, &specs, &metrics)?)).map_err(printing)?;
         }
         let out = run_scenario(&scenario, None)?;
