@@ -106,7 +106,7 @@ fn weighted_rms_of_long_sine_is_w_over_sqrt2_within_1_percent() {
 
 /// The weighting is linear and causal up to the ringing of the band edge
 /// (the analog response is cut at the Nyquist frequency): before an impulse
-/// the output stays below 0.5 % of its peak (measured 0.13 % at fs = 500 Hz).
+/// the output stays below 0.5 % of its peak (0.13 % at fs = 500 Hz).
 #[test]
 fn weighted_signal_is_causal_and_linear() {
     let fs = 500.0;

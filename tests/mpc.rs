@@ -148,8 +148,9 @@ fn unconstrained_shortcut_gives_clarabels_command_and_leaves_active_bounds_to_cl
     let worst = |shortcut: bool| pair.samples.iter().filter(|s| s.0 == shortcut).fold(0.0f64, |m, s| m.max(s.1));
     let (gap_short, gap_clarabel) = (worst(true), worst(false));
     eprintln!("largest command gap to clarabel: shortcut steps {gap_short:e} N, clarabel steps {gap_clarabel:e} N");
-    // Clarabel's tolerances (1e-8) give the command to about 3e-4 N here
-    // (measured, Dec 2026); the same QP on the clarabel steps.
+    // Clarabel solves to its tolerances (1e-8), which leaves the shortcut's
+    // command a few 1e-4 N from clarabel's on this run: 5e-3 N is the
+    // margin. On clarabel steps both runs solve the same QP.
     assert!(gap_short <= 5e-3, "shortcut differs from clarabel by {gap_short} N");
     assert!(gap_clarabel <= 1e-9, "clarabel steps differ by {gap_clarabel} N");
 }
@@ -273,9 +274,11 @@ fn preview_makes_the_mpc_measurably_better_on_a_bump() {
     let front_travel = |o| metric(o, "susp_defl_fl", "peak_abs");
     let heave = |o| metric(o, "heave_accel", "wk_rms");
     let pitch = |o| metric(o, "pitch_accel", "we_rms");
-    // Measured (Dec 2026): rear preview -7 % heave Wk RMS, -14 % pitch We
-    // RMS, -2.5 % rear travel peak; with the sensor too -33 % heave, -31 %
-    // pitch, -4 % front travel peak. The bounds leave a margin.
+    // Rear preview must reduce heave (Wk) and pitch (We) RMS and the rear
+    // travel, and leave the front travel within 1 %; the look-ahead sensor
+    // must reduce heave further and the front travel too. The bounds are
+    // looser than the effects seen, so that the test checks the direction
+    // and rough size, not a snapshot.
     // Rear preview helps the rear axle's bump; it cannot change the front's.
     assert!(heave(&rear) < 0.97 * heave(&none), "rear preview: heave Wk RMS not reduced");
     assert!(pitch(&rear) < 0.95 * pitch(&none), "rear preview: pitch We RMS not reduced");

@@ -6,9 +6,9 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-/// A 2-D float64 array as a faer matrix. Contiguous arrays (the usual
-/// case) are read as one slice: no strided view is built (that cost about
-/// 0.3 us an array, a visible part of a small solve).
+/// A 2-D float64 array as a faer matrix. Contiguous arrays (C or Fortran
+/// order, the usual case) are read as one slice, without building a strided
+/// view; other layouts go through the view.
 pub fn mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
     let (rows, cols) = match *a.shape() {
         [r, c] => (r, c),

@@ -15,9 +15,9 @@ mod signals;
 use pyo3::prelude::*;
 
 /// The allocator of the module's Rust code (CPython and numpy keep their
-/// own): the small matrices of the numerics are allocated and freed many
-/// times a call, and glibc's malloc spent about 7 % of a `balred` there
-/// (consolidating its free lists for every block of a kilobyte or more).
+/// own). The numerics allocate and free many small matrices a call, and
+/// glibc consolidates its free lists for every freed block of a kilobyte or
+/// more; mimalloc does not (BENCHMARKS.md, Machine).
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 

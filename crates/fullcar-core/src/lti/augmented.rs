@@ -10,12 +10,13 @@
 //! are long and vectorise (AVX when the CPU has it, chosen at run time; no
 //! FMA, so both paths round alike).
 //!
-//! Why not faer's `partial_piv_lu` here: on those systems faer's recursive
-//! factor and triangular solves, with a dispatching `matmul` call per
-//! column, took about 42,000 instructions per factor-and-solve (callgrind),
-//! a fifth of the whole `care`; this elimination takes about 15,000 for
-//! the same arithmetic. Its cost is `O(n^2 (n + k))` without blocking:
-//! faer remains the tool for large matrices.
+//! Why not faer's `partial_piv_lu` here: on systems this small its
+//! recursive factorisation and triangular solves, with a dispatching
+//! `matmul` call per column, spend most of their work on that machinery
+//! rather than on the arithmetic, which plain elimination along contiguous
+//! rows does with almost no overhead (BENCHMARKS.md, Tried and did not
+//! pay). Its cost is `O(n^2 (n + k))` without blocking: faer remains the
+//! tool for large matrices.
 //!
 //! Contract: a zero pivot is not an error here: the solution then has
 //! non-finite entries (as faer's solves give), and callers check

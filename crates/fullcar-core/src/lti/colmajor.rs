@@ -174,10 +174,10 @@ fn check_samples(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &[f64], 
 /// rows' values (zero for finite `x1`, `x2`; not part of the verdict), so
 /// that on AVX-512 the results are stored as whole registers (the next
 /// step's loads of `y` are then served from those stores directly, which
-/// masked stores do not allow: about 2 ns a step on the car). On AVX-512
-/// with equal rows and a stride of whole 8-lane registers it is one kernel
-/// (both products and the test in registers); otherwise the two products
-/// and [`slice_all_within`](super::check::slice_all_within).
+/// masked stores do not allow). On AVX-512 with equal rows and a stride of
+/// whole 8-lane registers it is one kernel (both products and the test in
+/// registers); otherwise the two products and
+/// [`slice_all_within`](super::check::slice_all_within).
 pub(crate) fn mul2_to_within_padded(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
     assert!(y.len() >= m1.stride, "mul2_to_within_padded: y has {} entries, the stride is {}", y.len(), m1.stride);
     #[cfg(target_arch = "x86_64")]

@@ -6,8 +6,8 @@ use faer::{Mat, MatMut, MatRef};
 use num_complex::Complex64;
 
 /// The `rows x cols` matrix whose column `j` is written by `fill(j, col)`
-/// into a contiguous slice (plain loops: no per-entry closure call and
-/// index check, which made `Mat::from_fn` a visible cost on 14 x 14).
+/// into a contiguous slice (plain loops, without the per-entry closure
+/// call and index check of `Mat::from_fn`).
 pub(crate) fn mat_by_cols(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
     let mut m = Mat::<f64>::zeros(rows, cols);
     let mut spare = Vec::new();
@@ -53,11 +53,11 @@ pub(crate) fn norm1(m: MatRef<'_, f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Frobenius norm by a plain sum of squares (faer's scaled `norm_l2` is
-/// several times slower on small matrices); falls back to `norm_l2` when
-/// the sum overflows or underflows. Four running sums over each contiguous
-/// column: four independent chains of adds instead of one (a 14 x 14
-/// matrix in a quarter of the time).
+/// Frobenius norm by a plain sum of squares (faer's `norm_l2` rescales to
+/// avoid overflow, which small well-scaled matrices do not need); falls
+/// back to `norm_l2` when the sum overflows or underflows. Four running
+/// sums over each contiguous column: four independent chains of adds
+/// instead of one dependent chain.
 pub(crate) fn fro<T>(m: MatRef<'_, T>) -> f64
 where
     T: faer::traits::ComplexField<Real = f64> + Copy + Abs2,

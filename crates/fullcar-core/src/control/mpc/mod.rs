@@ -63,71 +63,41 @@
 //! construction, stage by stage from the terminal weight), and each sample
 //! runs only the linear part on the filled `q`, `b` and a forward pass,
 //! `O(H n^2)`, then checks every inequality row (a row-major copy of `A`'s
-//! inequality rows): about 8 us for horizon 20, no allocation. If every
-//! command bound and every predicted travel holds there (`b - A z >= 0`),
-//! that point satisfies the QP's KKT conditions with zero multipliers on
-//! those rows (the slack rows take the slack cost's gradient `rho`), and the
-//! QP is strictly convex: it is the solution, and clarabel is not called.
+//! inequality rows), without allocating. If every command bound and every
+//! predicted travel holds there (`b - A z >= 0`), that point satisfies the
+//! QP's KKT conditions with zero multipliers on those rows (the slack rows
+//! take the slack cost's gradient `rho`), and the QP is strictly convex: it
+//! is the solution, and clarabel is not called.
 //! Any violated (or non-finite) row sends the sample to clarabel. On the
 //! shortcut's steps the command equals clarabel's to its tolerances
 //! (largest gap 3e-4 N on a `double-bump-up` run with an 800 N bound,
 //! `tests/mpc.rs`); the recursion matches a dense KKT solve to 1e-9
 //! (`unconstrained.rs`).
 //!
-//! Measured with `cargo bench --bench mpc` (horizon 20, 4 inputs, full
-//! model, ideal actuator, one solve per 1 ms step over a closed-loop
-//! `double-bump-up` run of 6001 steps; release build, one process, 2-core
-//! machine shared with other builds, load average about 4.7, so absolute
-//! times are inflated; the ratios are the result). Solve time per step (the
-//! shortcut's recursion and bound check, then clarabel if needed):
-//!
-//! | force bound, solver | steps on the shortcut | mean, ms | p50, ms | p99, ms | heave Wk RMS, m/s^2 |
-//! |---|---|---|---|---|---|
-//! | 3000 N (default), clarabel every step | 0 % | 2.731 | 2.494 | 6.646 | 0.236719154 |
-//! | 3000 N (default), shortcut | 99.5 % | 0.028 | 0.008 | 0.013 | 0.236719146 |
-//! | 1000 N, clarabel every step | 0 % | 2.502 | 2.248 | 6.539 | 0.451479611 |
-//! | 1000 N, shortcut | 85.8 % | 0.404 | 0.008 | 3.210 | 0.451479624 |
-//!
-//! Criterion, one MPC step replaying the default clarabel run's states
-//! (forecast, QP refill and solve): 3.70 ms with clarabel every step, 45.5
-//! us with the shortcut (81x). The heave Wk RMS moves by 3e-8 relative
-//! (solver tolerance). The mean is under 1 ms while the shortcut takes most
-//! steps; a step where a bound is active still costs a full clarabel solve
-//! (about 2.5 ms here, 9-11 iterations: those are the harder QPs), which
-//! sets the p99 once more than 1 % of the steps are constrained (the 1000 N
-//! rows). On the default 10 ms sample the ignored test `solve_time_horizon_20`
-//! saw 397 of 401 samples on the shortcut (full design model) and all 401
-//! (reduced).
+//! **Speed.** The shortcut's steps cost a Riccati recursion and a bound
+//! check; a step where a bound is active costs a full clarabel solve (the
+//! harder QPs), so the mean follows the share of constrained steps and the
+//! p99 is set by clarabel once more than about 1 % of the steps are
+//! constrained. The solve-time distribution with and without the shortcut,
+//! at the default and at a tight force bound, is in BENCHMARKS.md (MPC);
+//! `cargo bench --bench mpc` prints it.
 //!
 //! **Clarabel.** The QP keeps the predicted states as variables (the
 //! sparse, banded formulation in `qp.rs`). A condensed formulation (states
 //! eliminated with the prediction matrices, so only `q` and the travel
-//! bounds move; 80 command variables, one max-over-the-horizon travel slack
-//! per corner) was built and measured, and is slower with clarabel: its
-//! Hessian and every travel row are dense in the commands, so QDLDL
-//! (clarabel's only direct solver without the `faer-sparse` feature, which
-//! would compile a second faer) factors a denser KKT matrix, and it took 13
-//! interior-point iterations per solve against 8.7. Mean clarabel solve
-//! time for horizon 20, full model, ideal actuator, over one replay of 675
-//! `double-bump-up` states (load average about 8, inflated times):
+//! bounds move; one max-over-the-horizon travel slack per corner) was tried
+//! and is slower with clarabel: its Hessian and every travel row are dense
+//! in the commands, so QDLDL (clarabel's only direct solver without the
+//! `faer-sparse` feature, which would compile a second faer) factors a
+//! denser KKT matrix and needs more interior-point iterations
+//! (BENCHMARKS.md, Tried and did not pay).
 //!
-//! | formulation, settings | mean, ms | iterations |
-//! |---|---|---|
-//! | sparse, clarabel defaults (before) | 9.1 | 8.7 |
-//! | sparse, iterative refinement off (now) | 6.2 | 8.7 |
-//! | sparse, refinement off, tolerances 1e-7 | 5.6 | 8.0 |
-//! | condensed, defaults | 17.5 | 13.0 |
-//! | condensed, travel rows as 2-d second-order cones, refinement off | 9.5 | 13.2 |
-//!
-//! A profile of the sparse solve (`perf`, clarabel every step) puts 56 % in
-//! QDLDL's numeric factorisation and 21 % in its triangular solves, once
-//! per iteration plus once for the initial point. Further settings, each
-//! against the current ones in the same run (3 s of `double-bump-up` at
-//! 1 ms, 1000 N bound, clarabel every step; mean time ratio, largest change
-//! of the applied command): equilibration off 1.99x with 66 fallbacks
-//! (rejected); all tolerances 1e-7 0.94x, 1.3 N; static regularisation
-//! 1e-7 0.98x, 0.03 N; `max_step_fraction` 0.995 0.95x, 0.1 N. None was
-//! worth its change of the command, so clarabel's settings are unchanged.
+//! Most of a clarabel step is QDLDL's numeric factorisation and triangular
+//! solves, once per iteration plus once for the initial point; none of the
+//! other settings tried (equilibration, tolerances, regularisation, step
+//! fraction) was worth its change of the command, so clarabel's numerical
+//! settings are its defaults but for refinement (BENCHMARKS.md, Tried and
+//! did not pay; Known effects).
 //!
 //! ```
 //! use fullcar_core::control::ControllerSpec;

@@ -8,11 +8,11 @@
 //!
 //! Settings: clarabel's defaults (tolerances 1e-8, equilibration, static
 //! regularisation 1e-8, QDLDL, the only direct solver without extra
-//! features) except iterative refinement, which is off. On this problem the
-//! refinement steps cost about a third of each solve (KKT products and
-//! triangular solves after every factorisation) and changed the applied
-//! command by under 3e-3 N; looser tolerances saved one iteration in nine
-//! but moved the command by 2e-2 N, so they are kept.
+//! features) except iterative refinement, which is off: on this problem
+//! its extra KKT products and triangular solves after every factorisation
+//! cost more than the change they make to the command is worth; looser
+//! tolerances move the command more than they save, so the defaults stay
+//! (BENCHMARKS.md, Tried and did not pay).
 
 use super::qp::MpcQp;
 use crate::error::{Error, Result};
