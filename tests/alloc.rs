@@ -72,6 +72,32 @@ fn step_loop_does_not_allocate() {
     }
 }
 
+/// Allocations of one nonlinear-plant run (RK4 on the nonlinear rhs) with bump stops.
+fn nonlinear_allocations(kind: &str, duration_s: f64) -> usize {
+    let mut s = Scenario::load("double-bump-up").unwrap();
+    s.vehicle.bump_stop_front = Some(fullcar::params::BumpStop { compression_clearance_m: Some(0.01), rebound_clearance_m: None, stiffness_n_per_m: 1e5, cubic_n_per_m3: 0.0, damping_ns_per_m: 100.0 });
+    let plant = Plant::of(&s.vehicle, s.kind, &s.actuator, fullcar::sim::PlantModel::Nonlinear).unwrap();
+    let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
+    let settings = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Rk4, log_rate_hz: 100.0, outputs: None };
+    let before = ALLOCS.with(Cell::get);
+    COUNTING.with(|f| f.set(true));
+    let r = simulate(&plant, built.controller.as_mut(), &s.road, &s.limits, &settings, None);
+    COUNTING.with(|f| f.set(false));
+    let after = ALLOCS.with(Cell::get);
+    let r = r.unwrap();
+    assert!(r.output("bump_stop_force_fl").unwrap().iter().any(|f| *f != 0.0), "the run reaches the stops");
+    after - before
+}
+
+#[test]
+fn nonlinear_step_loop_does_not_allocate() {
+    for kind in ["passive", "lqr", "lqg"] {
+        let _warm_up = nonlinear_allocations(kind, 0.5);
+        let (short, long) = (nonlinear_allocations(kind, 3.0), nonlinear_allocations(kind, 6.0));
+        assert_eq!(short, long, "{kind}: {short} allocations for 3000 steps, {long} for 6000");
+    }
+}
+
 /// Bytes allocated by one run of `duration_s` written into `out`.
 fn bytes_into(out: &mut fullcar::sim::SimResult, duration_s: f64) -> usize {
     let s = Scenario::load("double-bump-up").unwrap();

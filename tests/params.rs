@@ -43,7 +43,8 @@ fn positive_fields_reject_negative_and_zero() {
 fn every_positive_field_is_checked() {
     let v = VehicleParams::thesis();
     for (name, _) in v.fields() {
-        let is_damping = name.contains("damp");
+        // (Damping and anti-roll bars may be zero: none fitted.)
+        let is_damping = name.contains("damp") || name.starts_with("anti_roll");
         let msg = err_of(&format!("{name} = -1"));
         let rule = if is_damping { ">= 0" } else { "> 0" };
         assert_eq!(msg, format!("vehicle.{name} must be {rule}, got -1"));

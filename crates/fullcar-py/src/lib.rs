@@ -8,6 +8,7 @@ mod analysis;
 mod convert;
 mod lti;
 mod mcap_io;
+mod plant;
 mod scenario;
 mod signals;
 
@@ -49,6 +50,7 @@ fn _fullcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     analysis::register(m)?;
     lti::register(m)?;
     mcap_io::register(m)?;
+    plant::register(m)?;
     scenario::register(m)?;
     signals::register(m)?;
     Ok(())

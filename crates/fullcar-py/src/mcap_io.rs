@@ -3,9 +3,8 @@
 use crate::detached;
 use crate::scenario::scenario;
 use fullcar_core::metrics::summarize;
-use fullcar_core::model::build_model;
 use fullcar_core::scenario::RunOutput;
-use fullcar_core::sim::{Plant, SimResult};
+use fullcar_core::sim::SimResult;
 use fullcar_core::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -50,15 +49,15 @@ fn run_from_series(
             expected: names.join(", "),
         })
     };
-    let sys = build_model(&s.vehicle, s.kind, &s.actuator)?;
+    let plant = s.build_plant()?;
     // The outputs the scenario records (`sim.outputs`; all by default).
-    let rows = s.sim.output_rows(&sys.output_names)?;
-    let output_names: Vec<String> = rows.iter().map(|&i| sys.output_names[i].clone()).collect();
+    let rows = s.sim.output_rows(plant.output_names())?;
+    let output_names: Vec<String> = rows.iter().map(|&i| plant.output_names()[i].clone()).collect();
     let outputs = output_names.iter().map(|o| take(o)).collect::<fullcar_core::Result<Vec<_>>>()?;
-    let command_names = Plant::new(sys)?.command_names();
+    let command_names = plant.command_names();
     let commands = command_names.iter().map(|c| take(c)).collect::<fullcar_core::Result<Vec<_>>>()?;
     let road = [take(ROAD[0])?, take(ROAD[1])?, take(ROAD[2])?, take(ROAD[3])?];
-    let result = SimResult { dt_s, time_s, output_names, outputs, command_names, commands, road, clipped_commands: 0 };
+    let result = SimResult { dt_s, time_s, output_names, outputs, command_names, commands, road, clipped_commands: 0, plant: plant.model() };
     let summary = summarize(&result, &s.vehicle)?;
     // Whatever else was passed (e.g. controller series) goes to `/controller`.
     let extra_series = by_name.into_iter().map(|(k, v)| (k.to_string(), v)).collect();

@@ -65,6 +65,11 @@ impl RunCmd {
             print!("{}", render(&compare(&scenario, &specs, &metrics)?));
         }
         let out = run_scenario(&scenario, None)?;
+        // A linear run beyond the limits the linear model ignores: one line.
+        let warnings = fullcar_core::metrics::validity_warnings(&out.summary);
+        if !warnings.is_empty() && !self.quiet {
+            eprintln!("warning: {}", warnings.join("; "));
+        }
         if let Some(p) = &self.summary_json {
             write_json_file(p, &summary_json(&scenario.name, &out.controller, &out.summary))?;
         }

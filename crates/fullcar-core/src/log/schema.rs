@@ -14,7 +14,7 @@ pub fn unit_of(name: &str) -> &'static str {
         if angular { "rad/s" } else { "m/s" }
     } else if angular {
         "rad"
-    } else if name.starts_with("tyre_force_") || name.starts_with("actuator_force_") || name.starts_with("cmd_") || name.starts_with("force_") {
+    } else if name.starts_with("tyre_force_") || name.starts_with("bump_stop_force_") || name.starts_with("actuator_force_") || name.starts_with("cmd_") || name.starts_with("force_") {
         "N"
     } else if name == "heave" || name.starts_with("road_") || name.contains("_z_") || name.contains("_defl_") {
         "m"

@@ -4,7 +4,7 @@
 //! |---|---|---|
 //! | `/road` | `fullcar.Road` | `road_fl`, `road_fr`, `road_rl`, `road_rr` (m) |
 //! | `/body` | `fullcar.Body` | `heave`, `pitch`, `roll`, their `_rate` and `_accel` (those the model has) |
-//! | `/corners` | `fullcar.Corners` | `body_z_*`, `wheel_z_*`, `susp_defl_*`, `tyre_defl_*`, `tyre_force_*` |
+//! | `/corners` | `fullcar.Corners` | `body_z_*`, `wheel_z_*`, `susp_defl_*`, `tyre_defl_*`, `tyre_force_*`, `bump_stop_force_*` (nonlinear plant) |
 //! | `/actuator` | `fullcar.Actuator` | the applied commands (`cmd_*` or `force_*`, N) and `actuator_force_*` (N) |
 //! | `/controller` | `fullcar.Controller` | the commands, then the controller's extra series (`RunOutput::extra_series`) |
 //! | `/outputs` | `fullcar.Outputs` | every other model output (`body_vel_*`, `susp_vel_*`, ...), so that the log holds all of them |
@@ -19,7 +19,7 @@ pub const ROAD_FIELDS: [&str; 4] = ["road_fl", "road_fr", "road_rl", "road_rr"];
 
 const BODY: [&str; 9] =
     ["heave", "pitch", "roll", "heave_rate", "pitch_rate", "roll_rate", "heave_accel", "pitch_accel", "roll_accel"];
-const CORNER_PREFIXES: [&str; 5] = ["body_z_", "wheel_z_", "susp_defl_", "tyre_defl_", "tyre_force_"];
+const CORNER_PREFIXES: [&str; 6] = ["body_z_", "wheel_z_", "susp_defl_", "tyre_defl_", "tyre_force_", "bump_stop_force_"];
 
 /// One flat topic: name, schema title, description and its series.
 pub struct FlatTopic<'a> {

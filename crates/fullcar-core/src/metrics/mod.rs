@@ -19,12 +19,14 @@
 
 mod basic;
 mod comfort;
+mod contact;
 mod iso2631;
 mod summary;
 mod timing;
 
 pub use basic::{peak_abs, percent_improvement, rms, vdv};
 pub use comfort::{comfort_class, comfort_label, ComfortClass};
+pub use contact::validity_warnings;
 pub use iso2631::{weighted_rms, weighted_signal, weighting, Weighting};
 pub use summary::{metric_columns, summarize, Summary, OPTIONAL_METRICS};
 pub use timing::{rise_time_s, settling_time_band_s, settling_time_s};

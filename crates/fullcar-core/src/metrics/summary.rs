@@ -15,6 +15,10 @@
 //! `actuator_power_mean_abs_w` (sum over corners) and `comfort_wk_rms`
 //! (the heave acceleration's Wk RMS).
 //!
+//! Contact and validity metrics (bump stops, airborne wheels, the lowest
+//! tyre load, a linear run's `validity` entry) are described in
+//! [`validity_warnings`](super::validity_warnings)'s module, `metrics::contact`.
+//!
 //! A run that records only some outputs (`sim.outputs`) gets the metrics
 //! of those; an `overall` figure is left out when none of the outputs it is
 //! taken from was recorded (`susp_travel_peak` needs a `susp_defl_*`,
@@ -88,7 +92,7 @@ fn reported(name: &str) -> bool {
 }
 
 /// Static load on the wheel of corner `c` (`fl`...), N.
-fn static_wheel_load_n(v: &VehicleParams, corner: &str) -> f64 {
+pub(super) fn static_wheel_load_n(v: &VehicleParams, corner: &str) -> f64 {
     let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
     let front = corner.starts_with('f');
     let body_share = if front { b / (a + b) } else { a / (a + b) } / 2.0;
@@ -146,6 +150,7 @@ pub fn summarize(r: &SimResult, vehicle: &VehicleParams) -> Result<Summary> {
     }
     let mut overall = BTreeMap::new();
     overall.insert("rattle_space_m".to_string(), vehicle.rattle_space_m);
+    super::contact::contact_metrics(r, vehicle, &mut out, &mut overall);
     for (key, v) in [
         ("susp_travel_peak", travel_peak),
         ("tyre_load_ratio_peak", load_ratio_peak),

@@ -26,17 +26,18 @@ use crate::lti::StateSpace;
 use crate::params::Actuator;
 use faer::Mat;
 
-/// One corner's actuator: `(A_a, B_cmd, B_v, C_a, D_cmd, state name prefixes)`.
-struct CornerActuator {
-    a: Mat<f64>,
-    b_cmd: Vec<f64>,
-    b_v: Vec<f64>,
-    c: Vec<f64>,
-    d_cmd: f64,
-    states: Vec<&'static str>,
+/// One corner's actuator: `(A_a, B_cmd, B_v, C_a, D_cmd, state name prefixes)`
+/// (also the actuator of the nonlinear plant, `super::nonlinear`).
+pub(super) struct CornerActuator {
+    pub a: Mat<f64>,
+    pub b_cmd: Vec<f64>,
+    pub b_v: Vec<f64>,
+    pub c: Vec<f64>,
+    pub d_cmd: f64,
+    pub states: Vec<&'static str>,
 }
 
-fn corner_actuator(act: &Actuator) -> CornerActuator {
+pub(super) fn corner_actuator(act: &Actuator) -> CornerActuator {
     match act {
         Actuator::Ideal => CornerActuator {
             a: Mat::zeros(0, 0),

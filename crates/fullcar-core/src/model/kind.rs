@@ -89,6 +89,29 @@ pub struct Corner {
     pub tyre_stiffness_n_per_m: f64,
     /// Tyre damping, N s/m.
     pub tyre_damping_ns_per_m: f64,
+    /// Whether the corner is on the front axle (its elements are the front ones).
+    pub front: bool,
+    /// Static tyre load, N: the corner's share of the sprung weight (front
+    /// `m_s g b / (2 (a + b))`, rear `m_s g a / (2 (a + b))`) plus its
+    /// unsprung weight, `g` = [`STANDARD_GRAVITY_MPS2`].
+    pub static_tyre_load_n: f64,
+}
+
+/// Standard gravity, m/s^2.
+pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
+
+/// An anti-roll bar between a left and a right corner of one axle: the
+/// force `k (d_l - d_r)` pulls the left body corner down and pushes the
+/// right one up (and the reverse on the wheels), `d` the suspension
+/// deflections (body minus wheel).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AntiRollBar {
+    /// Index of the left corner in [`Layout::corners`].
+    pub left: usize,
+    /// Index of the right corner.
+    pub right: usize,
+    /// `k`, N/m on the deflection difference: roll stiffness / (2 half track)^2.
+    pub rate_n_per_m: f64,
 }
 
 /// The geometry and inertia of one model kind for one vehicle.
@@ -100,6 +123,9 @@ pub struct Layout {
     pub body: Vec<(BodyDof, f64)>,
     /// The corners, in FL, FR, RL, RR order (those present).
     pub corners: Vec<Corner>,
+    /// The anti-roll bars with a nonzero stiffness (full car only: the
+    /// quarter and half cars move left and right alike).
+    pub anti_roll_bars: Vec<AntiRollBar>,
 }
 
 impl Layout {
@@ -107,32 +133,39 @@ impl Layout {
     /// quarter- and half-car reductions).
     pub fn new(v: &VehicleParams, kind: ModelKind) -> Self {
         let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
+        let g = STANDARD_GRAVITY_MPS2;
         let front = |name, y_m| Corner {
             name,
             x_m: a,
             y_m,
             unsprung_mass_kg: v.unsprung_mass_front_kg,
-            spring_n_per_m: v.spring_front_n_per_m,
-            damper_ns_per_m: v.damper_front_ns_per_m,
+            spring_n_per_m: v.spring_rate_n_per_m(true),
+            damper_ns_per_m: v.damper_rate_ns_per_m(true),
             tyre_stiffness_n_per_m: v.tyre_stiffness_front_n_per_m,
             tyre_damping_ns_per_m: v.tyre_damping_front_ns_per_m,
+            front: true,
+            static_tyre_load_n: g * (v.sprung_mass_kg * b / (2.0 * (a + b)) + v.unsprung_mass_front_kg),
         };
         let rear = |name, y_m| Corner {
             name,
             x_m: -b,
             y_m,
             unsprung_mass_kg: v.unsprung_mass_rear_kg,
-            spring_n_per_m: v.spring_rear_n_per_m,
-            damper_ns_per_m: v.damper_rear_ns_per_m,
+            spring_n_per_m: v.spring_rate_n_per_m(false),
+            damper_ns_per_m: v.damper_rate_ns_per_m(false),
             tyre_stiffness_n_per_m: v.tyre_stiffness_rear_n_per_m,
             tyre_damping_ns_per_m: v.tyre_damping_rear_ns_per_m,
+            front: false,
+            static_tyre_load_n: g * (v.sprung_mass_kg * a / (2.0 * (a + b)) + v.unsprung_mass_rear_kg),
         };
+        let bar = |left, right, roll_nm_per_rad: f64, half_track_m: f64| AntiRollBar { left, right, rate_n_per_m: roll_nm_per_rad / (4.0 * half_track_m * half_track_m) };
         let (tf, tr) = (v.half_track_front_m, v.half_track_rear_m);
         match kind {
             ModelKind::Quarter => Self {
                 kind,
                 body: vec![(BodyDof::Heave, v.sprung_mass_kg * b / (2.0 * (a + b)))],
                 corners: vec![front("fl", tf)],
+                anti_roll_bars: vec![],
             },
             ModelKind::Half => Self {
                 kind,
@@ -141,6 +174,7 @@ impl Layout {
                     (BodyDof::Pitch, v.pitch_inertia_kgm2 / 2.0),
                 ],
                 corners: vec![front("fl", tf), rear("rl", tr)],
+                anti_roll_bars: vec![],
             },
             ModelKind::Full => Self {
                 kind,
@@ -150,6 +184,10 @@ impl Layout {
                     (BodyDof::Roll, v.roll_inertia_kgm2),
                 ],
                 corners: vec![front("fl", tf), front("fr", -tf), rear("rl", tr), rear("rr", -tr)],
+                anti_roll_bars: [bar(0, 1, v.anti_roll_front_nm_per_rad, tf), bar(2, 3, v.anti_roll_rear_nm_per_rad, tr)]
+                    .into_iter()
+                    .filter(|b| b.rate_n_per_m != 0.0)
+                    .collect(),
             },
         }
     }

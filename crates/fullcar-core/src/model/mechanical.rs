@@ -67,7 +67,15 @@ impl MechanicalMatrices {
                 acc
             })
         };
-        let k = quad(&s, &ks) + quad(&w, &kt);
+        let mut k = quad(&s, &ks) + quad(&w, &kt);
+        // Anti-roll bars: the energy k (d_l - d_r)^2 / 2 of each, on the
+        // rows S_l - S_r (none when no bar is fitted: K is then unchanged).
+        if !layout.anti_roll_bars.is_empty() {
+            let bars = &layout.anti_roll_bars;
+            let rows = Mat::from_fn(bars.len(), nq, |b, j| s[(bars[b].left, j)] - s[(bars[b].right, j)]);
+            let rates: Vec<f64> = bars.iter().map(|b| b.rate_n_per_m).collect();
+            k = k + quad(&rows, &rates);
+        }
         let c = quad(&s, &cs) + quad(&w, &ct);
         Self { m: diag(&masses), c, k, s, w, ks, cs, kt, ct }
     }

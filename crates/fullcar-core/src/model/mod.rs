@@ -40,17 +40,24 @@
 //!   car, so its heave and pitch equal the full car's on a left/right
 //!   identical road);
 //! * full car: heave, pitch, roll and four wheels.
+//!
+//! The same car with bump stops, tyre lift-off, measured curves and
+//! anti-roll bars is the [`NonlinearModel`]; this linear model is its
+//! linearisation about static equilibrium (anti-roll bars, being linear,
+//! are in both: `K` gains `S' K_bar S`).
 
 mod actuator;
 mod kind;
 mod mechanical;
 mod modes;
+mod nonlinear;
 mod outputs;
 
 pub use actuator::with_actuator;
-pub use kind::{Corner, Layout, ModelKind, BodyDof};
+pub use kind::{AntiRollBar, BodyDof, Corner, Layout, ModelKind, STANDARD_GRAVITY_MPS2};
 pub use mechanical::{mechanical_model, MechanicalMatrices};
 pub use modes::{modes, Mode};
+pub use nonlinear::{CornerForces, NonlinearModel, PiecewiseLinear};
 
 use crate::error::Result;
 use crate::lti::StateSpace;

@@ -4,10 +4,12 @@
 //! All values are SI; field names carry their units.
 
 mod actuator;
+mod elements;
 mod rules;
 mod toml_io;
 mod vehicle;
 
+pub use elements::{BumpStop, DamperCurve, SpringCurve};
 pub use actuator::{Actuator, ActuatorKind, ActuatorSpec, ElectroHydraulicParams};
 pub use rules::Rule;
 pub use toml_io::{read_toml_file, parse_toml};

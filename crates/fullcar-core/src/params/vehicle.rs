@@ -1,5 +1,6 @@
 //! Vehicle parameters of the 7-DOF full car (and its quarter/half reductions).
 
+use super::elements::{BumpStop, DamperCurve, SpringCurve};
 use super::rules::Rule;
 use super::toml_io::{parse_toml, read_toml_file};
 use crate::error::{Error, Result};
@@ -28,6 +29,31 @@ macro_rules! vehicle_fields {
         #[serde(deny_unknown_fields)]
         pub struct VehicleParams {
             $( $(#[doc = $doc])* pub $name: f64, )*
+            /// Nonlinear plant only: whether a tyre can leave the road (its
+            /// total load never below zero; default true). When false the
+            /// tyre is a bilateral spring, as in the linear model.
+            #[serde(default = "lift_off_default")]
+            pub tyre_lift_off: bool,
+            /// Nonlinear plant only: the front corners' end stops (none by default).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub bump_stop_front: Option<BumpStop>,
+            /// Nonlinear plant only: the rear corners' end stops (none by default).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub bump_stop_rear: Option<BumpStop>,
+            /// The front dampers' force-velocity curve (replaces
+            /// `damper_front_ns_per_m`; the linear model takes its slope at 0).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub damper_curve_front: Option<DamperCurve>,
+            /// The rear dampers' force-velocity curve (replaces `damper_rear_ns_per_m`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub damper_curve_rear: Option<DamperCurve>,
+            /// The front springs' force-deflection curve (replaces
+            /// `spring_front_n_per_m`; the linear model takes its slope at 0).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub spring_curve_front: Option<SpringCurve>,
+            /// The rear springs' force-deflection curve (replaces `spring_rear_n_per_m`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub spring_curve_rear: Option<SpringCurve>,
         }
 
         /// A partial set of vehicle parameters: a preset to start from plus
@@ -55,13 +81,43 @@ macro_rules! vehicle_fields {
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub file: Option<String>,
             $( $(#[doc = $doc])* #[serde(default, skip_serializing_if = "Option::is_none")] pub $name: Option<f64>, )*
+            /// See [`VehicleParams::tyre_lift_off`].
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub tyre_lift_off: Option<bool>,
+            /// See [`VehicleParams::bump_stop_front`].
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub bump_stop_front: Option<BumpStop>,
+            /// See [`VehicleParams::bump_stop_rear`].
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub bump_stop_rear: Option<BumpStop>,
+            /// See [`VehicleParams::damper_curve_front`].
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub damper_curve_front: Option<DamperCurve>,
+            /// See [`VehicleParams::damper_curve_rear`].
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub damper_curve_rear: Option<DamperCurve>,
+            /// See [`VehicleParams::spring_curve_front`].
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub spring_curve_front: Option<SpringCurve>,
+            /// See [`VehicleParams::spring_curve_rear`].
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub spring_curve_rear: Option<SpringCurve>,
         }
 
         impl VehicleParams {
             /// The thesis vehicle (Table 5.1 of Amertet 2019, read with the
             /// corrected units of the reading guide), tyre damping 0.
             pub fn thesis() -> Self {
-                Self { $( $name: $thesis, )* }
+                Self {
+                    $( $name: $thesis, )*
+                    tyre_lift_off: true,
+                    bump_stop_front: None,
+                    bump_stop_rear: None,
+                    damper_curve_front: None,
+                    damper_curve_rear: None,
+                    spring_curve_front: None,
+                    spring_curve_rear: None,
+                }
             }
 
             /// Every field as `(name, value)`, in declaration order.
@@ -74,13 +130,14 @@ macro_rules! vehicle_fields {
             /// `vehicle.sprung_mass_kg must be > 0, got -5`.
             pub fn validate(&self) -> Result<()> {
                 $( Rule::$rule.check(concat!("vehicle.", stringify!($name)), self.$name)?; )*
-                Ok(())
+                self.validate_elements()
             }
         }
 
         impl VehicleOverrides {
             fn apply_to(&self, base: &mut VehicleParams) {
                 $( if let Some(v) = self.$name { base.$name = v; } )*
+                self.apply_elements_to(base);
             }
 
             /// Takes every field that `other` sets (and its preset, if any).
@@ -89,6 +146,7 @@ macro_rules! vehicle_fields {
                     self.preset = other.preset.clone();
                 }
                 $( if other.$name.is_some() { self.$name = other.$name; } )*
+                self.merge_elements_from(other);
             }
 
             /// Sets field `name` (dotted paths in sweeps); false if no such field.
@@ -140,9 +198,57 @@ vehicle_fields! {
     /// Suspension travel available each way from static (rattle space), m.
     /// Not in the thesis; 0.08 m is a typical passenger-car value.
     rattle_space_m: Positive = 0.08,
+    /// Front anti-roll bar's roll stiffness, N m/rad: the moment it returns
+    /// per radian of suspension roll `(d_fl - d_fr) / (2 half_track_front_m)`,
+    /// i.e. a wheel rate of `k / (4 t^2)` on the left-right deflection
+    /// difference. Linear, so in the linear model too; default 0 (none).
+    anti_roll_front_nm_per_rad: NonNegative = 0.0,
+    /// Rear anti-roll bar's roll stiffness, N m/rad (see the front's); default 0.
+    anti_roll_rear_nm_per_rad: NonNegative = 0.0,
+}
+
+fn lift_off_default() -> bool {
+    true
 }
 
 impl VehicleParams {
+    /// Checks the nonlinear elements (each with the path of its table).
+    fn validate_elements(&self) -> Result<()> {
+        if let Some(b) = &self.bump_stop_front {
+            b.validate("vehicle.bump_stop_front")?;
+        }
+        if let Some(b) = &self.bump_stop_rear {
+            b.validate("vehicle.bump_stop_rear")?;
+        }
+        if let Some(d) = &self.damper_curve_front {
+            d.validate("vehicle.damper_curve_front")?;
+        }
+        if let Some(d) = &self.damper_curve_rear {
+            d.validate("vehicle.damper_curve_rear")?;
+        }
+        if let Some(s) = &self.spring_curve_front {
+            s.validate("vehicle.spring_curve_front")?;
+        }
+        if let Some(s) = &self.spring_curve_rear {
+            s.validate("vehicle.spring_curve_rear")?;
+        }
+        Ok(())
+    }
+
+    /// The front (`front = true`) or rear springs' rate in the linear
+    /// model, N/m: the curve's slope at static if a curve is given.
+    pub fn spring_rate_n_per_m(&self, front: bool) -> f64 {
+        let (k, curve) = if front { (self.spring_front_n_per_m, &self.spring_curve_front) } else { (self.spring_rear_n_per_m, &self.spring_curve_rear) };
+        curve.as_ref().map_or(k, SpringCurve::linear_n_per_m)
+    }
+
+    /// The front or rear dampers' coefficient in the linear model, N s/m:
+    /// the curve's slope at 0 if a curve is given.
+    pub fn damper_rate_ns_per_m(&self, front: bool) -> f64 {
+        let (c, curve) = if front { (self.damper_front_ns_per_m, &self.damper_curve_front) } else { (self.damper_rear_ns_per_m, &self.damper_curve_rear) };
+        curve.as_ref().map_or(c, DamperCurve::linear_ns_per_m)
+    }
+
     /// A preset by name (see [`VEHICLE_PRESETS`]).
     pub fn preset(name: &str) -> Result<Self> {
         match name {
@@ -175,6 +281,26 @@ impl VehicleParams {
 }
 
 impl VehicleOverrides {
+    fn apply_elements_to(&self, base: &mut VehicleParams) {
+        if let Some(v) = self.tyre_lift_off {
+            base.tyre_lift_off = v;
+        }
+        macro_rules! take {
+            ($($f:ident),*) => { $( if self.$f.is_some() { base.$f.clone_from(&self.$f); } )* };
+        }
+        take!(bump_stop_front, bump_stop_rear, damper_curve_front, damper_curve_rear, spring_curve_front, spring_curve_rear);
+    }
+
+    fn merge_elements_from(&mut self, other: &VehicleOverrides) {
+        if other.tyre_lift_off.is_some() {
+            self.tyre_lift_off = other.tyre_lift_off;
+        }
+        macro_rules! take {
+            ($($f:ident),*) => { $( if other.$f.is_some() { self.$f.clone_from(&other.$f); } )* };
+        }
+        take!(bump_stop_front, bump_stop_rear, damper_curve_front, damper_curve_rear, spring_curve_front, spring_curve_rear);
+    }
+
     /// Parses a vehicle TOML document (unknown keys are an error).
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
         parse_toml(text, source_name)

@@ -41,7 +41,6 @@ use super::spec::Scenario;
 use crate::control::BuildContext;
 use crate::error::{catch_panic, Result};
 use crate::metrics::summarize;
-use crate::model::build_model;
 use crate::control::StateFeedback;
 use crate::sim::{simulate_into, Plant, SimResult};
 use faer::Mat;
@@ -62,11 +61,11 @@ struct Design {
 /// Everything a model and controller build depends on (laws with a static
 /// gain do not read the road when they are built).
 fn design_key(s: &Scenario) -> String {
-    format!("{:?}|{:?}|{:?}|{:?}|{:?}|{:e}", s.vehicle, s.kind, s.actuator, s.controller, s.limits, s.sim.dt_s)
+    format!("{:?}|{:?}|{:?}|{:?}|{:?}|{:e}|{:?}", s.vehicle, s.kind, s.actuator, s.controller, s.limits, s.sim.dt_s, s.plant)
 }
 
 fn build(s: &Scenario) -> Result<Design> {
-    let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator)?)?;
+    let plant = s.build_plant()?;
     let ctx = BuildContext { limits: s.limits, road: Some(&s.road) };
     let built = s.controller.build_in(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s, &ctx)?;
     let gain = built.controller.static_gain(&plant);

@@ -4,8 +4,7 @@ use super::spec::Scenario;
 use crate::control::{BuildContext, ControllerSpec, LqrDesign};
 use crate::error::{Error, Result};
 use crate::metrics::{percent_improvement, summarize, Summary};
-use crate::model::build_model;
-use crate::sim::{simulate, Plant, SimResult};
+use crate::sim::{simulate, SimResult};
 use std::collections::BTreeMap;
 
 /// The outcome of one run.
@@ -31,7 +30,7 @@ pub struct RunOutput {
 /// Runs `scenario` with its own controller, or with `controller` instead.
 pub fn run_scenario(scenario: &Scenario, controller: Option<&ControllerSpec>) -> Result<RunOutput> {
     let spec = controller.unwrap_or(&scenario.controller);
-    let plant = Plant::new(build_model(&scenario.vehicle, scenario.kind, &scenario.actuator)?)?;
+    let plant = scenario.build_plant()?;
     let ctx = BuildContext { limits: scenario.limits, road: Some(&scenario.road) };
     let mut built = spec.build_in(&plant, &scenario.vehicle, scenario.kind, &scenario.actuator, scenario.sim.dt_s, &ctx)?;
     let result = simulate(&plant, built.controller.as_mut(), &scenario.road, &scenario.limits, &scenario.sim, None)?;

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::model::ModelKind;
 use crate::params::{parse_toml, read_toml_file, Actuator, ActuatorSpec, VehicleOverrides, VehicleParams};
 use crate::road::{Road, RoadContext, RoadSpec};
-use crate::sim::{ActuatorLimits, SimSettings, SimSpec};
+use crate::sim::{ActuatorLimits, Integrator, Plant, PlantModel, SimSettings, SimSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -24,6 +24,11 @@ pub struct ScenarioSpec {
     /// `quarter`, `half` or `full` (default).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<String>,
+    /// `linear` (default: the linear model, exact ZOH) or `nonlinear` (bump
+    /// stops, tyre lift-off, curves; fixed-step RK4, `sim.integrator` must
+    /// then be `rk4` or left out).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plant: Option<PlantModel>,
     /// The vehicle.
     #[serde(default)]
     pub vehicle: VehicleSpec,
@@ -49,6 +54,8 @@ pub struct Scenario {
     pub spec: ScenarioSpec,
     /// Model kind.
     pub kind: ModelKind,
+    /// The plant simulated (controllers are designed on the linear model either way).
+    pub plant: PlantModel,
     /// Vehicle.
     pub vehicle: VehicleParams,
     /// Actuator.
@@ -102,13 +109,26 @@ impl ScenarioSpec {
         let limits = self.actuator.limits();
         limits.validate()?;
         self.controller.validate()?;
-        let sim = self.sim.resolve()?;
+        let plant = self.plant.unwrap_or_default();
+        let mut sim = self.sim.resolve()?;
+        if plant == PlantModel::Nonlinear {
+            match self.sim.integrator {
+                Some(Integrator::Zoh) => {
+                    return Err(Error::InapplicableParameter {
+                        field: "sim.integrator".into(),
+                        reason: "must be rk4 (or left out) with plant = \"nonlinear\": zoh is exact only for the linear plant".into(),
+                    })
+                }
+                _ => sim.integrator = Integrator::Rk4,
+            }
+        }
         let ctx = RoadContext::for_vehicle(&vehicle).with_duration_s(sim.duration_s).with_base_dir(base_dir);
         let road = self.road.resolve(&ctx)?;
         Ok(Scenario {
             name: self.name.clone().unwrap_or_else(|| "scenario".into()),
             spec: self.clone(),
             kind,
+            plant,
             vehicle,
             actuator,
             limits,
@@ -124,6 +144,11 @@ impl ScenarioSpec {
 }
 
 impl Scenario {
+    /// The plant this scenario simulates (linear or nonlinear, see [`Plant::of`]).
+    pub fn build_plant(&self) -> Result<Plant> {
+        Plant::of(&self.vehicle, self.kind, &self.actuator, self.plant)
+    }
+
     /// Loads and resolves a built-in name or a TOML file.
     pub fn load(name_or_path: &str) -> Result<Self> {
         let (spec, dir) = ScenarioSpec::load(name_or_path)?;

@@ -111,6 +111,12 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
     let rows = settings.output_rows(&first.plant.sys.output_names)?;
     for (i, r) in runs.iter().enumerate() {
         r.limits.validate()?;
+        if r.plant.nonlinear.is_some() {
+            return Err(Error::InapplicableParameter {
+                field: format!("batch run {i}: plant"),
+                reason: "is nonlinear: the batch steps linear plants only (run it with `simulate`)".into(),
+            });
+        }
         if !same_structure(first.plant, r.plant) {
             return Err(Error::Dimension(format!("batch run {i}: its model's states, inputs or outputs differ from run 0's")));
         }

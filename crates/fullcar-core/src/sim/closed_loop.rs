@@ -84,6 +84,8 @@ enum Stepper {
     /// takes the plain step on `ad`.
     Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor, bw: ColMajor, minus_k: ColMajor },
     Rk4 { a: ColMajor, b: ColMajor },
+    /// Classic RK4 on the plant's nonlinear right-hand side (`Plant::nonlinear`).
+    Nonlinear,
 }
 
 /// A plant under a controller and limits, stepped by the caller; see the
@@ -172,6 +174,16 @@ impl<'a> ClosedLoop<'a> {
             }
         }
         let stepper = match (integrator, gain) {
+            _ if plant.nonlinear.is_some() => {
+                if integrator != Integrator::Rk4 {
+                    return Err(Error::InapplicableParameter {
+                        field: "sim.integrator".into(),
+                        reason: "must be rk4 for the nonlinear plant (zoh is exact only for a linear one)".into(),
+                    });
+                }
+                check_rk4_step(plant, &*controller, dt_s)?;
+                Stepper::Nonlinear
+            }
             (Integrator::Zoh, Some(k)) => {
                 let (ad, bd) = c2d_state(sys, dt_s)?;
                 let bu = faer::Mat::from_fn(nx, nc, |i, j| bd[(i, plant.command_inputs[j])]);
@@ -214,7 +226,10 @@ impl<'a> ClosedLoop<'a> {
             }
             _ => (0..ny).collect(),
         };
-        let (c, d) = (select_rows(sys.c.as_ref(), &measured), select_rows(sys.d.as_ref(), &measured));
+        // (A nonlinear plant's sensors see its forces: the output map's
+        // residual columns, see `sim::NonlinearPlant`.)
+        let (c_out, d_out) = plant.output_matrices();
+        let (c, d) = (select_rows(c_out.as_ref(), &measured), select_rows(d_out.as_ref(), &measured));
         Ok(Self {
             plant,
             controller,
@@ -235,7 +250,7 @@ impl<'a> ClosedLoop<'a> {
             du: vec![0.0; nc],
             w_road: vec![0.0; plant.road_inputs.len() + plant.road_rate_inputs.len()],
             u_prev: vec![0.0; nc],
-            w: vec![0.0; nw],
+            w: vec![0.0; nw + plant.n_residuals()],
             w_step: vec![0.0; nw],
             y: vec![0.0; ny],
             k: std::array::from_fn(|_| vec![0.0; nx]),
@@ -249,9 +264,16 @@ impl<'a> ClosedLoop<'a> {
     #[inline]
     pub fn control(&mut self, t_s: f64, heights: &[f64; 4], rates: &[f64; 4]) -> &[f64] {
         let p = self.plant;
+        let nw = self.w_step.len();
+        if let Some(nl) = &p.nonlinear {
+            // The residuals do not depend on the command: once per step.
+            p.assemble(self.canonical, &self.u_prev, heights, rates, &mut self.w[..nw]);
+            let (w, res) = self.w.split_at_mut(nw);
+            nl.model.residuals(&self.x, w, res);
+        }
         if self.reads_outputs {
             // Sensors read with the previous command still acting.
-            p.assemble(self.canonical, &self.u_prev, heights, rates, &mut self.w);
+            p.assemble(self.canonical, &self.u_prev, heights, rates, &mut self.w[..nw]);
             self.c.mul_to(&self.x, &mut self.ys);
             self.d.mul_add(&self.w, &mut self.ys);
             for (&row, &v) in self.measured.iter().zip(&self.ys) {
@@ -268,7 +290,7 @@ impl<'a> ClosedLoop<'a> {
         }
         self.fresh = true;
         self.controller.applied(&self.u);
-        p.assemble(self.canonical, &self.u, heights, rates, &mut self.w);
+        p.assemble(self.canonical, &self.u, heights, rates, &mut self.w[..nw]);
         &self.u
     }
 
@@ -290,7 +312,7 @@ impl<'a> ClosedLoop<'a> {
     /// only under ZOH).
     #[inline]
     pub(crate) fn advance_zoh(&mut self, t_s: f64, heights_mid: &[f64; 4], rates_mid: &[f64; 4]) -> Result<()> {
-        if matches!(self.stepper, Stepper::Rk4 { .. }) {
+        if matches!(self.stepper, Stepper::Rk4 { .. } | Stepper::Nonlinear) {
             return Err(Error::InapplicableParameter {
                 field: "sim.integrator".into(),
                 reason: "rk4 samples the road at three times per step: advance it with the road source".into(),
@@ -334,11 +356,40 @@ impl<'a> ClosedLoop<'a> {
                 ad.mul_add(&self.x, &mut self.xt);
                 std::mem::swap(&mut self.x, &mut self.xt);
             }
+            Stepper::Nonlinear => {
+                let nl = match &p.nonlinear {
+                    Some(nl) => &nl.model,
+                    None => return Err(Error::Numerical("internal error: a nonlinear step without a nonlinear plant".into())),
+                };
+                let nw = self.w_step.len();
+                let [k1, k2, k3, k4] = &mut self.k;
+                let (x, xt) = (&mut self.x, &mut self.xt);
+                nl.rhs(x, &self.w[..nw], k1);
+                road.sample(t_s + 0.5 * dt, &mut h, &mut r);
+                p.assemble(self.canonical, &self.u, &h, &r, &mut self.w_step);
+                for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k1.iter()) {
+                    *t = xi + 0.5 * dt * ki;
+                }
+                nl.rhs(xt, &self.w_step, k2);
+                for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k2.iter()) {
+                    *t = xi + 0.5 * dt * ki;
+                }
+                nl.rhs(xt, &self.w_step, k3);
+                road.sample(t_s + dt, &mut h, &mut r);
+                p.assemble(self.canonical, &self.u, &h, &r, &mut self.w_step);
+                for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k3.iter()) {
+                    *t = xi + dt * ki;
+                }
+                nl.rhs(xt, &self.w_step, k4);
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                }
+            }
             Stepper::Rk4 { a, b } => {
                 let [k1, k2, k3, k4] = &mut self.k;
                 let (x, xt) = (&mut self.x, &mut self.xt);
                 a.mul_to(x, k1);
-                b.mul_add(&self.w, k1);
+                b.mul_add(&self.w[..self.w_step.len()], k1);
                 road.sample(t_s + 0.5 * dt, &mut h, &mut r);
                 p.assemble(self.canonical, &self.u, &h, &r, &mut self.w_step);
                 for ((t, xi), ki) in xt.iter_mut().zip(x.iter()).zip(k1.iter()) {
@@ -399,7 +450,8 @@ impl<'a> ClosedLoop<'a> {
     }
 
     /// The plant's full input vector at the last [`control`](Self::control)
-    /// (commands applied, road heights and rates).
+    /// (commands applied, road heights and rates; for a nonlinear plant
+    /// followed by its force residuals, see `sim::NonlinearPlant`).
     pub fn inputs(&self) -> &[f64] {
         &self.w
     }

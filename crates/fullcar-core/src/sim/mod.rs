@@ -33,6 +33,7 @@ pub mod batch;
 mod batch_lean;
 mod closed_loop;
 mod limits;
+mod nonlinear;
 mod plant;
 mod record;
 mod result;
@@ -42,6 +43,7 @@ mod settings;
 
 pub use closed_loop::{ClosedLoop, DIVERGENCE_LIMIT};
 pub use limits::ActuatorLimits;
+pub use nonlinear::{NonlinearPlant, PlantModel};
 pub use plant::{Plant, CORNERS};
 pub use result::SimResult;
 pub use rk4::{rk4_largest_stable_dt, rk4_stable};

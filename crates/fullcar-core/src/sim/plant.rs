@@ -1,7 +1,10 @@
 //! The simulated plant: a model split into command and road inputs.
 
+use super::nonlinear::{NonlinearPlant, PlantModel};
 use crate::error::{Error, Result};
 use crate::lti::StateSpace;
+use crate::model::{build_model, ModelKind};
+use crate::params::{Actuator, VehicleParams};
 use faer::Mat;
 
 /// Corner suffixes in road order `[fl, fr, rl, rr]`.
@@ -20,6 +23,9 @@ pub struct Plant {
     pub road_inputs: Vec<(usize, usize)>,
     /// For each road-rate input of `sys`: (input index, corner 0..4).
     pub road_rate_inputs: Vec<(usize, usize)>,
+    /// The nonlinear plant the loop integrates instead of `sys`, if any
+    /// (see [`Plant::of`]); `sys` is then its linearisation.
+    pub nonlinear: Option<Box<NonlinearPlant>>,
 }
 
 fn corner_of(name: &str, prefix: &str) -> Option<usize> {
@@ -48,7 +54,38 @@ impl Plant {
                 });
             }
         }
-        Ok(Self { sys, command_inputs, road_inputs, road_rate_inputs })
+        Ok(Self { sys, command_inputs, road_inputs, road_rate_inputs, nonlinear: None })
+    }
+
+    /// The `model` plant (linear or nonlinear) of `kind` for `vehicle` with `actuator`.
+    pub fn of(vehicle: &VehicleParams, kind: ModelKind, actuator: &Actuator, model: PlantModel) -> Result<Self> {
+        let mut plant = Self::new(build_model(vehicle, kind, actuator)?)?;
+        if model == PlantModel::Nonlinear {
+            plant.nonlinear = Some(Box::new(NonlinearPlant::new(vehicle, kind, actuator, &plant.sys)?));
+        }
+        Ok(plant)
+    }
+
+    /// Which plant this is.
+    pub fn model(&self) -> PlantModel {
+        if self.nonlinear.is_some() { PlantModel::Nonlinear } else { PlantModel::Linear }
+    }
+
+    /// Names of the outputs a run records (the linear model's, and the
+    /// nonlinear plant's own after them).
+    pub fn output_names(&self) -> &[String] {
+        self.nonlinear.as_ref().map_or(&self.sys.output_names, |n| &n.output_names)
+    }
+
+    /// `C` and `D` of [`output_names`](Self::output_names); a nonlinear
+    /// plant's `D` has [`n_residuals`](Self::n_residuals) more columns.
+    pub fn output_matrices(&self) -> (&Mat<f64>, &Mat<f64>) {
+        self.nonlinear.as_ref().map_or((&self.sys.c, &self.sys.d), |n| (&n.c, &n.d))
+    }
+
+    /// The nonlinear force residuals that follow the inputs (0 for the linear plant).
+    pub fn n_residuals(&self) -> usize {
+        self.nonlinear.as_ref().map_or(0, |n| n.model.n_residuals())
     }
 
     /// Number of actuator commands.

@@ -6,6 +6,7 @@
 
 use super::result::SimResult;
 use crate::lti::{select_rows, ColMajor, OutputBlocks, StateSpace, BLOCK};
+use faer::Mat;
 
 /// `v` emptied, with room for `samples` values (its memory kept if it has
 /// that room).
@@ -60,19 +61,27 @@ impl Recorder {
     /// of runs that hands each result back here allocates no series after
     /// the first run (see [`simulate_into`](super::simulate_into)).
     pub fn reusing(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize, old: SimResult) -> Self {
-        let (c, d) = (select_rows(sys.c.as_ref(), rows), select_rows(sys.d.as_ref(), rows));
+        Self::reusing_map(&sys.c, &sys.d, &sys.output_names, rows, n_commands, samples, old)
+    }
+
+    /// [`reusing`](Self::reusing) for the output map `y = C x + D w` with
+    /// output names `names` (a nonlinear plant's, whose `w` holds its force
+    /// residuals after the inputs: see `sim::NonlinearPlant`).
+    pub fn reusing_map(c: &Mat<f64>, d: &Mat<f64>, names: &[String], rows: &[usize], n_commands: usize, samples: usize, old: SimResult) -> Self {
+        let (nx, nw) = (c.ncols(), d.ncols());
+        let (c, d) = (select_rows(c.as_ref(), rows), select_rows(d.as_ref(), rows));
         Self {
             blocks: OutputBlocks::new(c.as_ref(), d.as_ref()),
-            output_names: rows.iter().map(|&i| sys.output_names[i].clone()).collect(),
+            output_names: rows.iter().map(|&i| names[i].clone()).collect(),
             time_s: emptied(old.time_s, samples),
             outputs: series(old.outputs, rows.len(), samples),
             commands: series(old.commands, n_commands, samples),
             road: old.road.map(|r| emptied(r, samples)),
             plain: vec![0.0; (1 + n_commands + 4) * BLOCK],
             fill: 0,
-            lane_x: Vec::with_capacity(sys.nx()),
-            rows: vec![0.0; (sys.nx() + sys.nu()) * CHUNK],
-            nx: sys.nx(),
+            lane_x: Vec::with_capacity(nx),
+            rows: vec![0.0; (nx + nw) * CHUNK],
+            nx,
         }
     }
 
@@ -179,6 +188,7 @@ impl Recorder {
             commands: self.commands,
             road: self.road,
             clipped_commands,
+            plant: Default::default(),
         }
     }
 }

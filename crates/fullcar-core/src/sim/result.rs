@@ -1,5 +1,6 @@
 //! Time histories of a run.
 
+use super::nonlinear::PlantModel;
 use crate::error::{Error, Result};
 
 /// Everything a run produced, sampled at every step. The default is an
@@ -23,6 +24,8 @@ pub struct SimResult {
     pub road: [Vec<f64>; 4],
     /// How many command samples the limits clipped.
     pub clipped_commands: usize,
+    /// The plant that ran (linear unless the run integrated the nonlinear plant).
+    pub plant: PlantModel,
 }
 
 impl SimResult {

@@ -138,10 +138,11 @@ pub fn simulate_into(
     settings.validate()?;
     let dt = settings.dt_s;
     let steps = settings.steps();
-    let rows = settings.output_rows(&plant.sys.output_names)?;
+    let rows = settings.output_rows(plant.output_names())?;
     let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
     // (`out` is taken only once the run can start: a refused run leaves it as it was.)
-    let mut rec = Recorder::reusing(&plant.sys, &rows, plant.n_commands(), steps + 1, std::mem::take(out));
+    let (c_out, d_out) = plant.output_matrices();
+    let mut rec = Recorder::reusing_map(c_out, d_out, plant.output_names(), &rows, plant.n_commands(), steps + 1, std::mem::take(out));
     let zoh = settings.integrator == Integrator::Zoh;
     let mut block = RoadBlock::new(zoh);
     // (Only a ZOH loop has a lean step.)
@@ -170,6 +171,7 @@ pub fn simulate_into(
     }
     let clipped = cl.clipped_commands();
     *out = rec.finish(plant.command_names(), dt, clipped);
+    out.plant = plant.model();
     Ok(())
 }
 

@@ -116,7 +116,26 @@ def simulate(scenario, controller: str | None = None) -> SimResult:
     """
     spec = _scenario_arg(scenario)
     source = os.path.abspath(spec) if os.path.isfile(spec) else spec
-    return _result(_fullcar.simulate(spec, controller, True), source)
+    result = _result(_fullcar.simulate(spec, controller, True), source)
+    _warn_validity(result.metrics)
+    return result
+
+
+class ValidityWarning(UserWarning):
+    """A linear-plant run left the range where the linear model holds
+    (travel beyond the bump-stop clearances, a tyre pulling the wheel down):
+    see the summary's ``validity`` entry, and run ``plant = "nonlinear"``."""
+
+
+def _warn_validity(metrics: dict) -> None:
+    import warnings
+
+    v = metrics.get("validity", {})
+    lines = [f"validity.{k}_s = {v[k + '_s']} s from t = {v[k + '_first_s']} s"
+             for k in ("travel_beyond_clearance", "negative_tyre_load") if v.get(k + "_s", 0.0) > 0.0 and k + "_first_s" in v]
+    if lines:
+        warnings.warn("; ".join(lines) + ": the linear plant left its valid range (plant = \"nonlinear\" models the limits)",
+                      ValidityWarning, stacklevel=3)
 
 
 def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] | str | None = None):

@@ -1,0 +1,190 @@
+//! The nonlinear plant (issue #23): its linearisation is the linear model,
+//! its elements act as their laws say, and the anti-roll bars are in both.
+
+use fullcar::model::{build_model, Layout, MechanicalMatrices, ModelKind, NonlinearModel};
+use fullcar::params::{Actuator, BumpStop, DamperCurve, ElectroHydraulicParams, SpringCurve, VehicleParams};
+
+const KINDS: [ModelKind; 3] = [ModelKind::Quarter, ModelKind::Half, ModelKind::Full];
+
+fn actuators() -> [Actuator; 3] {
+    [Actuator::Ideal, Actuator::FirstOrder { bandwidth_hz: 8.0 }, Actuator::ElectroHydraulic(ElectroHydraulicParams::default())]
+}
+
+fn stops() -> BumpStop {
+    BumpStop { compression_clearance_m: Some(0.06), rebound_clearance_m: None, stiffness_n_per_m: 2e5, cubic_n_per_m3: 5e8, damping_ns_per_m: 500.0 }
+}
+
+/// Every element fitted: anti-roll bars, tyre damping (so road rates are
+/// inputs), bump stops (not touched at equilibrium), a front spring curve
+/// and a rear damper curve that are smooth through static (equal slopes
+/// either side, then progressive / asymmetric further out).
+fn rich() -> VehicleParams {
+    let mut v = VehicleParams::thesis();
+    v.anti_roll_front_nm_per_rad = 25_000.0;
+    v.anti_roll_rear_nm_per_rad = 8_000.0;
+    v.tyre_damping_front_ns_per_m = 150.0;
+    v.tyre_damping_rear_ns_per_m = 120.0;
+    v.bump_stop_front = Some(stops());
+    v.bump_stop_rear = Some(BumpStop { compression_clearance_m: None, ..stops() });
+    v.spring_curve_front = Some(SpringCurve { points: vec![[-0.1, -3000.0], [0.0, 0.0], [0.05, 1500.0], [0.1, 6000.0]] });
+    v.damper_curve_rear = Some(DamperCurve {
+        compression: vec![[0.0, 0.0], [0.2, 400.0], [1.0, 1200.0]],
+        rebound: vec![[0.0, 0.0], [0.2, 400.0], [1.0, 3000.0]],
+    });
+    v.validate().expect("valid vehicle");
+    v
+}
+
+/// Central differences of `rhs` at the equilibrium (written here: the
+/// reference is the derivative's definition, not the library's matrices).
+fn jacobians(nl: &NonlinearModel, h: f64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let (nx, nu) = (nl.nx(), nl.nu());
+    let column = |perturb: &dyn Fn(&mut [f64], &mut [f64], f64)| -> Vec<f64> {
+        let (mut xp, mut wp, mut xm, mut wm) = (vec![0.0; nx], vec![0.0; nu], vec![0.0; nx], vec![0.0; nu]);
+        perturb(&mut xp, &mut wp, h);
+        perturb(&mut xm, &mut wm, -h);
+        let (mut fp, mut fm) = (vec![0.0; nx], vec![0.0; nx]);
+        nl.rhs(&xp, &wp, &mut fp);
+        nl.rhs(&xm, &wm, &mut fm);
+        (0..nx).map(|i| (fp[i] - fm[i]) / (2.0 * h)).collect()
+    };
+    let a = (0..nx).map(|j| column(&|x: &mut [f64], _: &mut [f64], s| x[j] = s)).collect();
+    let b = (0..nu).map(|j| column(&|_: &mut [f64], w: &mut [f64], s| w[j] = s)).collect();
+    (a, b)
+}
+
+/// `|J - M| <= 1e-6 |M|` entry by entry, with a floor of 1e-12 of the largest entry.
+fn assert_close(what: &str, cols: &[Vec<f64>], m: &fullcar::faer::Mat<f64>) {
+    let scale = (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| (i, j))).map(|(i, j)| m[(i, j)].abs()).fold(0.0, f64::max);
+    for (j, col) in cols.iter().enumerate() {
+        for (i, v) in col.iter().enumerate() {
+            let want = m[(i, j)];
+            let tol = 1e-6 * want.abs() + 1e-12 * scale;
+            assert!((v - want).abs() <= tol, "{what}[{i}, {j}]: finite differences {v}, linear model {want}");
+        }
+    }
+}
+
+#[test]
+fn jacobian_of_the_nonlinear_rhs_is_the_linear_model() {
+    for v in [VehicleParams::thesis(), rich()] {
+        for kind in KINDS {
+            for act in actuators() {
+                let nl = NonlinearModel::new(&v, kind, &act).expect("nonlinear");
+                let sys = build_model(&v, kind, &act).expect("linear");
+                assert_eq!((nl.nx(), nl.nu()), (sys.nx(), sys.nu()), "{kind:?} {act:?}");
+                let (ja, jb) = jacobians(&nl, 1e-6);
+                assert_close(&format!("{kind:?} {act:?} A"), &ja, &sys.a);
+                assert_close(&format!("{kind:?} {act:?} B"), &jb, &sys.b);
+            }
+        }
+    }
+}
+
+#[test]
+fn anti_roll_bars_add_their_roll_stiffness_and_nothing_else() {
+    let plain = VehicleParams::thesis();
+    let mut barred = plain.clone();
+    barred.anti_roll_front_nm_per_rad = 25_000.0;
+    barred.anti_roll_rear_nm_per_rad = 8_000.0;
+    let k0 = MechanicalMatrices::new(&Layout::new(&plain, ModelKind::Full)).k;
+    let k1 = MechanicalMatrices::new(&Layout::new(&barred, ModelKind::Full)).k;
+    // The body's roll stiffness (wheels held) grows by the bars' roll
+    // stiffnesses; heave and pitch do not feel a bar.
+    let roll = 2;
+    assert!((k1[(roll, roll)] - k0[(roll, roll)] - 33_000.0).abs() < 1e-6, "{}", k1[(roll, roll)] - k0[(roll, roll)]);
+    for (i, j) in [(0, 0), (1, 1), (0, 1), (0, 2), (1, 2)] {
+        assert_eq!(k1[(i, j)], k0[(i, j)], "K[{i}, {j}]");
+    }
+    // A wheel lifted alone (the other held) sees the bar's wheel rate k / (4 t^2).
+    let t = plain.half_track_front_m;
+    assert!((k1[(3, 3)] - k0[(3, 3)] - 25_000.0 / (4.0 * t * t)).abs() < 1e-6);
+    assert!((k1[(3, 4)] - k0[(3, 4)] + 25_000.0 / (4.0 * t * t)).abs() < 1e-6);
+    // Default: no bar, the model of old (quarter and half cars never have one).
+    assert_eq!(plain.anti_roll_front_nm_per_rad, 0.0);
+    for kind in [ModelKind::Quarter, ModelKind::Half] {
+        assert_eq!(build_model(&plain, kind, &Actuator::Ideal).unwrap().a, build_model(&barred, kind, &Actuator::Ideal).unwrap().a);
+    }
+}
+
+/// Wheel force of the quarter car at a pure suspension deflection
+/// (body displaced by `z`, wheel held): `m_u z_w'' = -f`, so the spring,
+/// damper and stop forces can be read from the rhs.
+fn suspension_force(v: &VehicleParams, z_body_m: f64, v_body_mps: f64) -> f64 {
+    let nl = NonlinearModel::new(v, ModelKind::Quarter, &Actuator::Ideal).unwrap();
+    let mut x = vec![0.0; nl.nx()];
+    x[0] = z_body_m;
+    x[2] = v_body_mps;
+    let mut dx = vec![0.0; nl.nx()];
+    nl.rhs(&x, &vec![0.0; nl.nu()], &mut dx);
+    -dx[3] * v.unsprung_mass_front_kg
+}
+
+#[test]
+fn bump_stops_act_beyond_their_clearances_with_their_law() {
+    let mut v = VehicleParams::thesis();
+    v.damper_front_ns_per_m = 0.0;
+    v.bump_stop_front = Some(stops());
+    let (k, ks) = (2e5, v.spring_front_n_per_m);
+    // Within the clearance: the spring alone (force on the body, up = -k_s d).
+    assert!((suspension_force(&v, -0.05, 0.0) - ks * 0.05).abs() < 1e-9);
+    // 1 cm into the compression stop (clearance 6 cm), moving further in at 0.5 m/s.
+    let (delta, rate) = (0.01_f64, 0.5);
+    let want = ks * 0.07 + k * delta + 5e8 * delta.powi(3) + 500.0 * rate;
+    assert!((suspension_force(&v, -0.07, -rate) - want).abs() < 1e-6, "{} vs {want}", suspension_force(&v, -0.07, -rate));
+    // Rebound clearance defaults to rattle_space_m (0.08): 1 cm beyond it.
+    let want = -ks * 0.09 - (k * delta + 5e8 * delta.powi(3));
+    assert!((suspension_force(&v, 0.09, 0.0) - want).abs() < 1e-6);
+    // Leaving the stop faster than it relaxes: it lets go (never pulls).
+    assert!((suspension_force(&v, -0.061, 10.0) - ks * 0.061).abs() < 1e-6);
+}
+
+#[test]
+fn a_tyre_never_pulls_the_wheel_down_unless_lift_off_is_off() {
+    let v = VehicleParams::thesis();
+    let nl = NonlinearModel::new(&v, ModelKind::Quarter, &Actuator::Ideal).unwrap();
+    let g = 9.80665;
+    let static_load = g * (v.sprung_mass_kg * v.cg_to_rear_axle_m / (2.0 * v.wheelbase_m()) + v.unsprung_mass_front_kg);
+    assert!((nl.static_tyre_load_n(0) - static_load).abs() < 1e-9);
+    // The wheel 10 cm above the road and the body with it (the suspension
+    // at static): the tyre carries nothing, so the wheel feels its weight
+    // and the spring's static force, m_u z_w'' = -m_u g - F_s0 = -F_t0; the
+    // body stays supported by the spring.
+    let mut x = vec![0.0; nl.nx()];
+    x[0] = 0.1;
+    x[1] = 0.1;
+    let mut dx = vec![0.0; nl.nx()];
+    nl.rhs(&x, &[0.0, 0.0], &mut dx);
+    assert!((dx[3] + static_load / v.unsprung_mass_front_kg).abs() < 1e-9, "{}", dx[3]);
+    assert_eq!(dx[2], 0.0, "the body keeps its static support from the spring");
+    let mut bilateral = v.clone();
+    bilateral.tyre_lift_off = false;
+    let nl = NonlinearModel::new(&bilateral, ModelKind::Quarter, &Actuator::Ideal).unwrap();
+    nl.rhs(&x, &[0.0, 0.0], &mut dx);
+    let kt = v.tyre_stiffness_front_n_per_m;
+    assert!((dx[3] + kt * 0.1 / v.unsprung_mass_front_kg).abs() < 1e-9);
+}
+
+#[test]
+fn curves_replace_the_linear_rates_and_shape_the_force() {
+    let mut v = VehicleParams::thesis();
+    v.damper_front_ns_per_m = 0.0;
+    v.damper_curve_front = Some(DamperCurve { compression: vec![[0.0, 0.0], [0.1, 100.0], [0.5, 300.0]], rebound: vec![[0.0, 0.0], [0.1, 300.0], [0.5, 900.0]] });
+    // The linear model's coefficient: the mean first slope (1000 and 3000).
+    assert_eq!(v.damper_rate_ns_per_m(true), 2000.0);
+    assert_eq!(Layout::new(&v, ModelKind::Quarter).corners[0].damper_ns_per_m, 2000.0);
+    let spring_only = |z: f64| v.spring_front_n_per_m * -z;
+    // Compression at 0.3 m/s (body moving down): 200 N up; beyond the table
+    // (1 m/s): extrapolated with the last slope (500 N s/m): 550 N.
+    assert!((suspension_force(&v, 0.0, -0.3) - 200.0).abs() < 1e-9);
+    assert!((suspension_force(&v, 0.0, -1.0) - 550.0).abs() < 1e-9);
+    // Rebound at 0.3 m/s: 600 N down.
+    assert!((suspension_force(&v, 0.0, 0.3) + 600.0).abs() < 1e-9);
+    assert!((suspension_force(&v, 0.01, 0.0) - spring_only(0.01)).abs() < 1e-9);
+    // A spring curve: force change from static against compression.
+    v.spring_curve_front = Some(SpringCurve { points: vec![[-0.1, -2000.0], [0.0, 0.0], [0.1, 3000.0], [0.2, 9000.0]] });
+    assert_eq!(v.spring_rate_n_per_m(true), 25_000.0);
+    assert!((suspension_force(&v, -0.15, 0.0) - 6000.0).abs() < 1e-9);
+    assert!((suspension_force(&v, 0.05, 0.0) + 1000.0).abs() < 1e-9);
+    assert!((suspension_force(&v, 0.3, 0.0) + 6000.0).abs() < 1e-9);
+}

@@ -1,0 +1,207 @@
+//! Simulating the nonlinear plant (issue #23): it equals the linear plant
+//! while no limit is reached, converges under step halving through
+//! contacts, conserves energy without dampers, and runs from scenarios.
+
+use fullcar::control::{ControllerSpec, Passive};
+use fullcar::model::{ModelKind, NonlinearModel};
+use fullcar::params::{Actuator, BumpStop, VehicleParams};
+use fullcar::scenario::{run_scenario, Scenario, ScenarioSpec};
+use fullcar::sim::{simulate, ActuatorLimits, ClosedLoop, FlatRoad, Integrator, Plant, PlantModel, SimSettings};
+use std::path::Path;
+
+fn scenario(text: &str) -> Scenario {
+    ScenarioSpec::from_toml_str(text, "t").expect("toml").resolve(Path::new(".")).expect("scenario")
+}
+
+fn with_stops(mut v: VehicleParams, damping_ns_per_m: f64) -> VehicleParams {
+    let stop = BumpStop { compression_clearance_m: Some(0.03), rebound_clearance_m: Some(0.05), stiffness_n_per_m: 1e5, cubic_n_per_m3: 2e8, damping_ns_per_m };
+    v.bump_stop_front = Some(stop.clone());
+    v.bump_stop_rear = Some(stop);
+    v
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// The free response (flat road, from a small initial state) of the
+/// nonlinear plant by RK4 against the linear plant's exact ZOH: no limit is
+/// reached, so they differ by RK4's error, O(dt^4): halving dt divides it
+/// by about 16.
+#[test]
+fn small_motions_equal_the_linear_zoh_run_to_rk4_accuracy() {
+    let v = with_stops(VehicleParams::thesis(), 500.0);
+    for (kind, law) in [(ModelKind::Full, "passive"), (ModelKind::Full, "lqr"), (ModelKind::Quarter, "lqr")] {
+        let linear = Plant::of(&v, kind, &Actuator::Ideal, PlantModel::Linear).unwrap();
+        let nonlinear = Plant::of(&v, kind, &Actuator::Ideal, PlantModel::Nonlinear).unwrap();
+        let mut x0 = vec![0.0; linear.sys.nx()];
+        x0[0] = 0.01;
+        x0[linear.sys.state_index("wheel_vel_fl").unwrap()] = 0.2;
+        let run = |plant: &Plant, integrator, dt: f64| {
+            let mut built = ControllerSpec::of_kind(law).build(&linear, &v, kind, &Actuator::Ideal, dt).unwrap();
+            let s = SimSettings { duration_s: 1.0, dt_s: dt, integrator, ..SimSettings::default() };
+            simulate(plant, built.controller.as_mut(), &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap()
+        };
+        let mut errors = Vec::new();
+        for dt in [2e-3, 1e-3] {
+            let (a, b) = (run(&linear, Integrator::Zoh, dt), run(&nonlinear, Integrator::Rk4, dt));
+            let err = ["heave", "susp_defl_fl", "wheel_z_fl"].iter().map(|o| max_diff(a.output(o).unwrap(), b.output(o).unwrap())).fold(0.0, f64::max);
+            let acc = max_diff(a.output("heave_accel").unwrap(), b.output("heave_accel").unwrap());
+            assert!(acc < 1e-2 * a.output("heave_accel").unwrap().iter().fold(0.0_f64, |m, x| m.max(x.abs())), "{kind:?} {law}: accelerations");
+            errors.push(err);
+        }
+        let ratio = errors[0] / errors[1];
+        assert!(errors[1] < 1e-6, "{kind:?} {law}: {errors:?}");
+        assert!(ratio > 12.0, "{kind:?} {law}: halving dt divided the difference by {ratio} (RK4: 16), {errors:?}");
+    }
+}
+
+/// On a road, with nothing reached, the nonlinear plant by RK4 is the
+/// linear plant by RK4 (the same arithmetic up to rounding).
+#[test]
+fn below_every_limit_the_nonlinear_plant_is_the_linear_one() {
+    let lin = scenario("[vehicle]\nbump_stop_front = { stiffness_n_per_m = 1e5 }\n[road]\nkind = \"bump\"\nheight_m = 0.01\nstart_s = 0.5\nwidth_s = 0.25\nspeed_mps = 10.0\n[sim]\nduration_s = 2.0\nintegrator = \"rk4\"\n");
+    let mut nl = lin.clone();
+    nl.plant = PlantModel::Nonlinear;
+    for law in ["passive", "lqr", "skyhook", "pid"] {
+        let spec = ControllerSpec::of_kind(law);
+        let (a, b) = (run_scenario(&lin, Some(&spec)).unwrap(), run_scenario(&nl, Some(&spec)).unwrap());
+        for (name, series) in a.result.output_names.iter().zip(&a.result.outputs) {
+            let other = b.result.output(name).unwrap();
+            let scale = series.iter().fold(1e-9_f64, |m, x| m.max(x.abs()));
+            assert!(max_diff(series, other) <= 1e-9 * scale, "{law} {name}: {}", max_diff(series, other));
+        }
+        // The nonlinear plant logs its bump-stop forces: none here.
+        assert!(b.result.output("bump_stop_force_fl").unwrap().iter().all(|f| *f == 0.0));
+    }
+}
+
+/// A 12 cm bump at 10 m/s drives every corner onto its stops. Halving the
+/// step converges: with elastic stops the force is continuous at contact
+/// (its slope jumps) and the error falls at second order or better; with
+/// contact damping the force jumps at contact and the error falls at first
+/// order or better. The reference is the run at a quarter of the finest step.
+#[test]
+fn halving_the_step_on_a_bump_stop_run_converges() {
+    for (damping, order) in [(0.0, 1.8), (800.0, 0.9)] {
+        let mut s = scenario("plant = \"nonlinear\"\n[road]\nkind = \"bump\"\nheight_m = 0.12\nstart_s = 0.2\nwidth_s = 0.2\nspeed_mps = 10.0\nsides = \"both\"\n[sim]\nduration_s = 1.2\n");
+        s.vehicle = with_stops(s.vehicle.clone(), damping);
+        // Heave and front travel every 1 ms.
+        let run = |dt: f64| {
+            let mut s = s.clone();
+            s.sim.dt_s = dt;
+            let out = run_scenario(&s, Some(&ControllerSpec::of_kind("passive"))).unwrap();
+            let stop = out.result.output("bump_stop_force_fl").unwrap();
+            assert!(stop.iter().any(|f| *f > 100.0), "the run reaches the stops");
+            let every = (1e-3 / dt).round() as usize;
+            let keep = |o: &str| out.result.output(o).unwrap().iter().step_by(every).copied().collect::<Vec<f64>>();
+            (keep("heave"), keep("susp_defl_fl"))
+        };
+        let reference = run(1e-3 / 32.0);
+        let err = |dt: f64| {
+            let (h, d) = run(dt);
+            max_diff(&h, &reference.0).max(max_diff(&d, &reference.1))
+        };
+        let (e1, e2, e3) = (err(1e-3), err(5e-4), err(2.5e-4));
+        let (p1, p2) = ((e1 / e2).log2(), (e2 / e3).log2());
+        assert!(e3 < 1e-4, "damping {damping}: {e1:e} {e2:e} {e3:e}");
+        assert!(p1 > order && p2 > order, "damping {damping}: observed orders {p1:.2}, {p2:.2} (errors {e1:e} {e2:e} {e3:e})");
+    }
+}
+
+/// Energy of the passive nonlinear full car on a flat road, written here
+/// from the element laws: kinetic, springs, anti-roll bars, stops, tyres
+/// (whose potential below lift-off is the wheel's weight share).
+fn energy(v: &VehicleParams, nl: &NonlinearModel, x: &[f64]) -> f64 {
+    let (a, b, tf, tr) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m, v.half_track_front_m, v.half_track_rear_m);
+    let masses = [v.sprung_mass_kg, v.pitch_inertia_kgm2, v.roll_inertia_kgm2, v.unsprung_mass_front_kg, v.unsprung_mass_front_kg, v.unsprung_mass_rear_kg, v.unsprung_mass_rear_kg];
+    let kinetic: f64 = (0..7).map(|i| 0.5 * masses[i] * x[7 + i] * x[7 + i]).sum();
+    let pos = [(a, tf), (a, -tf), (-b, tr), (-b, -tr)];
+    let mut d = [0.0; 4];
+    let mut potential = 0.0;
+    for c in 0..4 {
+        let (xc, yc) = pos[c];
+        d[c] = x[0] - xc * x[1] + yc * x[2] - x[3 + c];
+        let front = c < 2;
+        let ks = if front { v.spring_front_n_per_m } else { v.spring_rear_n_per_m };
+        potential += 0.5 * ks * d[c] * d[c];
+        let stop = if front { v.bump_stop_front.as_ref() } else { v.bump_stop_rear.as_ref() }.unwrap();
+        let (cc, rc) = (stop.compression_clearance_m.unwrap(), stop.rebound_clearance_m.unwrap());
+        let delta = (-d[c] - cc).max(0.0) + (d[c] - rc).max(0.0);
+        potential += 0.5 * stop.stiffness_n_per_m * delta * delta + 0.25 * stop.cubic_n_per_m3 * delta.powi(4);
+        let kt = if front { v.tyre_stiffness_front_n_per_m } else { v.tyre_stiffness_rear_n_per_m };
+        let (f0, e) = (nl.static_tyre_load_n(c), -x[3 + c]);
+        let e0 = -f0 / kt;
+        potential += if e >= e0 { 0.5 * kt * e * e } else { 0.5 * kt * e0 * e0 - f0 * (e - e0) };
+    }
+    let bar = |k: f64, t: f64, l: usize, r: usize| 0.5 * k / (4.0 * t * t) * (d[l] - d[r]).powi(2);
+    potential += bar(v.anti_roll_front_nm_per_rad, tf, 0, 1) + bar(v.anti_roll_rear_nm_per_rad, tr, 2, 3);
+    kinetic + potential
+}
+
+#[test]
+fn without_dampers_energy_is_conserved_through_contacts_and_lift_off() {
+    let mut v = with_stops(VehicleParams::thesis(), 0.0);
+    v.damper_front_ns_per_m = 0.0;
+    v.damper_rear_ns_per_m = 0.0;
+    v.anti_roll_front_nm_per_rad = 20_000.0;
+    v.anti_roll_rear_nm_per_rad = 5_000.0;
+    let nl = NonlinearModel::new(&v, ModelKind::Full, &Actuator::Ideal).unwrap();
+    let plant = Plant::of(&v, ModelKind::Full, &Actuator::Ideal, PlantModel::Nonlinear).unwrap();
+    // The body thrown down at 1.5 m/s, rolling and pitching: it hits the
+    // compression stops, rebounds and lifts wheels off.
+    let mut x0 = vec![0.0; 14];
+    x0[7] = -1.5;
+    x0[8] = 0.5;
+    x0[9] = 1.5;
+    let e0 = energy(&v, &nl, &x0);
+    let drift = |dt: f64| {
+        let mut law = Passive;
+        let mut cl = ClosedLoop::new(&plant, &mut law, ActuatorLimits::default(), Integrator::Rk4, dt, Some(&x0)).unwrap();
+        let (h, r) = ([0.0; 4], [0.0; 4]);
+        let (mut worst, mut contact, mut airborne) = (0.0_f64, false, false);
+        for k in 0..(2.0 / dt) as usize {
+            cl.control(k as f64 * dt, &h, &r);
+            cl.advance(k as f64 * dt, &FlatRoad).unwrap();
+            let x = cl.state();
+            worst = worst.max((energy(&v, &nl, x) - e0).abs() / e0);
+            let mut f = [fullcar::model::CornerForces::default(); 4];
+            nl.corner_forces(x, &[0.0; 8], &mut f);
+            contact |= f.iter().any(|c| c.bump_stop_n != 0.0);
+            airborne |= f.iter().any(|c| c.tyre_load_n == 0.0);
+        }
+        assert!(contact && airborne, "the run touches the stops ({contact}) and lifts a wheel ({airborne})");
+        worst
+    };
+    let (coarse, fine) = (drift(2e-4), drift(1e-4));
+    assert!(fine < 1e-5, "energy drift {fine:e} (relative)");
+    assert!(coarse / fine > 3.0, "the drift is the integrator's: {coarse:e} at 2e-4, {fine:e} at 1e-4");
+
+    // With dampers (and damped stops) the energy never grows.
+    let damped = with_stops(VehicleParams { anti_roll_front_nm_per_rad: 20_000.0, ..VehicleParams::thesis() }, 800.0);
+    let nl = NonlinearModel::new(&damped, ModelKind::Full, &Actuator::Ideal).unwrap();
+    let plant = Plant::of(&damped, ModelKind::Full, &Actuator::Ideal, PlantModel::Nonlinear).unwrap();
+    let mut law = Passive;
+    let dt = 1e-4;
+    let mut cl = ClosedLoop::new(&plant, &mut law, ActuatorLimits::default(), Integrator::Rk4, dt, Some(&x0)).unwrap();
+    let mut last = energy(&damped, &nl, &x0);
+    for k in 0..10_000 {
+        cl.control(k as f64 * dt, &[0.0; 4], &[0.0; 4]);
+        cl.advance(k as f64 * dt, &FlatRoad).unwrap();
+        let e = energy(&damped, &nl, cl.state());
+        // (To the integrator's accuracy: RK4's error per step is far below 1e-9 of the energy.)
+        assert!(e <= last + 1e-9 * e0, "step {k}: energy rose from {last} to {e}");
+        last = e;
+    }
+    assert!(last < 0.5 * e0);
+}
+
+#[test]
+fn a_nonlinear_scenario_refuses_zoh_and_unknown_plants() {
+    let err = ScenarioSpec::from_toml_str("plant = \"nonlinear\"\n[road]\nkind = \"bump\"\nheight_m = 0.01\nwidth_s = 0.1\nspeed_mps = 5.0\n[sim]\nintegrator = \"zoh\"\n", "t").unwrap().resolve(Path::new(".")).unwrap_err();
+    assert!(err.to_string().starts_with("sim.integrator must be rk4"), "{err}");
+    let err = ScenarioSpec::from_toml_str("plant = \"nonlinar\"\n[road]\nkind = \"bump\"\nheight_m = 0.01\nwidth_s = 0.1\nspeed_mps = 5.0\n", "t").unwrap_err();
+    assert!(err.to_string().contains("nonlinar"), "{err}");
+    let s = scenario("plant = \"nonlinear\"\n[road]\nkind = \"bump\"\nheight_m = 0.01\nwidth_s = 0.1\nspeed_mps = 5.0\n");
+    assert_eq!((s.plant, s.sim.integrator), (PlantModel::Nonlinear, Integrator::Rk4));
+}
