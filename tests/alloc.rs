@@ -85,7 +85,8 @@ fn nonlinear_allocations(kind: &str, duration_s: f64) -> usize {
     COUNTING.with(|f| f.set(false));
     let after = ALLOCS.with(Cell::get);
     let r = r.unwrap();
-    assert!(r.output("bump_stop_force_fl").unwrap().iter().any(|f| *f != 0.0), "the run reaches the stops");
+    // (The first bump is at 1 s: the warm-up run stops before it.)
+    assert!(duration_s < 1.0 || r.output("bump_stop_force_fl").unwrap().iter().any(|f| *f != 0.0), "the run reaches the stops");
     after - before
 }
 

@@ -68,8 +68,9 @@ fn below_every_limit_the_nonlinear_plant_is_the_linear_one() {
         let (a, b) = (run_scenario(&lin, Some(&spec)).unwrap(), run_scenario(&nl, Some(&spec)).unwrap());
         for (name, series) in a.result.output_names.iter().zip(&a.result.outputs) {
             let other = b.result.output(name).unwrap();
-            let scale = series.iter().fold(1e-9_f64, |m, x| m.max(x.abs()));
-            assert!(max_diff(series, other) <= 1e-9 * scale, "{law} {name}: {}", max_diff(series, other));
+            let scale = series.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            // (An absolute floor for outputs that are rounding noise, such as roll on a symmetric road.)
+            assert!(max_diff(series, other) <= 1e-9 * scale + 1e-12, "{law} {name}: {}", max_diff(series, other));
         }
         // The nonlinear plant logs its bump-stop forces: none here.
         assert!(b.result.output("bump_stop_force_fl").unwrap().iter().all(|f| *f == 0.0));
@@ -103,9 +104,12 @@ fn halving_the_step_on_a_bump_stop_run_converges() {
             max_diff(&h, &reference.0).max(max_diff(&d, &reference.1))
         };
         let (e1, e2, e3) = (err(1e-3), err(5e-4), err(2.5e-4));
-        let (p1, p2) = ((e1 / e2).log2(), (e2 / e3).log2());
-        assert!(e3 < 1e-4, "damping {damping}: {e1:e} {e2:e} {e3:e}");
-        assert!(p1 > order && p2 > order, "damping {damping}: observed orders {p1:.2}, {p2:.2} (errors {e1:e} {e2:e} {e3:e})");
+        // The order over the two halvings (one halving alone depends on where
+        // the contacts fall between samples).
+        let p = (e1 / e3).log2() / 2.0;
+        eprintln!("damping {damping}: errors {e1:e} {e2:e} {e3:e}, observed order {p:.2}");
+        assert!(e3 < e2 && e2 < e1 && e3 < 1e-4, "damping {damping}: {e1:e} {e2:e} {e3:e}");
+        assert!(p > order, "damping {damping}: observed order {p:.2} (errors {e1:e} {e2:e} {e3:e})");
     }
 }
 
