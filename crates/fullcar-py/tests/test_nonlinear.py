@@ -137,8 +137,9 @@ def test_quarter_car_with_stop_and_asymmetric_damper_matches_solve_ivp():
     assert np.abs(starts - ref_starts).max() < 1e-3
     assert np.abs(ends - ref_ends).max() < 1e-3
     assert contacts and abs(contacts[0] - starts[0]) < 1e-3
-    # The summary's contact time agrees with the reference's.
-    ref_contact = float(np.sum(np.diff(t)[in_ref[:-1]]))
+    # The summary's contact time (either stop) agrees with the reference's.
+    touching = stop_ref != 0
+    ref_contact = float(np.sum(np.diff(t)[touching[:-1]]))
     assert r.metrics["bump_stop_force_fl"]["contact_s"] == pytest.approx(ref_contact, abs=2e-3)
     assert r.metrics["overall"]["bump_stop_contact_s"] == r.metrics["bump_stop_force_fl"]["contact_s"]
 

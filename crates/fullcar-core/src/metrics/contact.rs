@@ -79,6 +79,9 @@ pub(super) fn contact_metrics(
         if let Ok(tf) = r.output(&format!("tyre_force_{c}")) {
             let f0 = super::summary::static_wheel_load_n(vehicle, c);
             let ratio = tf.iter().map(|t| (f0 + t) / f0).fold(f64::INFINITY, f64::min);
+            // (The nonlinear tyre's load is clamped at 0; the recorded force
+            // is the linear one plus its residual, equal to -F_t0 up to rounding.)
+            let ratio = if nonlinear { ratio.max(0.0) } else { ratio };
             let m = out.entry(format!("tyre_force_{c}")).or_default();
             if ratio.is_finite() {
                 m.insert("min_load_ratio".into(), ratio);
