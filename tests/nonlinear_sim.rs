@@ -209,3 +209,54 @@ fn a_nonlinear_scenario_refuses_zoh_and_unknown_plants() {
     let s = scenario("plant = \"nonlinear\"\n[road]\nkind = \"bump\"\nheight_m = 0.01\nwidth_s = 0.1\nspeed_mps = 5.0\n");
     assert_eq!((s.plant, s.sim.integrator), (PlantModel::Nonlinear, Integrator::Rk4));
 }
+
+/// Time with `flag` true at some corner, counted here from the series.
+fn any_time(r: &fullcar::sim::SimResult, prefix: &str, flag: impl Fn(&str, f64) -> bool) -> f64 {
+    let n = r.time_s.len();
+    let corners: Vec<(&str, &[f64])> = ["fl", "fr", "rl", "rr"].iter().map(|c| (*c, r.output(&format!("{prefix}{c}")).unwrap())).collect();
+    (0..n).filter(|&k| corners.iter().any(|(c, s)| flag(c, s[k]))).count() as f64 * r.dt_s
+}
+
+/// The first case: the ride LQR on `thesis-comparison` runs far
+/// beyond the rattle space on the linear plant. The summary says so (and
+/// when), and the nonlinear plant with stops reports its contacts and
+/// airborne wheels instead.
+#[test]
+fn contact_metrics_and_the_validity_of_a_linear_run() {
+    let s = Scenario::load("thesis-comparison").unwrap();
+    let lin = run_scenario(&s, None).unwrap();
+    let rattle = s.vehicle.rattle_space_m;
+    let beyond = any_time(&lin.result, "susp_defl_", |_, d| d.abs() > rattle);
+    let v = &lin.summary.metrics["validity"];
+    assert!(beyond > 0.1, "{beyond}");
+    assert!((v["travel_beyond_clearance_s"] - beyond).abs() < 1e-9, "{v:?}");
+    let first = v["travel_beyond_clearance_first_s"];
+    assert!(first > 1.0 && first < 2.0, "{first}");
+    let warnings = fullcar::metrics::validity_warnings(&lin.summary);
+    assert!(warnings[0].starts_with("validity.travel_beyond_clearance_s = "), "{warnings:?}");
+    assert!(!lin.summary.metrics.contains_key("bump_stop_force_fl"));
+
+    let mut nl = s.clone();
+    nl.plant = PlantModel::Nonlinear;
+    nl.sim.integrator = Integrator::Rk4;
+    nl.vehicle = with_stops(nl.vehicle.clone(), 500.0);
+    let out = run_scenario(&nl, None).unwrap();
+    let m = &out.summary.metrics;
+    assert!(!m.contains_key("validity"));
+    let contact = any_time(&out.result, "bump_stop_force_", |_, f| f != 0.0);
+    assert!(contact > 0.0 && (m["overall"]["bump_stop_contact_s"] - contact).abs() < 1e-9, "{contact} {:?}", m["overall"]);
+    let static_load = |c: &str| {
+        let v = &nl.vehicle;
+        let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
+        let (share, mu) = if c.starts_with('f') { (b, v.unsprung_mass_front_kg) } else { (a, v.unsprung_mass_rear_kg) };
+        9.80665 * (v.sprung_mass_kg * share / (2.0 * (a + b)) + mu)
+    };
+    let airborne = any_time(&out.result, "tyre_force_", |c, f| static_load(c) + f <= 1e-6);
+    assert!((m["overall"]["airborne_s"] - airborne).abs() < 1e-9, "{airborne} {:?}", m["overall"]);
+    assert!(m["overall"]["min_tyre_load_ratio"] >= 0.0);
+    let peak = out.result.output("bump_stop_force_fl").unwrap().iter().fold(0.0_f64, |p, f| p.max(f.abs()));
+    assert_eq!(m["bump_stop_force_fl"]["peak_abs"], peak);
+    // The linear tyre's load (it may pull), counted here.
+    let pulling = any_time(&lin.result, "tyre_force_", |c, f| static_load(c) + f < 0.0);
+    assert_eq!(lin.summary.metrics["validity"]["negative_tyre_load_s"], pulling);
+}
