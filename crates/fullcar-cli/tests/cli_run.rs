@@ -142,3 +142,29 @@ fn a_scenario_recording_some_outputs_summarises_those_and_names_what_is_missing(
     std::fs::write(&p, format!("{base}outputs = [\"heave_acel\"]\n")).unwrap();
     assert_exit(&["run", p.to_str().unwrap()], 2, "unknown sim.outputs entry (an output name or a prefix ending in *) 'heave_acel'");
 }
+
+/// A linear run beyond its limits (the ride LQR on `thesis-comparison`
+/// leaves the rattle space): one warning line naming the metric and the
+/// time; the nonlinear plant of the same scenario gives none, and a bad
+/// element table is one `error:` line with exit code 2.
+#[test]
+fn a_linear_run_beyond_its_limits_warns_once() {
+    let out = fullcar(&["run", "thesis-comparison"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].starts_with("warning: validity.travel_beyond_clearance_s = "), "{err}");
+    assert!(lines[0].contains(" s from t = 1."), "{err}");
+    let dir = tmpdir();
+    let nl = dir.join("nl.toml");
+    std::fs::write(&nl, "plant = \"nonlinear\"\n[vehicle]\nbump_stop_front = { stiffness_n_per_m = 2e5 }\nbump_stop_rear = { stiffness_n_per_m = 2e5 }\n[road]\nkind = \"bump\"\nheight_m = 0.15\nstart_s = 0.2\nwidth_s = 0.2\nspeed_mps = 10.0\n[sim]\nduration_s = 1.5\n").unwrap();
+    let out = fullcar(&["run", nl.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "plant = \"nonlinear\"\n[vehicle.damper_curve_rear]\ncompression = [[0.0, 0.0], [0.2, 500.0]]\nrebound = [[0.0, 0.0], [0.2, 500.0], [0.1, 900.0]]\n[road]\nkind = \"bump\"\nheight_m = 0.05\nwidth_s = 0.2\nspeed_mps = 10.0\n").unwrap();
+    let out = fullcar(&["run", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).trim(), "error: vehicle.damper_curve_rear.rebound[2] speed_mps must increase (previous 0.2), got 0.1");
+}
