@@ -258,5 +258,8 @@ fn contact_metrics_and_the_validity_of_a_linear_run() {
     assert_eq!(m["bump_stop_force_fl"]["peak_abs"], peak);
     // The linear tyre's load (it may pull), counted here.
     let pulling = any_time(&lin.result, "tyre_force_", |c, f| static_load(c) + f < 0.0);
-    assert_eq!(lin.summary.metrics["validity"]["negative_tyre_load_s"], pulling);
+    assert_eq!(lin.summary.metrics["validity"].get("negative_tyre_load_s").copied().unwrap_or(0.0), pulling);
+    // A run that stays valid has no validity entry.
+    let small = run_scenario(&scenario("[road]\nkind = \"bump\"\nheight_m = 0.01\nwidth_s = 0.2\nspeed_mps = 10.0\n[sim]\nduration_s = 1.0\n"), None).unwrap();
+    assert!(!small.summary.metrics.contains_key("validity"));
 }

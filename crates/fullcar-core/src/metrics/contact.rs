@@ -14,12 +14,13 @@
 //! `bump_stop_contact_s` and `airborne_s` (time with any corner on a stop,
 //! any wheel in the air).
 //!
-//! A linear run gets a `validity` entry: `travel_beyond_clearance_s` and
+//! A linear run that leaves the region where the linear model holds gets a
+//! `validity` entry: `travel_beyond_clearance_s` and/or
 //! `negative_tyre_load_s` (time with any corner's travel beyond its bump
 //! stop clearance, `rattle_space_m` without stops; time with any total
 //! tyre load below zero), each with the first time it happened,
-//! `..._first_s`, when it did. A nonzero time means the linear result is
-//! not what the car would do there: run `plant = "nonlinear"`.
+//! `..._first_s`. Its results there are not what the car would do: run
+//! `plant = "nonlinear"`. A run that stayed valid has no such entry.
 
 use crate::params::VehicleParams;
 use crate::sim::{PlantModel, SimResult, CORNERS};
@@ -119,11 +120,9 @@ pub(super) fn contact_metrics(
     }
     let mut validity = BTreeMap::new();
     for (key, u) in [("travel_beyond_clearance", &beyond), ("negative_tyre_load", &pulling)] {
-        if !u.seen {
-            continue;
-        }
-        validity.insert(format!("{key}_s"), duration_s(u.count(), r.dt_s));
+        // (Only what happened: a valid run has no `validity` entry.)
         if let Some(t) = u.first_s(&r.time_s) {
+            validity.insert(format!("{key}_s"), duration_s(u.count(), r.dt_s));
             validity.insert(format!("{key}_first_s"), t);
         }
     }
