@@ -188,3 +188,37 @@ fn curves_replace_the_linear_rates_and_shape_the_force() {
     assert!((suspension_force(&v, 0.05, 0.0) + 1000.0).abs() < 1e-9);
     assert!((suspension_force(&v, 0.3, 0.0) + 6000.0).abs() < 1e-9);
 }
+
+/// Every new vehicle field with a bad value: one error naming the field and the value.
+#[test]
+fn bad_element_values_are_one_clear_error() {
+    use fullcar::params::VehicleOverrides;
+    let err = |toml: &str| VehicleOverrides::from_toml_str(toml, "v.toml").and_then(|o| o.resolve()).unwrap_err().to_string();
+    let stop = |field: &str, value: &str| err(&format!("[bump_stop_rear]\nstiffness_n_per_m = 1e5\n{field} = {value}\n"));
+    assert_eq!(err("anti_roll_front_nm_per_rad = -1"), "vehicle.anti_roll_front_nm_per_rad must be >= 0, got -1");
+    assert_eq!(err("anti_roll_rear_nm_per_rad = nan"), "vehicle.anti_roll_rear_nm_per_rad must be finite, got NaN");
+    for field in ["compression_clearance_m", "rebound_clearance_m"] {
+        assert_eq!(stop(field, "nan"), format!("vehicle.bump_stop_rear.{field} must be finite, got NaN"));
+        assert_eq!(stop(field, "0.0"), format!("vehicle.bump_stop_rear.{field} must be > 0, got 0"));
+    }
+    for field in ["cubic_n_per_m3", "damping_ns_per_m"] {
+        assert_eq!(stop(field, "-2"), format!("vehicle.bump_stop_rear.{field} must be >= 0, got -2"));
+        assert_eq!(stop(field, "inf"), format!("vehicle.bump_stop_rear.{field} must be finite, got inf"));
+    }
+    assert_eq!(err("[bump_stop_front]\nstiffness_n_per_m = -5\n"), "vehicle.bump_stop_front.stiffness_n_per_m must be >= 0, got -5");
+    assert!(err("[bump_stop_front]\ndamping_ns_per_m = 5\n").starts_with("vehicle.bump_stop_front.stiffness_n_per_m must be > 0 when cubic_n_per_m3 is 0"));
+    assert!(err("[bump_stop_front]\nstifness_n_per_m = 5\n").contains("unknown field `stifness_n_per_m`"));
+    let damper = |c: &str, r: &str| err(&format!("[damper_curve_front]\ncompression = {c}\nrebound = {r}\n"));
+    let good = "[[0.0, 0.0], [0.5, 900.0]]";
+    assert_eq!(damper("[[0.0, 0.0], [0.5, nan]]", good), "vehicle.damper_curve_front.compression[1] force_n must be finite, got NaN");
+    assert_eq!(damper(good, "[[0.0, 0.0], [0.5, 900.0], [0.4, 1000.0]]"), "vehicle.damper_curve_front.rebound[2] speed_mps must increase (previous 0.5), got 0.4");
+    assert_eq!(damper(good, "[[0.0, 0.0], [0.5, 900.0], [1.0, 800.0]]"), "vehicle.damper_curve_front.rebound[2] force_n must not decrease (previous 900), got 800");
+    assert_eq!(damper("[[0.1, 0.0], [0.5, 900.0]]", good), "vehicle.damper_curve_front.compression[0] speed_mps must be 0 (the curve starts at (0, 0)), got 0.1");
+    assert_eq!(damper(good, "[[0.0, 0.0]]"), "vehicle.damper_curve_front.rebound must have at least 2 points, count, got 1");
+    let spring = |p: &str| err(&format!("[spring_curve_rear]\npoints = {p}\n"));
+    assert_eq!(spring("[[-0.1, -1000.0], [0.0, 0.0], [0.1, -50.0]]"), "vehicle.spring_curve_rear.points[2] force_n must increase (previous 0), got -50");
+    assert!(spring("[[-0.1, -1000.0], [0.1, 1000.0]]").contains("(0, 0) must be a point"));
+    assert!(spring("[[0.0, 0.0], [0.1, 1000.0]]").contains("must have points on both sides of 0"));
+    assert_eq!(spring("[[-0.1, -1000.0], [0.0, 10.0], [0.1, 1000.0]]"), "vehicle.spring_curve_rear.points[1] force_n must be 0 at compression_m = 0 (the curve passes through zero), got 10");
+    assert!(err("tyre_lift_off = 1").contains("tyre_lift_off"));
+}

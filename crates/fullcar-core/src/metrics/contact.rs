@@ -145,7 +145,7 @@ pub(super) fn contact_metrics(
 /// ]);
 /// assert_eq!(
 ///     validity_warnings(&s),
-///     ["validity.travel_beyond_clearance_s = 0.25 s from t = 1.5 s: the linear plant left its valid range (plant = \"nonlinear\" models the limits)"]
+///     ["validity.travel_beyond_clearance_s = 0.250 s from t = 1.500 s: the linear plant left its valid range (plant = \"nonlinear\" models the limits)"]
 /// );
 /// ```
 pub fn validity_warnings(summary: &super::Summary) -> Vec<String> {
@@ -156,7 +156,7 @@ pub fn validity_warnings(summary: &super::Summary) -> Vec<String> {
             let total = *v.get(&format!("{k}_s"))?;
             let first = *v.get(&format!("{k}_first_s"))?;
             (total > 0.0).then(|| {
-                format!("validity.{k}_s = {total} s from t = {first} s: the linear plant left its valid range (plant = \"nonlinear\" models the limits)")
+                format!("validity.{k}_s = {total:.3} s from t = {first:.3} s: the linear plant left its valid range (plant = \"nonlinear\" models the limits)")
             })
         })
         .collect()

@@ -131,7 +131,7 @@ def _warn_validity(metrics: dict) -> None:
     import warnings
 
     v = metrics.get("validity", {})
-    lines = [f"validity.{k}_s = {v[k + '_s']} s from t = {v[k + '_first_s']} s"
+    lines = [f"validity.{k}_s = {v[k + '_s']:.3f} s from t = {v[k + '_first_s']:.3f} s"
              for k in ("travel_beyond_clearance", "negative_tyre_load") if v.get(k + "_s", 0.0) > 0.0 and k + "_first_s" in v]
     if lines:
         warnings.warn("; ".join(lines) + ": the linear plant left its valid range (plant = \"nonlinear\" models the limits)",
