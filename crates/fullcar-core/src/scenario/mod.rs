@@ -4,6 +4,7 @@
 //! ```toml
 //! name = "my-run"                 # optional
 //! model = "full"                  # quarter | half | full (default full)
+//! plant = "linear"                # linear (default) | nonlinear (bump stops, lift-off, curves; RK4)
 //!
 //! [vehicle]                       # a preset and/or a vehicle file, plus overrides
 //! preset = "thesis"

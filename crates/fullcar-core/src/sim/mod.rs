@@ -13,6 +13,10 @@
 //!    midpoint, second-order accurate in the road), or by classic RK4 with
 //!    the road evaluated at `t_k`, `t_k + dt/2`, `t_k + dt`.
 //!
+//! A nonlinear plant ([`Plant::of`] with [`PlantModel::Nonlinear`]) is
+//! advanced by classic RK4 on its right-hand side in step 4 (see
+//! [`NonlinearPlant`]); the rest of the loop is the same.
+//!
 //! No allocation happens inside the loop: every buffer is sized first.
 //! [`ClosedLoop`] is one step of this loop (steps 1-2 and 4) for callers
 //! that drive the loop themselves; [`simulate`] adds the road and the log

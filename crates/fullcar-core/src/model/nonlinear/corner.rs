@@ -30,7 +30,7 @@ pub(super) struct Stops {
     rebound_clearance_m: f64,
 }
 
-/// The forces of one corner at one instant (see [`CornerLaw::forces`]).
+/// The forces of one corner at one instant (see [`NonlinearModel::corner_forces`](super::NonlinearModel::corner_forces)).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CornerForces {
     /// Spring, damper and bump-stop force on the body (positive pushing it
