@@ -168,6 +168,8 @@ fn a_tyre_never_pulls_the_wheel_down_unless_lift_off_is_off() {
 #[test]
 fn curves_replace_the_linear_rates_and_shape_the_force() {
     let mut v = VehicleParams::thesis();
+    // (Without the preset's stops: the curves alone, far out too.)
+    v.bump_stop_front = None;
     v.damper_front_ns_per_m = 0.0;
     v.damper_curve_front = Some(DamperCurve { compression: vec![[0.0, 0.0], [0.1, 100.0], [0.5, 300.0]], rebound: vec![[0.0, 0.0], [0.1, 300.0], [0.5, 900.0]] });
     // The linear model's coefficient: the mean first slope (1000 and 3000).

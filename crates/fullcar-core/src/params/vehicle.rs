@@ -34,10 +34,11 @@ macro_rules! vehicle_fields {
             /// tyre is a bilateral spring, as in the linear model.
             #[serde(default = "lift_off_default")]
             pub tyre_lift_off: bool,
-            /// Nonlinear plant only: the front corners' end stops (none by default).
+            /// Nonlinear plant only: the front corners' end stops (the `thesis` preset:
+            /// [`VehicleParams::default_bump_stop`]).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub bump_stop_front: Option<BumpStop>,
-            /// Nonlinear plant only: the rear corners' end stops (none by default).
+            /// Nonlinear plant only: the rear corners' end stops (as the front's).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub bump_stop_rear: Option<BumpStop>,
             /// The front dampers' force-velocity curve (replaces
@@ -107,12 +108,18 @@ macro_rules! vehicle_fields {
         impl VehicleParams {
             /// The thesis vehicle (Table 5.1 of Amertet 2019, read with the
             /// corrected units of the reading guide), tyre damping 0.
+            ///
+            /// The thesis has no end stops; for the nonlinear plant the
+            /// preset gets [`VehicleParams::default_bump_stop`] front and
+            /// rear (clearances `rattle_space_m` both ways) and tyre lift-off.
+            /// Neither acts on the linear model, nor on the nonlinear plant
+            /// while no limit is reached.
             pub fn thesis() -> Self {
                 Self {
                     $( $name: $thesis, )*
                     tyre_lift_off: true,
-                    bump_stop_front: None,
-                    bump_stop_rear: None,
+                    bump_stop_front: Some(Self::default_bump_stop()),
+                    bump_stop_rear: Some(Self::default_bump_stop()),
                     damper_curve_front: None,
                     damper_curve_rear: None,
                     spring_curve_front: None,
@@ -212,6 +219,14 @@ fn lift_off_default() -> bool {
 }
 
 impl VehicleParams {
+    /// The `thesis` preset's bump stops (not from the thesis: assumed values
+    /// of a progressive elastomer stop, about 1.4 kN at 1 cm and 9 kN at 2 cm
+    /// of penetration): `k = 5e4 N/m`, `k3 = 1e9 N/m^3`, 500 N s/m of
+    /// contact damping, clearances `rattle_space_m`.
+    pub fn default_bump_stop() -> BumpStop {
+        BumpStop { compression_clearance_m: None, rebound_clearance_m: None, stiffness_n_per_m: 5e4, cubic_n_per_m3: 1e9, damping_ns_per_m: 500.0 }
+    }
+
     /// Checks the nonlinear elements (each with the path of its table).
     fn validate_elements(&self) -> Result<()> {
         if let Some(b) = &self.bump_stop_front {

@@ -26,8 +26,8 @@ class NonlinearPlant:
     >>> p = fullcar.NonlinearPlant(kind="quarter")
     >>> p.state_names
     ['heave', 'wheel_z_fl', 'heave_rate', 'wheel_vel_fl']
-    >>> dx = p.rhs(np.array([0.0, 0.2, 0.0, 0.0]), np.zeros(2))  # wheel 20 cm up: airborne
-    >>> bool(abs(dx[3] * 63.0 + p.static_tyre_load_n[0] + 36297.0 * 0.2) < 1e-6)
+    >>> dx = p.rhs(np.array([0.0, 0.05, 0.0, 0.0]), np.zeros(2))  # wheel 5 cm up: airborne
+    >>> bool(abs(dx[3] * 63.0 + p.static_tyre_load_n[0] + 36297.0 * 0.05) < 1e-6)
     True
     """
 
