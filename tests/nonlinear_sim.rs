@@ -263,3 +263,42 @@ fn contact_metrics_and_the_validity_of_a_linear_run() {
     let small = run_scenario(&scenario("[road]\nkind = \"bump\"\nheight_m = 0.01\nwidth_s = 0.2\nspeed_mps = 10.0\n[sim]\nduration_s = 1.0\n"), None).unwrap();
     assert!(!small.summary.metrics.contains_key("validity"));
 }
+
+/// The drop test (through the API's initial state; scenarios take one with
+/// `[sim] initial_state` once it lands): the quarter car released with its
+/// spring at free length and its tyre 20 cm above the road falls freely, so
+/// the tyre touches after sqrt(2 h / g); then it settles at the static
+/// equilibrium (every state back to 0).
+#[test]
+fn a_dropped_car_falls_freely_then_settles_at_equilibrium() {
+    let mut v = VehicleParams::thesis();
+    v.bump_stop_front = Some(BumpStop { rebound_clearance_m: Some(0.15), ..VehicleParams::default_bump_stop() });
+    let plant = Plant::of(&v, ModelKind::Quarter, &Actuator::Ideal, PlantModel::Nonlinear).unwrap();
+    let nl = NonlinearModel::new(&v, ModelKind::Quarter, &Actuator::Ideal).unwrap();
+    let (g, h) = (9.80665, 0.2);
+    let body_kg = v.sprung_mass_kg * v.cg_to_rear_axle_m / (2.0 * v.wheelbase_m());
+    let f0 = nl.static_tyre_load_n(0);
+    assert!((f0 - (body_kg + v.unsprung_mass_front_kg) * g).abs() < 1e-9);
+    // Tyre unloaded at wheel_z = F_t0 / k_t; spring force zero at d = m_s g / k_s.
+    let wheel = f0 / v.tyre_stiffness_front_n_per_m + h;
+    let x0 = [wheel + body_kg * g / v.spring_front_n_per_m, wheel, 0.0, 0.0];
+    let dt = 5e-5;
+    let s = SimSettings { duration_s: 6.0, dt_s: dt, integrator: Integrator::Rk4, ..SimSettings::default() };
+    let r = simulate(&plant, &mut Passive, &FlatRoad, &ActuatorLimits::default(), &s, Some(&x0)).unwrap();
+    let tyre = r.output("tyre_force_fl").unwrap();
+    let touch = tyre.iter().position(|f| f0 + f > 1e-6 * f0).unwrap() as f64 * dt;
+    let free_fall = (2.0 * h / g).sqrt();
+    assert!(((touch - free_fall) / free_fall).abs() < 1e-3, "touched at {touch} s, free fall {free_fall} s");
+    // While falling, the body falls at g (no spring force).
+    let heave = r.output("heave").unwrap();
+    let k = (0.5 * free_fall / dt) as usize;
+    let t = k as f64 * dt;
+    assert!((heave[k] - (x0[0] - 0.5 * g * t * t)).abs() < 1e-9, "{}", heave[k] - (x0[0] - 0.5 * g * t * t));
+    // Settled: back at the static equilibrium.
+    for o in ["heave", "wheel_z_fl", "heave_rate", "wheel_vel_fl"] {
+        let last = *r.output(o).unwrap().last().unwrap();
+        assert!(last.abs() < 1e-4, "{o} = {last} at the end");
+    }
+    let m = fullcar::metrics::summarize(&r, &v).unwrap();
+    assert!(m.metrics["overall"]["airborne_s"] >= touch - dt);
+}
