@@ -120,6 +120,12 @@ pub fn simulate_batch(runs: &[BatchRun<'_>], settings: &SimSettings) -> Result<V
     super::RunEstimate::for_outputs(settings, &first.plant.sys.output_names, &rows, nc).check()?;
     for (i, r) in runs.iter().enumerate() {
         r.limits.validate()?;
+        if r.plant.nonlinear.is_some() {
+            return Err(Error::InapplicableParameter {
+                field: format!("batch run {i}: plant"),
+                reason: "is nonlinear: the batch steps linear plants only (run it with `simulate`)".into(),
+            });
+        }
         if !same_structure(first.plant, r.plant) {
             return Err(Error::Dimension(format!("batch run {i}: its model's states, inputs or outputs differ from run 0's")));
         }
