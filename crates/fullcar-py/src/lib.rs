@@ -9,6 +9,7 @@ mod convert;
 mod files;
 mod lti;
 mod mcap_io;
+mod plant;
 mod scenario;
 mod signals;
 
@@ -52,6 +53,7 @@ fn _fullcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     files::register(m)?;
     lti::register(m)?;
     mcap_io::register(m)?;
+    plant::register(m)?;
     scenario::register(m)?;
     signals::register(m)?;
     Ok(())

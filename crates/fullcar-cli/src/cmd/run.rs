@@ -94,6 +94,11 @@ impl RunCmd {
             write!(text, "{}", render(&compare(&scenario, &specs, &metrics)?)).map_err(printing)?;
         }
         let out = run_scenario(&scenario, None)?;
+        // A linear run beyond the limits the linear model ignores: one line.
+        let warnings = fullcar_core::metrics::validity_warnings(&out.summary);
+        if !warnings.is_empty() && !self.quiet {
+            crate::out::eprint_line(&format!("warning: {}", warnings.join("; ")));
+        }
         if let Some(o) = &json_out {
             write_json_file(o, &summary_json(&scenario.name, &out.controller, &out.summary))?;
         }

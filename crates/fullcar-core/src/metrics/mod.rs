@@ -19,12 +19,14 @@
 
 mod basic;
 mod comfort;
+mod contact;
 mod iso2631;
 mod summary;
 mod timing;
 
 pub use basic::{peak_abs, percent_improvement, rms, vdv};
 pub use comfort::{comfort_class, comfort_label, ComfortClass};
+pub use contact::validity_warnings;
 pub use iso2631::{weighted_rms, weighted_signal, weighting, Weighting, MAX_WEIGHTING_FFT_LEN};
 pub(crate) use iso2631::padded_fft_len;
 pub(crate) use summary::is_weighted;

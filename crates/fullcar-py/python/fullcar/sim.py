@@ -137,7 +137,26 @@ def simulate(scenario, controller: str | None = None, x0=None) -> SimResult:
         named = [(k, real(v, f"x0[{k!r}]")) for k, v in x0.items()]
     elif x0 is not None:
         vector = [float(v) for v in vec(x0, "x0")]
-    return _result(_fullcar.simulate(spec, controller, True, named, vector), source)
+    result = _result(_fullcar.simulate(spec, controller, True, named, vector), source)
+    _warn_validity(result.metrics)
+    return result
+
+
+class ValidityWarning(UserWarning):
+    """A linear-plant run left the range where the linear model holds
+    (travel beyond the bump-stop clearances, a tyre pulling the wheel down):
+    see the summary's ``validity`` entry, and run ``plant = "nonlinear"``."""
+
+
+def _warn_validity(metrics: dict) -> None:
+    import warnings
+
+    v = metrics.get("validity", {})
+    lines = [f"validity.{k}_s = {v[k + '_s']:.3f} s from t = {v[k + '_first_s']:.3f} s"
+             for k in ("travel_beyond_clearance", "negative_tyre_load") if v.get(k + "_s", 0.0) > 0.0 and k + "_first_s" in v]
+    if lines:
+        warnings.warn("; ".join(lines) + ": the linear plant left its valid range (plant = \"nonlinear\" models the limits)",
+                      ValidityWarning, stacklevel=3)
 
 
 def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] | str | None = None):
