@@ -35,20 +35,4 @@ pub mod schema;
 pub mod topics;
 mod writer;
 
-pub use crate::io::{is_temp_file, TMP_MARKER};
 pub use writer::{log_indices, log_step, mcap_bytes, write_mcap, SCENE_TOPIC, TF_TOPIC};
-
-/// Writes `bytes` to `path` by the output rules of [`crate::io::output`]:
-/// atomically (temporary file, then a rename) for a regular or new file,
-/// as a stream for `-`, a FIFO or a character device; anything else is
-/// refused. The same as [`crate::io::write_output`].
-pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> crate::Result<()> {
-    crate::io::write_output(path, bytes)
-}
-
-/// Checks, before any work is done, that `path` can later be written by
-/// the output rules ([`crate::io::check_output`]). The error names `path`
-/// and starts with `cannot write here`.
-pub fn check_writable(path: &std::path::Path) -> crate::Result<()> {
-    crate::io::check_output(path).map(|_| ())
-}

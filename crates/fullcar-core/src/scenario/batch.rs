@@ -14,10 +14,10 @@
 //!    (all cores, or the pool the caller installs).
 //!
 //! The structure-of-arrays engine [`simulate_batch`](crate::sim::batch::simulate_batch)
-//! is not used here: with every output logged at every sample, a run's
-//! time goes to logging and road sampling that are per run anyway, and the
-//! batched stepping measured slower than the one-by-one loop (BENCHMARKS.md,
-//! "engine only" rows).
+//! is not used here: a run's road sampling, log and result are per run in
+//! either form, and the lanes do not step faster than the one-by-one loop
+//! where its products already fill the vector unit (see `sim::batch`, and
+//! BENCHMARKS.md).
 //!
 //! ```
 //! use fullcar_core::scenario::{run_batch, run_scenario, Scenario};

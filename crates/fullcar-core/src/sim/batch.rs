@@ -23,20 +23,15 @@
 //! the rounding of the products' order (tested to 1e-12 relative), and a
 //! lane that diverges fails alone.
 //!
-//! **Speed.** Measured against [`simulate`](super::simulate) one run after
-//! the other (BENCHMARKS.md, "engine only"), the batch is not faster on the
-//! development machine (0.6x with every output recorded, 0.9x with two;
-//! the lean lanes are 1.1-1.7x faster than the general ones). The
-//! one-by-one step is not bound by its latency there: its 16-row products
-//! run two 8-lane registers per column and measured about 0.9 cycles per
-//! 512-bit multiply or add (72 a step), the lanes' step about 1.3 cycles per
-//! fused multiply-add (288 for eight runs): the two do nearly the same work
-//! per run, and the per-run road, log and result memory (eight results at
-//! once, past the L2 cache with every output) weigh more in the batch.
-//! Sweeps therefore use the one-by-one loop
-//! ([`run_batch`](crate::scenario::run_batch)); this engine stays for
-//! callers that step many equal-structure runs in lockstep, and as the
-//! measured baseline of that design.
+//! **Speed.** Where the one-by-one step already fills the vector unit
+//! (with AVX-512 a 14-state column is two registers), lanes across runs
+//! add no width: they save only the fusing of the multiply-adds, while road
+//! sampling, the log and the result memory stay per run and weigh more
+//! with eight results alive at once. So the batch is not faster than one
+//! run after the other on such a machine (BENCHMARKS.md); the lean lanes
+//! are the faster of its two forms. Sweeps therefore use the one-by-one
+//! loop ([`run_batch`](crate::scenario::run_batch)); this engine stays for
+//! callers that step many equal-structure runs in lockstep.
 //!
 //! ```
 //! use fullcar_core::control::ControllerSpec;

@@ -232,8 +232,8 @@ fn lean_loop(plant: &Plant, lean: &Lean<'_>, road: &dyn RoadSource, dt: f64, ste
     // step reads its row and stores the next one as whole registers (rows
     // of whole 64-byte lines, so that no store is split across lines and
     // the next step's loads are served from those stores). A block's rows
-    // go to the recorder's chunk transposed at once (a store per state and
-    // step into the chunk's rows cost about 4 ns a step); the last row
+    // go to the recorder's chunk by one transpose (8 x 8 register blocks on
+    // AVX-512) instead of a strided store per state and step; the last row
     // starts the next block.
     let row = lean.stride().next_multiple_of(8);
     let len = (CHUNK + 1) * row;
