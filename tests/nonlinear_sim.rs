@@ -264,6 +264,34 @@ fn contact_metrics_and_the_validity_of_a_linear_run() {
     assert!(!small.summary.metrics.contains_key("validity"));
 }
 
+/// With `tyre_lift_off = false` the nonlinear tyre is a two-way spring: it
+/// pulls where the lift-off tyre would leave the road. Its metrics say so
+/// (a negative lowest load ratio and a `validity` entry, counted here from
+/// the series), and no wheel is reported airborne.
+#[test]
+fn a_two_way_nonlinear_tyre_that_pulls_is_reported_not_hidden() {
+    let mut nl = Scenario::load("thesis-comparison").unwrap();
+    nl.plant = PlantModel::Nonlinear;
+    nl.sim.integrator = Integrator::Rk4;
+    nl.vehicle = with_stops(nl.vehicle.clone(), 500.0);
+    nl.vehicle.tyre_lift_off = false;
+    let out = run_scenario(&nl, None).unwrap();
+    let m = &out.summary.metrics;
+    let v = &nl.vehicle;
+    let static_load = |c: &str| {
+        let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
+        let (share, mu) = if c.starts_with('f') { (b, v.unsprung_mass_front_kg) } else { (a, v.unsprung_mass_rear_kg) };
+        9.80665 * (v.sprung_mass_kg * share / (2.0 * (a + b)) + mu)
+    };
+    let pulling = any_time(&out.result, "tyre_force_", |c, f| static_load(c) + f < 0.0);
+    assert!(pulling > 0.0, "the run must make a two-way tyre pull");
+    assert_eq!(m["validity"]["negative_tyre_load_s"], pulling);
+    assert!(m["overall"]["min_tyre_load_ratio"] < 0.0, "{:?}", m["overall"]);
+    assert!(!m["overall"].contains_key("airborne_s") && !m["tyre_force_fl"].contains_key("airborne_s"));
+    let w = fullcar::metrics::validity_warnings(&out.summary);
+    assert!(w.iter().any(|l| l.starts_with("validity.negative_tyre_load_s = ") && l.contains("tyre_lift_off = true")), "{w:?}");
+}
+
 /// The drop test (through the API's initial state; scenarios take one with
 /// `[sim] initial_state` once it lands): the quarter car released with its
 /// spring at free length and its tyre 20 cm above the road falls freely, so

@@ -80,7 +80,7 @@ fn run_killed_at_many_moments_never_leaves_a_corrupt_mcap() {
     assert!(outcomes.0 >= 1, "no kill landed before the write: {outcomes:?}");
     // Anything left besides complete files is a hidden temporary file.
     for f in entries(&d) {
-        assert!(f.ends_with(".mcap") || f.ends_with(".toml") || (f.starts_with('.') && f.contains(".tmp-")), "unexpected file {f}");
+        assert!(f.ends_with(".mcap") || f.ends_with(".toml") || (f.starts_with('.') && f.contains(".fullcar-tmp-")), "unexpected file {f}");
     }
 }
 

@@ -93,7 +93,7 @@ fn is_char_device(p: &Path) -> bool {
 }
 
 fn temp_files(dir: &Path) -> Vec<String> {
-    std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.contains(".tmp-")).collect()
+    std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.contains(".fullcar-tmp-")).collect()
 }
 
 #[test]
@@ -286,9 +286,9 @@ fn stale_temporary_files_of_dead_processes_are_removed_by_the_next_write() {
     let mut child = Command::new("true").spawn().unwrap();
     let dead = child.id();
     child.wait().unwrap();
-    let stale = [format!(".x.mcap.tmp-{dead}-0"), format!(".fullcar-write-probe.tmp-{dead}-1"), format!(".other.json.tmp-{dead}-2")];
+    let stale = [format!(".x.mcap.fullcar-tmp-{dead}-0"), format!(".fullcar-write-probe.fullcar-tmp-{dead}-1"), format!(".other.json.fullcar-tmp-{dead}-2")];
     // A temporary file of a live process (this test) is another write under way: kept.
-    let live = format!(".x.mcap.tmp-{}-0", std::process::id());
+    let live = format!(".x.mcap.fullcar-tmp-{}-0", std::process::id());
     for n in stale.iter().chain([&live]) {
         std::fs::write(d.join(n), vec![0u8; 4096]).unwrap();
     }

@@ -20,7 +20,7 @@ pub enum Error {
         value: String,
     },
     /// A parameter was given that does not apply (e.g. `bandwidth_hz` for the ideal actuator).
-    #[error("{field} {reason}")]
+    #[error("{} {}", echo(.field), echo_message(.reason))]
     InapplicableParameter {
         /// Dotted path of the parameter.
         field: String,

@@ -11,7 +11,7 @@
 //! | memory of one run (recorded series, weighting FFTs, road) | at most 4 GiB, estimated before the run | [`MAX_RUN_BYTES`] |
 //! | weighting FFT of a recorded acceleration (samples + 12 s pad) | at most 2^25 points | [`MAX_WEIGHTING_FFT_LEN`] |
 //! | samples of a generated road (ISO 8608 profile, `fullcar.road.iso8608`) | at most 2^24 | [`MAX_ROAD_SAMPLES`] |
-//! | durations, widths, time constants (`road.width_s`, `sim.dt_s`, `controller.sample_time_s`, `controller.derivative_filter_s`, `1 / road.frequency_hz`) | at least 1 us | [`MIN_TIME_S`] |
+//! | durations, widths, time constants (`road.width_s`, `sim.dt_s`, `controller.sample_time_s`, `1 / road.frequency_hz`) | at least 1 us | [`MIN_TIME_S`] |
 //! | `road.speed_mps` | at least 0.01 m/s | [`MIN_SPEED_MPS`] |
 //! | `controller.horizon` (MPC) | 1 ..= 500 samples | [`MAX_MPC_HORIZON`] |
 //! | `controller.max_iterations` (MPC) | 1 ..= 10000 | [`MAX_MPC_ITERATIONS`] |

@@ -170,8 +170,10 @@ def test_state_space_sample_time_zero_is_continuous():
 @pytest.mark.parametrize("value,exc", [("1", TypeError), (True, TypeError), (None, TypeError), (10**400, ValueError),
                                        (np.nan, ValueError)])
 def test_comfort_label_refuses_non_numbers(value, exc):
-    with pytest.raises(exc, match="a_w_mps2"):
+    with pytest.raises(exc, match="a_w_mps2") as e:
         fullcar.comfort_label(value)
+    # An echoed value is cut to a readable length (10**400 has 401 digits).
+    assert len(str(e.value)) < 120, str(e.value)
 
 
 @pytest.mark.parametrize("chunk_size,exc", [(np.nan, TypeError), ("1", TypeError), (None, TypeError), (0, ValueError),

@@ -72,7 +72,7 @@ def test_to_mcap_into_a_private_null_device_leaves_it_a_device(run, tmp_path):
     dev = private_null(str(tmp_path / "null"))
     run.to_mcap(dev, log_rate_hz=10)
     assert stat.S_ISCHR(os.lstat(dev).st_mode), "the device was replaced by a regular file"
-    assert [p for p in os.listdir(tmp_path) if ".tmp-" in p] == []
+    assert [p for p in os.listdir(tmp_path) if ".fullcar-tmp-" in p] == []
 
 
 def test_to_mcap_through_a_symlink_writes_its_target(run, tmp_path):

@@ -34,7 +34,7 @@ The MCAP (JSON messages, jsonschema schemas, zstd chunks; log time = simulated t
 and wheels for the 3D panel), one message per topic every 1/log_rate_hz s of [sim] (default 100 Hz, \
 t = 0 included), and metadata records scenario, vehicle, controller_gains, summary and log.\n\n\
 Output files (-o, --summary-json): a new or regular file is written atomically (temporary \
-.NAME.tmp-PID-N beside it, then a rename; a replaced file keeps its permissions); a symlink is \
+.NAME.fullcar-tmp-PID-N beside it, then a rename; a replaced file keeps its permissions); a symlink is \
 followed and its target written so; `-` (standard output), a FIFO or a character device is \
 written as a stream (the printed summary then goes to stderr). Refused before the run (exit 2): \
 a directory, a block device or socket, a file this user may not write in place (no owner write \

@@ -93,7 +93,11 @@ impl SweepCmd {
             // cannot be written (disk full) stops the sweep without recording
             // the run, so that a rerun does it again.
             let written = match &outcome {
-                Ok((scenario, out)) if self.mcap => write_mcap(&out_dir.join(format!("run-{}.mcap", run.id)), scenario, out),
+                // The MCAP is assembled in memory: the run's budget with the log, first.
+                Ok((scenario, out)) if self.mcap => scenario
+                    .run_estimate()
+                    .and_then(|e| e.with_log().check())
+                    .and_then(|()| write_mcap(&out_dir.join(format!("run-{}.mcap", run.id)), scenario, out)),
                 _ => Ok(()),
             };
             let mut s = sink.lock().unwrap_or_else(|p| p.into_inner());

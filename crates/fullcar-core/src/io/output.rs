@@ -7,7 +7,7 @@
 //!   descriptors, whatever file they are (a shell's `> log.txt` is
 //!   appended to, never replaced).
 //! - A path that does not exist yet, or a regular file: written atomically
-//!   (a temporary `.NAME.tmp-PID-N` in the same directory, synced, then
+//!   (a temporary `.NAME.fullcar-tmp-PID-N` in the same directory, synced, then
 //!   renamed over the path), so an interrupted write never leaves a partial
 //!   file under the final name. A replaced file keeps its permission bits.
 //! - A symlink: followed; its target is written by these rules (a regular

@@ -1,4 +1,4 @@
-//! Temporary files of atomic writes, named `.NAME.tmp-PID-N` beside their
+//! Temporary files of atomic writes, named `.NAME.fullcar-tmp-PID-N` beside their
 //! destination. While one exists it is registered, so that an interrupted
 //! process removes its own ([`remove_temp_files`], which the CLI's Ctrl-C
 //! handler calls), and those of processes that died (a kill, a power cut)
@@ -13,8 +13,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 
-/// The marker in the names of temporary files: `.NAME.tmp-PID-N`.
-pub const TMP_MARKER: &str = ".tmp-";
+/// The marker in the names of temporary files: `.NAME.fullcar-tmp-PID-N`
+/// (it names fullcar, so that no other program's `.x.tmp-...` file is ever
+/// taken for one and removed as stale).
+pub const TMP_MARKER: &str = ".fullcar-tmp-";
 
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 /// The temporary files of this process that exist now.
@@ -34,7 +36,7 @@ pub fn is_temp_file(file_name: &str) -> bool {
     file_name.starts_with('.') && file_name.contains(TMP_MARKER)
 }
 
-/// The process id in a temporary file's name `.NAME.tmp-PID-N`.
+/// The process id in a temporary file's name `.NAME.fullcar-tmp-PID-N`.
 fn temp_file_pid(file_name: &str) -> Option<u32> {
     if !file_name.starts_with('.') {
         return None;
@@ -96,7 +98,7 @@ pub(crate) struct TempFile {
 }
 
 impl TempFile {
-    /// Creates `.NAME.tmp-PID-N` in `dir` (never an existing file), with the
+    /// Creates `.NAME.fullcar-tmp-PID-N` in `dir` (never an existing file), with the
     /// permission bits `mode` when given (those of the file it replaces).
     pub(crate) fn create(dir: &Path, name: &str, mode: Option<u32>) -> std::io::Result<Self> {
         let mut list = in_flight();
@@ -158,11 +160,15 @@ mod tests {
 
     #[test]
     fn temp_file_names_give_their_pid() {
-        assert_eq!(temp_file_pid(".x.mcap.tmp-1234-7"), Some(1234));
-        assert_eq!(temp_file_pid(".fullcar-write-probe.tmp-99-0"), Some(99));
-        assert_eq!(temp_file_pid("x.mcap.tmp-1234-7"), None);
-        assert_eq!(temp_file_pid(".x.tmp-abc-7"), None);
-        assert_eq!(temp_file_pid(".x.tmp-12"), None);
+        assert_eq!(temp_file_pid(".x.mcap.fullcar-tmp-1234-7"), Some(1234));
+        assert_eq!(temp_file_pid(".fullcar-write-probe.fullcar-tmp-99-0"), Some(99));
+        assert_eq!(temp_file_pid("x.mcap.fullcar-tmp-1234-7"), None);
+        assert_eq!(temp_file_pid(".x.fullcar-tmp-abc-7"), None);
+        assert_eq!(temp_file_pid(".x.fullcar-tmp-12"), None);
+        // A user's file that only looks like a temporary name is never ours
+        // (the marker names fullcar), so a stale-file sweep keeps it.
+        assert_eq!(temp_file_pid(".notes.tmp-2023-01"), None);
+        assert!(!is_temp_file(".notes.tmp-2023-01"));
     }
 
     #[test]
@@ -174,11 +180,11 @@ mod tests {
         let mut child = std::process::Command::new("true").spawn().unwrap();
         let dead = child.id();
         child.wait().unwrap();
-        let stale = dir.join(format!(".x.mcap.tmp-{dead}-0"));
-        let probe = dir.join(format!(".fullcar-write-probe.tmp-{dead}-3"));
-        let live = dir.join(format!(".x.mcap.tmp-{}-0", std::process::id()));
-        let init = dir.join(".x.mcap.tmp-1-0");
-        let user = dir.join("x.mcap.tmp-5-0");
+        let stale = dir.join(format!(".x.mcap.fullcar-tmp-{dead}-0"));
+        let probe = dir.join(format!(".fullcar-write-probe.fullcar-tmp-{dead}-3"));
+        let live = dir.join(format!(".x.mcap.fullcar-tmp-{}-0", std::process::id()));
+        let init = dir.join(".x.mcap.fullcar-tmp-1-0");
+        let user = dir.join("x.mcap.fullcar-tmp-5-0");
         for p in [&stale, &probe, &live, &init, &user] {
             std::fs::write(p, b"x").unwrap();
         }

@@ -7,14 +7,16 @@
 //! * `bump_stop_force_c` (nonlinear plant): `contact_s` (time with the stop
 //!   touched, s) and `peak_abs` (N);
 //! * `tyre_force_c`: `min_load_ratio` (lowest total tyre load over the
-//!   static one; below 0 only on the linear plant, whose tyre pulls) and,
-//!   on the nonlinear plant, `airborne_s` (time with no tyre load, s).
+//!   static one; below 0 only where the tyre pulls: on the linear plant,
+//!   and on the nonlinear one with `tyre_lift_off = false`) and, on the
+//!   nonlinear plant with lift-off, `airborne_s` (time with no tyre load, s).
 //!
 //! `overall` gains `min_tyre_load_ratio`, and on the nonlinear plant
 //! `bump_stop_contact_s` and `airborne_s` (time with any corner on a stop,
 //! any wheel in the air).
 //!
-//! A linear run that leaves the region where the linear model holds gets a
+//! A linear run that leaves the region where the linear model holds (and a
+//! nonlinear run whose two-way tyres pull, `tyre_lift_off = false`) gets a
 //! `validity` entry: `travel_beyond_clearance_s` and/or
 //! `negative_tyre_load_s` (time with any corner's travel beyond its bump
 //! stop clearance, `rattle_space_m` without stops; time with any total
@@ -67,6 +69,9 @@ pub(super) fn contact_metrics(
 ) {
     let n = r.time_s.len();
     let nonlinear = r.plant == PlantModel::Nonlinear;
+    // Only the nonlinear plant with lift-off keeps every tyre load >= 0; the
+    // linear tyre, and the nonlinear one with `tyre_lift_off = false`, pull.
+    let lift_off = nonlinear && vehicle.tyre_lift_off;
     let (mut contact, mut airborne, mut beyond, mut pulling) = (Union::new(n), Union::new(n), Union::new(n), Union::new(n));
     let mut min_ratio: Option<f64> = None;
     for c in CORNERS {
@@ -82,13 +87,13 @@ pub(super) fn contact_metrics(
             let ratio = tf.iter().map(|t| (f0 + t) / f0).fold(f64::INFINITY, f64::min);
             // (The nonlinear tyre's load is clamped at 0; the recorded force
             // is the linear one plus its residual, equal to -F_t0 up to rounding.)
-            let ratio = if nonlinear { ratio.max(0.0) } else { ratio };
+            let ratio = if lift_off { ratio.max(0.0) } else { ratio };
             let m = out.entry(format!("tyre_force_{c}")).or_default();
             if ratio.is_finite() {
                 m.insert("min_load_ratio".into(), ratio);
                 min_ratio = Some(min_ratio.map_or(ratio, |m: f64| m.min(ratio)));
             }
-            if nonlinear {
+            if lift_off {
                 // No load left (the tyre's total force is clamped at 0; the
                 // recorded dynamic force then equals -F_t0 up to rounding).
                 let air = |t: &f64| f0 + t <= 1e-9 * f0;
@@ -116,7 +121,6 @@ pub(super) fn contact_metrics(
         if airborne.seen {
             overall.insert("airborne_s".into(), duration_s(airborne.count(), r.dt_s));
         }
-        return;
     }
     let mut validity = BTreeMap::new();
     for (key, u) in [("travel_beyond_clearance", &beyond), ("negative_tyre_load", &pulling)] {
@@ -131,9 +135,15 @@ pub(super) fn contact_metrics(
     }
 }
 
+/// The limits of the `validity` entry and what leaving each means.
+const VALIDITY_LIMITS: [(&str, &str); 2] = [
+    ("travel_beyond_clearance", "the linear plant travelled beyond its bump-stop clearance, where it has no stops (plant = \"nonlinear\" models them)"),
+    ("negative_tyre_load", "a tyre pulled its wheel down, total load below zero (plant = \"nonlinear\" with tyre_lift_off = true lets the wheel leave the road)"),
+];
+
 /// The warnings of a summary's `validity` entry, one line per violated
 /// limit naming the metric and when it first happened (empty when the
-/// linear run stayed valid, and for nonlinear runs).
+/// run stayed valid).
 ///
 /// ```
 /// use fullcar_core::metrics::{validity_warnings, Summary};
@@ -145,19 +155,17 @@ pub(super) fn contact_metrics(
 /// ]);
 /// assert_eq!(
 ///     validity_warnings(&s),
-///     ["validity.travel_beyond_clearance_s = 0.250 s from t = 1.500 s: the linear plant left its valid range (plant = \"nonlinear\" models the limits)"]
+///     ["validity.travel_beyond_clearance_s = 0.250 s from t = 1.500 s: the linear plant travelled beyond its bump-stop clearance, where it has no stops (plant = \"nonlinear\" models them)"]
 /// );
 /// ```
 pub fn validity_warnings(summary: &super::Summary) -> Vec<String> {
     let Some(v) = summary.metrics.get("validity") else { return Vec::new() };
-    ["travel_beyond_clearance", "negative_tyre_load"]
+    VALIDITY_LIMITS
         .iter()
-        .filter_map(|k| {
+        .filter_map(|(k, why)| {
             let total = *v.get(&format!("{k}_s"))?;
             let first = *v.get(&format!("{k}_first_s"))?;
-            (total > 0.0).then(|| {
-                format!("validity.{k}_s = {total:.3} s from t = {first:.3} s: the linear plant left its valid range (plant = \"nonlinear\" models the limits)")
-            })
+            (total > 0.0).then(|| format!("validity.{k}_s = {total:.3} s from t = {first:.3} s: {why}"))
         })
         .collect()
 }

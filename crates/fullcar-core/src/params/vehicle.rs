@@ -220,7 +220,7 @@ fn lift_off_default() -> bool {
 
 impl VehicleParams {
     /// The `thesis` preset's bump stops (not from the thesis: assumed values
-    /// of a progressive elastomer stop, about 1.4 kN at 1 cm and 9 kN at 2 cm
+    /// of a progressive elastomer stop, 1.5 kN at 1 cm and 9 kN at 2 cm
     /// of penetration): `k = 5e4 N/m`, `k3 = 1e9 N/m^3`, 500 N s/m of
     /// contact damping, clearances `rattle_space_m`.
     pub fn default_bump_stop() -> BumpStop {

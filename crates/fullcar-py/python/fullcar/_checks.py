@@ -94,7 +94,7 @@ def real(x, name: str) -> float:
     try:
         v = float(x)
     except OverflowError:
-        raise ValueError(f"{name} is too large, got {x}") from None
+        raise ValueError(f"{name} is too large for a float, got an integer of {len(str(abs(x)))} digits") from None
     if not np.isfinite(v):
         raise ValueError(f"{name} must be finite, got {v}")
     return v

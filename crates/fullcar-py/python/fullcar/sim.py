@@ -143,9 +143,10 @@ def simulate(scenario, controller: str | None = None, x0=None) -> SimResult:
 
 
 class ValidityWarning(UserWarning):
-    """A linear-plant run left the range where the linear model holds
-    (travel beyond the bump-stop clearances, a tyre pulling the wheel down):
-    see the summary's ``validity`` entry, and run ``plant = "nonlinear"``."""
+    """A run left the range where its plant model holds (travel beyond the
+    bump-stop clearances on the linear plant, a tyre pulling its wheel down on
+    the linear plant or with ``tyre_lift_off = false``): see the summary's
+    ``validity`` entry, and run ``plant = "nonlinear"`` with lift-off."""
 
 
 def _warn_validity(metrics: dict) -> None:
@@ -155,8 +156,9 @@ def _warn_validity(metrics: dict) -> None:
     lines = [f"validity.{k}_s = {v[k + '_s']:.3f} s from t = {v[k + '_first_s']:.3f} s"
              for k in ("travel_beyond_clearance", "negative_tyre_load") if v.get(k + "_s", 0.0) > 0.0 and k + "_first_s" in v]
     if lines:
-        warnings.warn("; ".join(lines) + ": the linear plant left its valid range (plant = \"nonlinear\" models the limits)",
-                      ValidityWarning, stacklevel=3)
+        warnings.warn("; ".join(lines) + ": the run left the range where its plant model holds (travel beyond the"
+                      " bump-stop clearance on the linear plant, or a tyre pulling its wheel down; plant = \"nonlinear\""
+                      " with tyre_lift_off = true models both)", ValidityWarning, stacklevel=3)
 
 
 def compare(scenario, controllers: Sequence[str] = ("passive", "lqr"), metrics: Sequence[str] | str | None = None):
