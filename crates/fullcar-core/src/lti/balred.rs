@@ -228,9 +228,9 @@ fn balancing(s: Abc<'_>, schur: Option<BalancedSchur>, vectors: bool, discrete: 
 }
 
 /// `M = U diag(s) V'` of the square `m` (`n >= 1`), `s` descending; `U`,
-/// `V` only with `vectors`. faer's SVD, as every dense decomposition here:
-/// the dependency roles keep nalgebra to the fixed-size hot loops, even
-/// where its SVD would be faster (BENCHMARKS.md, Tried and did not pay).
+/// `V` only with `vectors`. faer's SVD, as every dense decomposition here
+/// (one dense-algebra dependency; nalgebra's SVD is not used even where it
+/// would be faster: BENCHMARKS.md, Tried and did not pay).
 fn svd(m: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<(Mat<f64>, Mat<f64>)>)> {
     if !vectors {
         return Ok((singular_values("Lo' Lc", m)?, None));
