@@ -17,8 +17,8 @@ const LOG_BYTES_PER_SAMPLE: u64 = 256;
 /// starts: the recorded series at every step (time, outputs, commands, four
 /// road heights) and the buffers of the ISO 2631 weighting FFT of a
 /// recorded acceleration; [`with_log`](Self::with_log) adds the MCAP log at
-/// the log rate. Measured: a 1000 s full-car run at 1 ms (every output
-/// recorded, no log) peaks at 520 MB resident; the estimate is 521 MB.
+/// the log rate. (How close the estimate comes to a run's resident
+/// memory: BENCHMARKS.md, Known effects.)
 ///
 /// ```
 /// use fullcar_core::sim::{RunEstimate, SimSettings};
