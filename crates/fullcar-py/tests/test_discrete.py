@@ -222,6 +222,8 @@ OTHER_CALLABLES = {
     "model_modes": "a vehicle description", "modes_of": "a state matrix",
     "Mode": "a result class", "mechanical_matrices": "a vehicle description",
     "comfort_label": "a number", "lqr_design": "a scenario", "LqrDesign": "a result class",
+    "NonlinearPlant": "a vehicle description (the nonlinear continuous-time plant)",
+    "plant_rhs": "a state, an input and a vehicle description",
 }
 
 
