@@ -36,8 +36,6 @@ use crate::sim::SimResult;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-const G: f64 = 9.80665;
-
 /// Metrics by output name, then by metric name.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -91,13 +89,10 @@ fn reported(name: &str) -> bool {
     EXACT.contains(&name) || PREFIX.iter().any(|p| name.starts_with(p))
 }
 
-/// Static load on the wheel of corner `c` (`fl`...), N.
+/// Static load on the wheel of corner `c` (`fl`...), N
+/// ([`static_wheel_load_n`](crate::model::static_wheel_load_n)).
 pub(super) fn static_wheel_load_n(v: &VehicleParams, corner: &str) -> f64 {
-    let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
-    let front = corner.starts_with('f');
-    let body_share = if front { b / (a + b) } else { a / (a + b) } / 2.0;
-    let mu = if front { v.unsprung_mass_front_kg } else { v.unsprung_mass_rear_kg };
-    (v.sprung_mass_kg * body_share + mu) * G
+    crate::model::static_wheel_load_n(v, corner.starts_with('f'))
 }
 
 /// Whether the summary of the output `name` holds an ISO 2631 weighted RMS

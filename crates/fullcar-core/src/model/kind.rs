@@ -109,14 +109,24 @@ pub struct Corner {
     pub tyre_damping_ns_per_m: f64,
     /// Whether the corner is on the front axle (its elements are the front ones).
     pub front: bool,
-    /// Static tyre load, N: the corner's share of the sprung weight (front
-    /// `m_s g b / (2 (a + b))`, rear `m_s g a / (2 (a + b))`) plus its
-    /// unsprung weight, `g` = [`STANDARD_GRAVITY_MPS2`].
+    /// Static tyre load, N ([`static_wheel_load_n`]).
     pub static_tyre_load_n: f64,
 }
 
 /// Standard gravity, m/s^2.
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
+
+/// Static load of a front or rear wheel on the road, N: the corner's share
+/// of the sprung weight (front `m_s g b / (2 (a + b))`, rear
+/// `m_s g a / (2 (a + b))`) plus its unsprung weight. The one definition
+/// behind the layout's [`Corner::static_tyre_load_n`] and the metrics'
+/// tyre load ratios.
+pub fn static_wheel_load_n(v: &VehicleParams, front: bool) -> f64 {
+    let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
+    let body_share = if front { b / (a + b) } else { a / (a + b) } / 2.0;
+    let mu = if front { v.unsprung_mass_front_kg } else { v.unsprung_mass_rear_kg };
+    (v.sprung_mass_kg * body_share + mu) * STANDARD_GRAVITY_MPS2
+}
 
 /// An anti-roll bar between a left and a right corner of one axle: the
 /// force `k (d_l - d_r)` pulls the left body corner down and pushes the
@@ -151,7 +161,6 @@ impl Layout {
     /// quarter- and half-car reductions).
     pub fn new(v: &VehicleParams, kind: ModelKind) -> Self {
         let (a, b) = (v.cg_to_front_axle_m, v.cg_to_rear_axle_m);
-        let g = STANDARD_GRAVITY_MPS2;
         let front = |name, y_m| Corner {
             name,
             x_m: a,
@@ -162,7 +171,7 @@ impl Layout {
             tyre_stiffness_n_per_m: v.tyre_stiffness_front_n_per_m,
             tyre_damping_ns_per_m: v.tyre_damping_front_ns_per_m,
             front: true,
-            static_tyre_load_n: g * (v.sprung_mass_kg * b / (2.0 * (a + b)) + v.unsprung_mass_front_kg),
+            static_tyre_load_n: static_wheel_load_n(v, true),
         };
         let rear = |name, y_m| Corner {
             name,
@@ -174,7 +183,7 @@ impl Layout {
             tyre_stiffness_n_per_m: v.tyre_stiffness_rear_n_per_m,
             tyre_damping_ns_per_m: v.tyre_damping_rear_ns_per_m,
             front: false,
-            static_tyre_load_n: g * (v.sprung_mass_kg * a / (2.0 * (a + b)) + v.unsprung_mass_rear_kg),
+            static_tyre_load_n: static_wheel_load_n(v, false),
         };
         let bar = |left, right, roll_nm_per_rad: f64, half_track_m: f64| AntiRollBar { left, right, rate_n_per_m: roll_nm_per_rad / (4.0 * half_track_m * half_track_m) };
         let (tf, tr) = (v.half_track_front_m, v.half_track_rear_m);

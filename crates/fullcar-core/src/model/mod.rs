@@ -54,7 +54,7 @@ mod nonlinear;
 mod outputs;
 
 pub use actuator::with_actuator;
-pub use kind::{AntiRollBar, BodyDof, Corner, Layout, ModelKind, STANDARD_GRAVITY_MPS2};
+pub use kind::{static_wheel_load_n, AntiRollBar, BodyDof, Corner, Layout, ModelKind, STANDARD_GRAVITY_MPS2};
 pub use mechanical::{mechanical_model, MechanicalMatrices};
 pub use modes::{modes, Mode};
 pub use nonlinear::{CornerForces, NonlinearModel, PiecewiseLinear};
