@@ -78,7 +78,7 @@ fn unknown_keys_and_presets_are_errors() {
     assert!(msg.starts_with("vehicle.toml:"), "{msg}");
     assert!(msg.contains("unknown field `sprung_mass`"), "{msg}");
     let msg = err_of("preset = \"sports\"");
-    assert_eq!(msg, "unknown vehicle preset 'sports' (expected one of: thesis)");
+    assert_eq!(msg, "unknown vehicle preset 'sports' (expected one of: thesis, bmw-320i)");
     let msg = err_of("sprung_mass_kg = \"heavy\"");
     assert!(msg.contains("sprung_mass_kg") || msg.contains("invalid type"), "{msg}");
 }

@@ -5,6 +5,7 @@
 
 mod actuator;
 mod elements;
+mod preset_bmw_320i;
 mod rules;
 mod toml_io;
 mod vehicle;

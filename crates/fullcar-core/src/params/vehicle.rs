@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Names of the built-in vehicle presets.
-pub const VEHICLE_PRESETS: &[&str] = &["thesis"];
+pub const VEHICLE_PRESETS: &[&str] = &["thesis", "bmw-320i"];
 
 macro_rules! vehicle_fields {
     ($( $(#[doc = $doc:literal])* $name:ident : $rule:ident = $thesis:expr ),* $(,)?) => {
@@ -268,6 +268,7 @@ impl VehicleParams {
     pub fn preset(name: &str) -> Result<Self> {
         match name {
             "thesis" => Ok(Self::thesis()),
+            "bmw-320i" => Ok(Self::bmw_320i()),
             _ => Err(Error::UnknownName {
                 what: "vehicle preset".into(),
                 name: name.into(),
