@@ -219,3 +219,21 @@ fn a_nonlinear_run_on_the_preset_works() {
     assert_eq!(out.summary.metrics["overall"]["bump_stop_contact_s"], 0.0);
     assert_eq!(out.summary.metrics["overall"]["airborne_s"], 0.0);
 }
+
+/// A scenario names a preset alone with `vehicle = "bmw-320i"` (shorthand
+/// of `[vehicle] preset = "bmw-320i"`); a table keeps its own errors.
+#[test]
+fn a_scenario_names_the_preset_alone() {
+    let resolve = |text: &str| ScenarioSpec::from_toml_str(text, "s.toml").and_then(|s| s.resolve(Path::new(".")));
+    let road = "[road]\nkind = \"bump\"\nheight_m = 0.01\nwidth_s = 0.2\nspeed_mps = 10.0\n";
+    let s = resolve(&format!("vehicle = \"bmw-320i\"\n{road}")).unwrap();
+    assert_eq!(s.vehicle, VehicleParams::bmw_320i());
+    let t = resolve(&format!("[vehicle]\npreset = \"bmw-320i\"\n{road}")).unwrap();
+    assert_eq!(t.vehicle, s.vehicle);
+    let e = resolve(&format!("vehicle = \"sports\"\n{road}")).unwrap_err().to_string();
+    assert_eq!(e, "unknown vehicle preset 'sports' (expected one of: thesis, bmw-320i)");
+    let e = resolve(&format!("vehicle = 3\n{road}")).unwrap_err().to_string();
+    assert!(e.starts_with("s.toml:") && e.contains("expected a vehicle preset name or a [vehicle] table"), "{e}");
+    let e = resolve(&format!("[vehicle]\npreset = \"bmw-320i\"\nsprung_mass = 900.0\n{road}")).unwrap_err().to_string();
+    assert!(e.starts_with("s.toml:") && e.contains("unknown field `sprung_mass`"), "{e}");
+}

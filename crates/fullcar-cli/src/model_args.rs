@@ -10,7 +10,7 @@ use std::path::Path;
 /// Which model to build.
 #[derive(Args, Debug, Clone)]
 pub struct ModelArgs {
-    /// Vehicle: a preset name (`thesis`) or a vehicle TOML file (a `preset`
+    /// Vehicle: a preset name (`thesis`, `bmw-320i`) or a vehicle TOML file (a `preset`
     /// plus any fields to override, e.g. `sprung_mass_kg = 1200.0`).
     #[arg(long, default_value = "thesis", value_name = "PRESET|FILE.toml")]
     pub vehicle: String,

@@ -317,6 +317,27 @@ impl VehicleOverrides {
         take!(bump_stop_front, bump_stop_rear, damper_curve_front, damper_curve_rear, spring_curve_front, spring_curve_rear);
     }
 
+    /// Deserializes a scenario's `vehicle`: a `[vehicle]` table (as
+    /// [`VehicleOverrides`]) or, as a shorthand, a preset name alone
+    /// (`vehicle = "bmw-320i"`, the same as `[vehicle] preset = "bmw-320i"`).
+    /// A table keeps the table's own error messages (unknown keys, types).
+    pub fn deserialize_table_or_preset<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct TableOrPreset;
+        impl<'de> serde::de::Visitor<'de> for TableOrPreset {
+            type Value = VehicleOverrides;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a vehicle preset name or a [vehicle] table")
+            }
+            fn visit_str<E: serde::de::Error>(self, name: &str) -> std::result::Result<VehicleOverrides, E> {
+                Ok(VehicleOverrides { preset: Some(name.to_string()), ..VehicleOverrides::default() })
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> std::result::Result<VehicleOverrides, A::Error> {
+                VehicleOverrides::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+            }
+        }
+        d.deserialize_any(TableOrPreset)
+    }
+
     /// Parses a vehicle TOML document (unknown keys are an error).
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
         parse_toml(text, source_name)

@@ -29,8 +29,9 @@ pub struct ScenarioSpec {
     /// then be `rk4` or left out).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plant: Option<PlantModel>,
-    /// The vehicle.
-    #[serde(default)]
+    /// The vehicle: a `[vehicle]` table, or a preset name alone
+    /// (`vehicle = "bmw-320i"`).
+    #[serde(default, deserialize_with = "VehicleOverrides::deserialize_table_or_preset")]
     pub vehicle: VehicleSpec,
     /// The actuator and its limits.
     #[serde(default)]

@@ -23,7 +23,7 @@ def model(vehicle="thesis", kind: str = "full", actuator: str = "ideal", **actua
     Parameters
     ----------
     vehicle : str, path or dict
-        A preset (``"thesis"``), a vehicle TOML file, or a dict of overrides
+        A preset (``"thesis"``, ``"bmw-320i"``), a vehicle TOML file, or a dict of overrides
         (``{"preset": "thesis", "sprung_mass_kg": 1200}``).
     kind : {"quarter", "half", "full"}
     actuator : {"ideal", "first_order", "electro_hydraulic"}
