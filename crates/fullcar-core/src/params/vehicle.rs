@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Names of the built-in vehicle presets.
-pub const VEHICLE_PRESETS: &[&str] = &["thesis"];
+pub const VEHICLE_PRESETS: &[&str] = &["thesis", "bmw-320i"];
 
 macro_rules! vehicle_fields {
     ($( $(#[doc = $doc:literal])* $name:ident : $rule:ident = $thesis:expr ),* $(,)?) => {
@@ -268,6 +268,7 @@ impl VehicleParams {
     pub fn preset(name: &str) -> Result<Self> {
         match name {
             "thesis" => Ok(Self::thesis()),
+            "bmw-320i" => Ok(Self::bmw_320i()),
             _ => Err(Error::UnknownName {
                 what: "vehicle preset".into(),
                 name: name.into(),
@@ -314,6 +315,27 @@ impl VehicleOverrides {
             ($($f:ident),*) => { $( if other.$f.is_some() { self.$f.clone_from(&other.$f); } )* };
         }
         take!(bump_stop_front, bump_stop_rear, damper_curve_front, damper_curve_rear, spring_curve_front, spring_curve_rear);
+    }
+
+    /// Deserializes a scenario's `vehicle`: a `[vehicle]` table (as
+    /// [`VehicleOverrides`]) or, as a shorthand, a preset name alone
+    /// (`vehicle = "bmw-320i"`, the same as `[vehicle] preset = "bmw-320i"`).
+    /// A table keeps the table's own error messages (unknown keys, types).
+    pub fn deserialize_table_or_preset<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct TableOrPreset;
+        impl<'de> serde::de::Visitor<'de> for TableOrPreset {
+            type Value = VehicleOverrides;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a vehicle preset name or a [vehicle] table")
+            }
+            fn visit_str<E: serde::de::Error>(self, name: &str) -> std::result::Result<VehicleOverrides, E> {
+                Ok(VehicleOverrides { preset: Some(name.to_string()), ..VehicleOverrides::default() })
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> std::result::Result<VehicleOverrides, A::Error> {
+                VehicleOverrides::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+            }
+        }
+        d.deserialize_any(TableOrPreset)
     }
 
     /// Parses a vehicle TOML document (unknown keys are an error).
