@@ -75,7 +75,7 @@ fn step_loop_does_not_allocate() {
 /// Allocations of one nonlinear-plant run (RK4 on the nonlinear rhs) with bump stops.
 fn nonlinear_allocations(kind: &str, duration_s: f64) -> usize {
     let mut s = Scenario::load("double-bump-up").unwrap();
-    s.vehicle.bump_stop_front = Some(fullcar::params::BumpStop { compression_clearance_m: Some(0.01), rebound_clearance_m: None, stiffness_n_per_m: 1e5, cubic_n_per_m3: 0.0, damping_ns_per_m: 100.0 });
+    s.vehicle.bump_stop_front = Some(fullcar::params::BumpStop { compression_clearance_m: Some(0.01), rebound_clearance_m: None, stiffness_n_per_m: 1e5, cubic_n_per_m3: 0.0, damping_ns_per_m: 100.0, force_table: None });
     let plant = Plant::of(&s.vehicle, s.kind, &s.actuator, fullcar::sim::PlantModel::Nonlinear).unwrap();
     let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
     let settings = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Rk4, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };

@@ -11,7 +11,7 @@ fn actuators() -> [Actuator; 3] {
 }
 
 fn stops() -> BumpStop {
-    BumpStop { compression_clearance_m: Some(0.06), rebound_clearance_m: None, stiffness_n_per_m: 2e5, cubic_n_per_m3: 5e8, damping_ns_per_m: 500.0 }
+    BumpStop { compression_clearance_m: Some(0.06), rebound_clearance_m: None, stiffness_n_per_m: 2e5, cubic_n_per_m3: 5e8, damping_ns_per_m: 500.0, force_table: None }
 }
 
 /// Every element fitted: anti-roll bars, tyre damping (so road rates are
@@ -223,4 +223,139 @@ fn bad_element_values_are_one_clear_error() {
     assert!(spring("[[0.0, 0.0], [0.1, 1000.0]]").contains("must have points on both sides of 0"));
     assert_eq!(spring("[[-0.1, -1000.0], [0.0, 10.0], [0.1, 1000.0]]"), "vehicle.spring_curve_rear.points[1] force_n must be 0 at compression_m = 0 (the curve passes through zero), got 10");
     assert!(err("tyre_lift_off = 1").contains("tyre_lift_off"));
+}
+
+/// A stop given as a force-deflection table: the force at a few
+/// penetrations, by hand from the table's points (linear between them,
+/// the last slope beyond), plus the contact damping.
+#[test]
+fn bump_stop_tables_give_their_points_forces() {
+    let mut v = VehicleParams::thesis();
+    v.damper_front_ns_per_m = 0.0;
+    // 1 kN at 1 cm, 4 kN at 2 cm (300 kN/m after); clearance 6 cm; 400 N s/m.
+    let table = vec![[0.0, 0.0], [0.01, 1000.0], [0.02, 4000.0]];
+    v.bump_stop_front = Some(BumpStop { stiffness_n_per_m: 0.0, cubic_n_per_m3: 0.0, damping_ns_per_m: 400.0, force_table: Some(table), ..stops() });
+    v.validate().expect("valid");
+    let ks = v.spring_front_n_per_m;
+    let stop_at = |delta_m: f64, rate_mps: f64| suspension_force(&v, -(0.06 + delta_m), -rate_mps) - ks * (0.06 + delta_m);
+    for (delta, rate, want) in [(0.005, 0.0, 500.0), (0.015, 0.0, 2500.0), (0.03, 0.0, 7000.0), (0.01, 0.5, 1200.0), (0.02, -0.1, 3960.0)] {
+        assert!((stop_at(delta, rate) - want).abs() < 1e-6, "{delta} m at {rate} m/s: {} vs {want}", stop_at(delta, rate));
+    }
+    // Rebound (clearance rattle_space_m = 0.08): the same law, pulling the body down.
+    assert!((suspension_force(&v, 0.095, 0.0) + ks * 0.095 + 2500.0).abs() < 1e-6);
+    // Separating faster than it relaxes: 500 N - 400 * 2 < 0, it lets go.
+    assert!(stop_at(0.005, -2.0).abs() < 1e-6);
+    // The tangent the RK4 check takes: the steepest segment.
+    assert_eq!(v.bump_stop_front.as_ref().unwrap().tangent_n_per_m(0.0), 300_000.0);
+}
+
+/// Every bad table is one error naming the field, the index and the value.
+#[test]
+fn bad_bump_stop_tables_are_one_clear_error() {
+    use fullcar::params::VehicleOverrides;
+    let err = |t: &str| VehicleOverrides::from_toml_str(&format!("[bump_stop_front]\nforce_table = {t}\n"), "v.toml").and_then(|o| o.resolve()).unwrap_err().to_string();
+    let f = "vehicle.bump_stop_front.force_table";
+    assert_eq!(err("[[0.0, 0.0], [0.01, 1000.0], [0.02, 900.0]]"), format!("{f}[2] force_n must not decrease (previous 1000), got 900"));
+    assert_eq!(err("[[0.0, 0.0], [0.01, 1000.0], [0.01, 2000.0]]"), format!("{f}[2] penetration_m must increase (previous 0.01), got 0.01"));
+    assert_eq!(err("[[0.005, 0.0], [0.01, 1000.0]]"), format!("{f}[0] penetration_m must be 0 (the curve starts at (0, 0)), got 0.005"));
+    assert_eq!(err("[[0.0, 50.0], [0.01, 1000.0]]"), format!("{f}[0] force_n must be 0 (the curve starts at (0, 0)), got 50"));
+    assert_eq!(err("[[0.0, 0.0], [0.01, nan]]"), format!("{f}[1] force_n must be finite, got NaN"));
+    assert_eq!(err("[[0.0, 0.0]]"), format!("{f} must have at least 2 points, count, got 1"));
+    assert_eq!(err("[[0.0, 0.0], [0.01, 0.0]]"), format!("{f}[1] force_n must be > 0 somewhere (the branch is all zero), got 0"));
+    // A table replaces the polynomial: not both.
+    let both = VehicleOverrides::from_toml_str("[bump_stop_front]\nstiffness_n_per_m = 1e5\nforce_table = [[0.0, 0.0], [0.01, 1000.0]]\n", "v.toml").unwrap().resolve().unwrap_err().to_string();
+    assert_eq!(both, "vehicle.bump_stop_front.stiffness_n_per_m must be 0 (left out) with force_table (the table replaces the polynomial), got 100000");
+}
+
+/// `bump_stop_front = false` switches the preset's stops off (the rear
+/// keeps its own); left out, the preset's stay; `true` is refused; a
+/// scenario table can switch off a vehicle file's stop.
+#[test]
+fn a_preset_s_bump_stops_can_be_switched_off() {
+    use fullcar::params::{BumpStopSetting, VehicleOverrides};
+    let resolve = |t: &str| VehicleOverrides::from_toml_str(t, "v.toml").and_then(|o| o.resolve());
+    let off = resolve("bump_stop_front = false\n").unwrap();
+    assert_eq!(off.bump_stop_front, None);
+    assert_eq!(off.bump_stop_rear, Some(VehicleParams::default_bump_stop()));
+    assert_eq!(resolve("").unwrap().bump_stop_front, Some(VehicleParams::default_bump_stop()));
+    let e = resolve("bump_stop_rear = true\n").unwrap_err().to_string();
+    assert!(e.contains("true names no stop"), "{e}");
+    assert!(resolve("bump_stop_rear = 3\n").unwrap_err().to_string().contains("a bump-stop table, or false"));
+    // A typo inside a stop's table still names the field.
+    assert!(resolve("bump_stop_front = { stifness_n_per_m = 5.0 }\n").unwrap_err().to_string().contains("unknown field `stifness_n_per_m`"));
+    // Over a file's stop, the later table wins (as every field does).
+    let mut file = VehicleOverrides::from_toml_str("[bump_stop_front]\nstiffness_n_per_m = 1e5\n", "f.toml").unwrap();
+    file.merge_from(&VehicleOverrides::from_toml_str("bump_stop_front = false\n", "s.toml").unwrap());
+    assert_eq!(file.bump_stop_front, Some(BumpStopSetting::Off));
+    assert_eq!(file.resolve().unwrap().bump_stop_front, None);
+    // And it goes back to TOML as it came (scenario metadata, sweeps).
+    let text = toml::to_string(&file).unwrap();
+    assert!(text.contains("bump_stop_front = false"), "{text}");
+    assert_eq!(VehicleOverrides::from_toml_str(&text, "again").unwrap(), file);
+}
+
+/// The anti-roll bar given as its wheel rate `k_w` (the force per metre at
+/// one wheel while the other is held). The reference is derived here,
+/// without the library's roll stiffness: on a twisted road (front left
+/// `+r`, front right `-r`, rear flat) the car settles in a pure roll `phi`
+/// (no heave or pitch, by symmetry). A front corner then is its spring and
+/// the bar in roll (`d_r = -d_l`, so the bar adds `2 k_w`) in series with
+/// its tyre, carrying `F_f = K_f (r - t_f phi)` up at `y = +t_f` (and the
+/// opposite at `-t_f`), `K = (k_s + 2 k_w) k_t / (k_s + 2 k_w + k_t)`; a
+/// rear corner carries `-K_r t_r phi`. The moments about the roll axis
+/// balance: `2 t_f K_f (r - t_f phi) = 2 t_r^2 K_r phi`.
+#[test]
+fn anti_roll_wheel_rate_gives_the_hand_derived_static_roll() {
+    use fullcar::faer::linalg::solvers::Solve;
+    use fullcar::params::VehicleOverrides;
+    let roll_on_twisted_road = |v: &VehicleParams, r: f64| {
+        let sys = build_model(v, ModelKind::Full, &Actuator::Ideal).unwrap();
+        let mut w = fullcar::faer::Mat::<f64>::zeros(sys.nu(), 1);
+        w[(sys.input_names.iter().position(|s| s == "road_fl").unwrap(), 0)] = r;
+        w[(sys.input_names.iter().position(|s| s == "road_fr").unwrap(), 0)] = -r;
+        // The static response: A x + B w = 0.
+        let x = sys.a.full_piv_lu().solve(&-(&sys.b * &w));
+        let at = |name: &str| x[(sys.state_index(name).unwrap(), 0)];
+        assert!(at("heave").abs() < 1e-12 && at("pitch").abs() < 1e-12);
+        at("roll")
+    };
+    let r = 0.01;
+    let no_bar = roll_on_twisted_road(&VehicleParams::thesis(), r);
+    for (kw_f, kw_r) in [(40_000.0, 0.0), (0.0, 15_000.0), (40_000.0, 15_000.0)] {
+        let v = VehicleOverrides::from_toml_str(&format!("anti_roll_front_wheel_rate_n_per_m = {kw_f}\nanti_roll_rear_wheel_rate_n_per_m = {kw_r}\n"), "v.toml").unwrap().resolve().unwrap();
+        let (tf, tr) = (v.half_track_front_m, v.half_track_rear_m);
+        let series = |k: f64, kt: f64| k * kt / (k + kt);
+        let kf = series(v.spring_front_n_per_m + 2.0 * kw_f, v.tyre_stiffness_front_n_per_m);
+        let kr = series(v.spring_rear_n_per_m + 2.0 * kw_r, v.tyre_stiffness_rear_n_per_m);
+        let phi_hand = tf * kf * r / (tf * tf * kf + tr * tr * kr);
+        let phi = roll_on_twisted_road(&v, r);
+        assert!((phi - phi_hand).abs() < 1e-9 * phi_hand.abs(), "{kw_f} {kw_r}: roll {phi} rad, by hand {phi_hand} rad");
+        // The bar shows (a wrong conversion factor would too).
+        assert!((phi - no_bar).abs() > 0.01 * phi.abs(), "{kw_f} {kw_r}: {phi} vs {no_bar} without bars");
+        // The two forms are one bar: K = k_w (2 t)^2 (to rounding).
+        assert!((v.anti_roll_front_nm_per_rad - kw_f * 4.0 * tf * tf).abs() <= 1e-12 * v.anti_roll_front_nm_per_rad);
+        assert!((v.anti_roll_rear_nm_per_rad - kw_r * 4.0 * tr * tr).abs() <= 1e-12 * v.anti_roll_rear_nm_per_rad);
+    }
+}
+
+/// The two forms of one bar exclude each other in one table; over a file
+/// the later form wins; a bad wheel rate names itself.
+#[test]
+fn anti_roll_forms_are_mutually_exclusive() {
+    use fullcar::params::VehicleOverrides;
+    let o = |t: &str| VehicleOverrides::from_toml_str(t, "v.toml").unwrap();
+    let e = o("anti_roll_front_nm_per_rad = 2e4\nanti_roll_front_wheel_rate_n_per_m = 3e4\n").resolve().unwrap_err().to_string();
+    assert_eq!(e, "vehicle.anti_roll_front_wheel_rate_n_per_m is the same bar as anti_roll_front_nm_per_rad: give one of the two");
+    assert_eq!(o("anti_roll_rear_wheel_rate_n_per_m = -1\n").resolve().unwrap_err().to_string(), "vehicle.anti_roll_rear_wheel_rate_n_per_m must be >= 0, got -1");
+    assert_eq!(o("anti_roll_rear_wheel_rate_n_per_m = nan\n").resolve().unwrap_err().to_string(), "vehicle.anti_roll_rear_wheel_rate_n_per_m must be finite, got NaN");
+    let mut file = o("anti_roll_front_nm_per_rad = 2e4\n");
+    file.merge_from(&o("anti_roll_front_wheel_rate_n_per_m = 1e4\n"));
+    let t = VehicleParams::thesis().half_track_front_m;
+    assert!((file.resolve().unwrap().anti_roll_front_nm_per_rad - 1e4 * 4.0 * t * t).abs() < 1e-9);
+    let mut file = o("anti_roll_front_wheel_rate_n_per_m = 1e4\n");
+    file.merge_from(&o("anti_roll_front_nm_per_rad = 2e4\n"));
+    assert_eq!(file.resolve().unwrap().anti_roll_front_nm_per_rad, 2e4);
+    // The conversion takes the track given beside it.
+    let v = o("half_track_front_m = 0.8\nanti_roll_front_wheel_rate_n_per_m = 1e4\n").resolve().unwrap();
+    assert!((v.anti_roll_front_nm_per_rad - 1e4 * 1.6 * 1.6).abs() < 1e-9);
 }

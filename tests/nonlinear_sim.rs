@@ -14,7 +14,7 @@ fn scenario(text: &str) -> Scenario {
 }
 
 fn with_stops(mut v: VehicleParams, damping_ns_per_m: f64) -> VehicleParams {
-    let stop = BumpStop { compression_clearance_m: Some(0.03), rebound_clearance_m: Some(0.05), stiffness_n_per_m: 1e5, cubic_n_per_m3: 2e8, damping_ns_per_m };
+    let stop = BumpStop { compression_clearance_m: Some(0.03), rebound_clearance_m: Some(0.05), stiffness_n_per_m: 1e5, cubic_n_per_m3: 2e8, damping_ns_per_m, force_table: None };
     v.bump_stop_front = Some(stop.clone());
     v.bump_stop_rear = Some(stop);
     v

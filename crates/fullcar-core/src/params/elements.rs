@@ -17,6 +17,7 @@
 
 use super::rules::Rule;
 use crate::error::{Error, Result};
+use crate::model::PiecewiseLinear;
 use serde::{Deserialize, Serialize};
 
 /// End stops of the suspension travel of one axle (each corner of it).
@@ -25,16 +26,33 @@ use serde::{Deserialize, Serialize};
 /// clearance: compression beyond `compression_clearance_m`, or extension
 /// beyond `rebound_clearance_m` (both default to the vehicle's
 /// `rattle_space_m`). With the penetration `delta >= 0` beyond the clearance
-/// and its rate `delta'`, the stop pushes back with the progressive
-/// polynomial law
+/// and its rate `delta'`, the stop pushes back with one of two elastic laws
+/// plus optional damping, never pulling (a stop that separates faster than
+/// it relaxes lets go):
 ///
-/// ```text
-/// F = max(0, k delta + k3 delta^3 + c delta')
-/// ```
+/// - the progressive polynomial (the default law):
 ///
-/// (`stiffness_n_per_m` `k`, `cubic_n_per_m3` `k3`, `damping_ns_per_m` `c`),
-/// never pulling: a stop that separates faster than it relaxes lets go. The
-/// same law acts at both ends.
+///   ```text
+///   F = max(0, k delta + k3 delta^3 + c delta')
+///   ```
+///
+///   (`stiffness_n_per_m` `k`, `cubic_n_per_m3` `k3`, `damping_ns_per_m` `c`);
+/// - a measured force-deflection table, `force_table = [[penetration_m,
+///   force_n], ...]`:
+///
+///   ```text
+///   F = max(0, T(delta) + c delta')
+///   ```
+///
+///   with `T` piecewise linear through the points and continued with the
+///   last segment's slope beyond them (the curve type of the damper and
+///   spring tables). The table starts at `(0, 0)` (no force at first
+///   contact), penetrations strictly increase, forces do not decrease and
+///   are not all 0; `k` and `k3` must then be 0 (left out).
+///
+/// The same law acts at both ends. In a vehicle's overrides
+/// ([`VehicleOverrides`](super::VehicleOverrides)) `bump_stop_front = false`
+/// switches a preset's stops off ([`BumpStopSetting`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BumpStop {
@@ -53,6 +71,10 @@ pub struct BumpStop {
     /// Damping while in contact `c`, N s/m (>= 0; default 0: elastic).
     #[serde(default)]
     pub damping_ns_per_m: f64,
+    /// The force-deflection table `[[penetration_m, force_n], ...]` that
+    /// replaces the polynomial (see the type's docs); default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_table: Option<Vec<[f64; 2]>>,
 }
 
 impl BumpStop {
@@ -67,6 +89,14 @@ impl BumpStop {
         Rule::NonNegative.check(&format!("{field}.stiffness_n_per_m"), self.stiffness_n_per_m)?;
         Rule::NonNegative.check(&format!("{field}.cubic_n_per_m3"), self.cubic_n_per_m3)?;
         Rule::NonNegative.check(&format!("{field}.damping_ns_per_m"), self.damping_ns_per_m)?;
+        if let Some(table) = &self.force_table {
+            for (name, v) in [("stiffness_n_per_m", self.stiffness_n_per_m), ("cubic_n_per_m3", self.cubic_n_per_m3)] {
+                if v != 0.0 {
+                    return Err(Error::invalid(format!("{field}.{name}"), "must be 0 (left out) with force_table (the table replaces the polynomial)", v));
+                }
+            }
+            return check_branch(&format!("{field}.force_table"), table, "penetration_m");
+        }
         if self.stiffness_n_per_m == 0.0 && self.cubic_n_per_m3 == 0.0 {
             return Err(Error::invalid(
                 format!("{field}.stiffness_n_per_m"),
@@ -82,11 +112,89 @@ impl BumpStop {
         (self.compression_clearance_m.unwrap_or(rattle_space_m), self.rebound_clearance_m.unwrap_or(rattle_space_m))
     }
 
-    /// The force law at penetration `delta_m >= 0` with rate `rate_mps`, N (>= 0).
+    /// The force law at penetration `delta_m >= 0` with rate `rate_mps`, N
+    /// (>= 0): the polynomial or the table. Does not allocate.
     #[inline]
     pub fn force_n(&self, delta_m: f64, rate_mps: f64) -> f64 {
-        let f = delta_m * (self.stiffness_n_per_m + self.cubic_n_per_m3 * delta_m * delta_m) + self.damping_ns_per_m * rate_mps;
-        f.max(0.0)
+        let elastic = match &self.force_table {
+            None => delta_m * (self.stiffness_n_per_m + self.cubic_n_per_m3 * delta_m * delta_m),
+            Some(t) => PiecewiseLinear::interpolate(t, delta_m),
+        };
+        (elastic + self.damping_ns_per_m * rate_mps).max(0.0)
+    }
+
+    /// The elastic law's tangent stiffness `dF/d delta`, N/m, at penetration
+    /// `delta_m` for the polynomial (`k + 3 k3 delta^2`); for a table its
+    /// steepest segment, whatever `delta_m` (a bound on every tangent of the
+    /// table, the last segment continuing beyond it).
+    pub fn tangent_n_per_m(&self, delta_m: f64) -> f64 {
+        match &self.force_table {
+            None => self.stiffness_n_per_m + 3.0 * self.cubic_n_per_m3 * delta_m * delta_m,
+            Some(t) => PiecewiseLinear::max_slope_of(t),
+        }
+    }
+}
+
+/// A vehicle override's bump stop of one axle: a stop, or `false` to switch
+/// off the stop the preset (or a vehicle file) gives.
+///
+/// In TOML and JSON it is either the stop's table (`[vehicle.bump_stop_front]`,
+/// `bump_stop_front = { stiffness_n_per_m = 2e5 }`, a Python dict) or the
+/// boolean `false` (`bump_stop_front = false`, Python `False`); `true` is
+/// refused (it names no stop). Leaving the field out keeps the preset's.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BumpStopSetting {
+    /// No stop on this axle.
+    Off,
+    /// This stop.
+    Stop(BumpStop),
+}
+
+impl BumpStopSetting {
+    /// The stop, if any.
+    pub fn stop(&self) -> Option<&BumpStop> {
+        match self {
+            Self::Off => None,
+            Self::Stop(b) => Some(b),
+        }
+    }
+}
+
+impl From<BumpStop> for BumpStopSetting {
+    fn from(b: BumpStop) -> Self {
+        Self::Stop(b)
+    }
+}
+
+impl Serialize for BumpStopSetting {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            Self::Off => s.serialize_bool(false),
+            Self::Stop(b) => b.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for BumpStopSetting {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = BumpStopSetting;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a bump-stop table, or false to switch the preset's stops off")
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> std::result::Result<Self::Value, E> {
+                if v {
+                    Err(E::custom("a bump stop is a table, or false to switch the preset's stops off; true names no stop"))
+                } else {
+                    Ok(BumpStopSetting::Off)
+                }
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> std::result::Result<Self::Value, A::Error> {
+                BumpStop::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(BumpStopSetting::Stop)
+            }
+        }
+        d.deserialize_any(Visitor)
     }
 }
 
@@ -279,7 +387,7 @@ mod tests {
 
     #[test]
     fn bump_stops_need_stiffness_and_finite_values() {
-        let b = BumpStop { compression_clearance_m: None, rebound_clearance_m: Some(0.05), stiffness_n_per_m: 1e5, cubic_n_per_m3: 0.0, damping_ns_per_m: 0.0 };
+        let b = BumpStop { compression_clearance_m: None, rebound_clearance_m: Some(0.05), stiffness_n_per_m: 1e5, cubic_n_per_m3: 0.0, damping_ns_per_m: 0.0, force_table: None };
         assert!(b.validate("b").is_ok());
         assert_eq!(b.clearances_m(0.08), (0.08, 0.05));
         let mut bad = b.clone();

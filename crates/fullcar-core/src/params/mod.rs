@@ -9,7 +9,7 @@ mod rules;
 mod toml_io;
 mod vehicle;
 
-pub use elements::{BumpStop, DamperCurve, SpringCurve};
+pub use elements::{BumpStop, BumpStopSetting, DamperCurve, SpringCurve};
 pub use actuator::{Actuator, ActuatorKind, ActuatorSpec, ElectroHydraulicParams};
 pub use rules::Rule;
 pub use toml_io::{read_toml_file, parse_toml};

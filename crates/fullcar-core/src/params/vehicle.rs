@@ -1,6 +1,6 @@
 //! Vehicle parameters of the 7-DOF full car (and its quarter/half reductions).
 
-use super::elements::{BumpStop, DamperCurve, SpringCurve};
+use super::elements::{BumpStop, BumpStopSetting, DamperCurve, SpringCurve};
 use super::rules::Rule;
 use super::toml_io::{parse_toml, read_toml_file};
 use crate::error::{Error, Result};
@@ -85,12 +85,25 @@ macro_rules! vehicle_fields {
             /// See [`VehicleParams::tyre_lift_off`].
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub tyre_lift_off: Option<bool>,
-            /// See [`VehicleParams::bump_stop_front`].
+            /// See [`VehicleParams::bump_stop_front`]; `false` switches the
+            /// preset's (or the vehicle file's) front stops off.
             #[serde(default, skip_serializing_if = "Option::is_none")]
-            pub bump_stop_front: Option<BumpStop>,
-            /// See [`VehicleParams::bump_stop_rear`].
+            pub bump_stop_front: Option<BumpStopSetting>,
+            /// See [`VehicleParams::bump_stop_rear`]; `false` switches them off.
             #[serde(default, skip_serializing_if = "Option::is_none")]
-            pub bump_stop_rear: Option<BumpStop>,
+            pub bump_stop_rear: Option<BumpStopSetting>,
+            /// The front anti-roll bar as its equivalent wheel rate, N/m
+            /// (>= 0): the force per metre the bar adds at one front wheel
+            /// while the other is held. Converted on resolving to
+            /// [`VehicleParams::anti_roll_front_nm_per_rad`] `= k_w T^2`
+            /// (`T = 2 half_track_front_m`, the track; derivation there).
+            /// Excludes `anti_roll_front_nm_per_rad` in the same table; given
+            /// over a file or preset, it replaces theirs.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub anti_roll_front_wheel_rate_n_per_m: Option<f64>,
+            /// The rear anti-roll bar as its equivalent wheel rate, N/m (see the front's).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub anti_roll_rear_wheel_rate_n_per_m: Option<f64>,
             /// See [`VehicleParams::damper_curve_front`].
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub damper_curve_front: Option<DamperCurve>,
@@ -205,10 +218,22 @@ vehicle_fields! {
     /// Suspension travel available each way from static (rattle space), m.
     /// Not in the thesis; 0.08 m is a typical passenger-car value.
     rattle_space_m: Positive = 0.08,
-    /// Front anti-roll bar's roll stiffness, N m/rad: the moment it returns
-    /// per radian of suspension roll `(d_fl - d_fr) / (2 half_track_front_m)`,
-    /// i.e. a wheel rate of `k / (4 t^2)` on the left-right deflection
-    /// difference. Linear, so in the linear model too; default 0 (none).
+    /// Front anti-roll bar's roll stiffness `K`, N m/rad: the moment it
+    /// returns per radian of suspension roll `(d_fl - d_fr) / (2 t)`
+    /// (`t = half_track_front_m`). Linear, so in the linear model too;
+    /// default 0 (none).
+    ///
+    /// The bar acts on the suspension deflections `d` (body minus wheel)
+    /// with the force `F = k_w (d_l - d_r)` on the left corner (pulling the
+    /// body down, the wheel up) and `-F` on the right, `k_w` its equivalent
+    /// wheel rate: with the right wheel held (`d_r = 0`) it adds `k_w` to
+    /// the left wheel's rate (and in pure roll, `d_r = -d_l`, `2 k_w`). In
+    /// pure roll `phi` of the body over fixed wheels, `d_l = t phi` and
+    /// `d_r = -t phi`, so `F = 2 k_w t phi`, and the two forces, `t` either
+    /// side of the centre line, return the moment `M = 2 t F = 4 k_w t^2 phi`:
+    /// `K = 4 k_w t^2 = k_w T^2` with the track `T = 2 t`, and
+    /// `k_w = K / (4 t^2)`. An override may give the bar as `k_w`
+    /// ([`VehicleOverrides::anti_roll_front_wheel_rate_n_per_m`]).
     anti_roll_front_nm_per_rad: NonNegative = 0.0,
     /// Rear anti-roll bar's roll stiffness, N m/rad (see the front's); default 0.
     anti_roll_rear_nm_per_rad: NonNegative = 0.0,
@@ -224,7 +249,7 @@ impl VehicleParams {
     /// of penetration): `k = 5e4 N/m`, `k3 = 1e9 N/m^3`, 500 N s/m of
     /// contact damping, clearances `rattle_space_m`.
     pub fn default_bump_stop() -> BumpStop {
-        BumpStop { compression_clearance_m: None, rebound_clearance_m: None, stiffness_n_per_m: 5e4, cubic_n_per_m3: 1e9, damping_ns_per_m: 500.0 }
+        BumpStop { compression_clearance_m: None, rebound_clearance_m: None, stiffness_n_per_m: 5e4, cubic_n_per_m3: 1e9, damping_ns_per_m: 500.0, force_table: None }
     }
 
     /// Checks the nonlinear elements (each with the path of its table).
@@ -303,7 +328,20 @@ impl VehicleOverrides {
         macro_rules! take {
             ($($f:ident),*) => { $( if self.$f.is_some() { base.$f.clone_from(&self.$f); } )* };
         }
-        take!(bump_stop_front, bump_stop_rear, damper_curve_front, damper_curve_rear, spring_curve_front, spring_curve_rear);
+        take!(damper_curve_front, damper_curve_rear, spring_curve_front, spring_curve_rear);
+        if let Some(b) = &self.bump_stop_front {
+            base.bump_stop_front = b.stop().cloned();
+        }
+        if let Some(b) = &self.bump_stop_rear {
+            base.bump_stop_rear = b.stop().cloned();
+        }
+        // After the geometry fields: the conversion takes the track given here.
+        if let Some(k) = self.anti_roll_front_wheel_rate_n_per_m {
+            base.anti_roll_front_nm_per_rad = k * (2.0 * base.half_track_front_m).powi(2);
+        }
+        if let Some(k) = self.anti_roll_rear_wheel_rate_n_per_m {
+            base.anti_roll_rear_nm_per_rad = k * (2.0 * base.half_track_rear_m).powi(2);
+        }
     }
 
     fn merge_elements_from(&mut self, other: &VehicleOverrides) {
@@ -314,6 +352,40 @@ impl VehicleOverrides {
             ($($f:ident),*) => { $( if other.$f.is_some() { self.$f.clone_from(&other.$f); } )* };
         }
         take!(bump_stop_front, bump_stop_rear, damper_curve_front, damper_curve_rear, spring_curve_front, spring_curve_rear);
+        // One anti-roll form replaces the other given below it (a file's).
+        if other.anti_roll_front_wheel_rate_n_per_m.is_some() {
+            self.anti_roll_front_nm_per_rad = other.anti_roll_front_nm_per_rad;
+            self.anti_roll_front_wheel_rate_n_per_m = other.anti_roll_front_wheel_rate_n_per_m;
+        } else if other.anti_roll_front_nm_per_rad.is_some() {
+            self.anti_roll_front_wheel_rate_n_per_m = None;
+        }
+        if other.anti_roll_rear_wheel_rate_n_per_m.is_some() {
+            self.anti_roll_rear_nm_per_rad = other.anti_roll_rear_nm_per_rad;
+            self.anti_roll_rear_wheel_rate_n_per_m = other.anti_roll_rear_wheel_rate_n_per_m;
+        } else if other.anti_roll_rear_nm_per_rad.is_some() {
+            self.anti_roll_rear_wheel_rate_n_per_m = None;
+        }
+    }
+
+    /// Checks the override-only fields: each anti-roll wheel rate finite and
+    /// >= 0, and not given beside the same bar's roll stiffness.
+    fn validate_overrides(&self) -> Result<()> {
+        for (axle, rate, roll) in [
+            ("front", self.anti_roll_front_wheel_rate_n_per_m, self.anti_roll_front_nm_per_rad),
+            ("rear", self.anti_roll_rear_wheel_rate_n_per_m, self.anti_roll_rear_nm_per_rad),
+        ] {
+            if let Some(k) = rate {
+                let field = format!("vehicle.anti_roll_{axle}_wheel_rate_n_per_m");
+                Rule::NonNegative.check(&field, k)?;
+                if roll.is_some() {
+                    return Err(Error::InapplicableParameter {
+                        field,
+                        reason: format!("is the same bar as anti_roll_{axle}_nm_per_rad: give one of the two"),
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Parses a vehicle TOML document (unknown keys are an error).
@@ -349,6 +421,7 @@ impl VehicleOverrides {
 
     /// The preset with the overrides applied, validated.
     pub fn resolve(&self) -> Result<VehicleParams> {
+        self.validate_overrides()?;
         let mut v = VehicleParams::preset(self.preset.as_deref().unwrap_or("thesis"))?;
         self.apply_to(&mut v);
         v.validate()?;
