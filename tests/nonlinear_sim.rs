@@ -330,3 +330,72 @@ fn a_dropped_car_falls_freely_then_settles_at_equilibrium() {
     let m = fullcar::metrics::summarize(&r, &v).unwrap();
     assert!(m.metrics["overall"]["airborne_s"] >= touch - dt);
 }
+
+/// A quarter car run onto its stops: a stop given as the table of a
+/// linear law (`[[0, 0], [1, k]]`, extrapolated with slope `k`) is that
+/// polynomial law (`stiffness_n_per_m = k`), so the runs agree to rounding
+/// (here bit for bit: `0 + k ((d - 0) / (1 - 0))` is `k d`).
+#[test]
+fn a_table_stop_equal_to_a_linear_polynomial_gives_the_same_run() {
+    let base = "plant = \"nonlinear\"\nmodel = \"quarter\"\n[road]\nkind = \"bump\"\nheight_m = 0.12\nstart_s = 0.2\nwidth_s = 0.2\nspeed_mps = 10.0\n[sim]\nduration_s = 1.0\n";
+    let stop = "compression_clearance_m = 0.03\nrebound_clearance_m = 0.04\ndamping_ns_per_m = 300.0\n";
+    let poly = scenario(&format!("{base}[vehicle.bump_stop_front]\n{stop}stiffness_n_per_m = 3e5\n"));
+    let table = scenario(&format!("{base}[vehicle.bump_stop_front]\n{stop}force_table = [[0.0, 0.0], [1.0, 3e5]]\n"));
+    assert!(table.vehicle.bump_stop_front.as_ref().unwrap().force_table.is_some());
+    for law in ["passive", "lqr"] {
+        let spec = ControllerSpec::of_kind(law);
+        let (a, b) = (run_scenario(&poly, Some(&spec)).unwrap(), run_scenario(&table, Some(&spec)).unwrap());
+        assert!(a.result.output("bump_stop_force_fl").unwrap().iter().any(|f| *f > 1000.0), "{law}: the run reaches the stop");
+        for (name, series) in a.result.output_names.iter().zip(&a.result.outputs) {
+            let other = b.result.output(name).unwrap();
+            assert!(series == other, "{law} {name}: differs by {}", max_diff(series, other));
+        }
+    }
+}
+
+/// `bump_stop_front = false` and `bump_stop_rear = false` switch the thesis
+/// preset's stops off: a run whose travel goes far beyond the clearances
+/// then has no stop contact at all (with the preset's stops it has).
+#[test]
+fn with_the_stops_switched_off_a_large_travel_run_has_no_contact() {
+    let run = |vehicle: &str| {
+        let s = scenario(&format!("plant = \"nonlinear\"\n[vehicle]\n{vehicle}[road]\nkind = \"bump\"\nheight_m = 0.2\nstart_s = 0.2\nwidth_s = 0.2\nspeed_mps = 10.0\nsides = \"both\"\n[sim]\nduration_s = 1.5\n"));
+        let out = run_scenario(&s, Some(&ControllerSpec::of_kind("passive"))).unwrap();
+        let travel = out.result.output("susp_defl_fl").unwrap().iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        (out.summary.metrics["overall"]["bump_stop_contact_s"], travel, s.vehicle.rattle_space_m)
+    };
+    let (contact, travel, rattle) = run("bump_stop_front = false\nbump_stop_rear = false\n");
+    assert!(travel > 1.5 * rattle, "travel {travel} m beyond the clearances ({rattle} m)");
+    assert_eq!(contact, 0.0);
+    let (contact, _, _) = run("");
+    assert!(contact > 0.0, "the preset's stops act: {contact} s");
+}
+
+/// A very stiff stop and a step that is stable for the linear model but not
+/// at the stop's tangent: refused up front, naming dt_s and the element,
+/// not left to diverge; a small enough step runs.
+#[test]
+fn the_rk4_step_is_checked_at_the_stiffest_element() {
+    let text = |stop: &str, dt: f64| format!("plant = \"nonlinear\"\n[vehicle]\nbump_stop_rear = false\n{stop}[road]\nkind = \"bump\"\nheight_m = 0.12\nstart_s = 0.2\nwidth_s = 0.2\nspeed_mps = 10.0\n[sim]\nduration_s = 1.0\ndt_s = {dt}\n");
+    let stiff = "bump_stop_front = { compression_clearance_m = 0.02, stiffness_n_per_m = 1e8 }\n";
+    let spec = ControllerSpec::of_kind("passive");
+    let e = run_scenario(&scenario(&text(stiff, 5e-3)), Some(&spec)).unwrap_err().to_string();
+    assert!(e.starts_with("sim.dt_s is an unstable RK4 step for the nonlinear plant at vehicle.bump_stop_front (tangent stiffness 1.000e8 N/m"), "{e}");
+    assert!(e.ends_with("got 0.005"), "{e}");
+    // The largest stable step it names runs (and reaches the stop).
+    let max_dt: f64 = e.split("largest stable dt_s is ").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+    assert!(max_dt < 5e-3 && max_dt > 1e-4, "{max_dt}");
+    let out = run_scenario(&scenario(&text(stiff, 0.9 * max_dt)), Some(&spec)).unwrap();
+    assert!(out.result.output("bump_stop_force_fl").unwrap().iter().any(|f| *f > 1000.0));
+    // The same step without that stop, and the linear plant with it, are fine.
+    run_scenario(&scenario(&text("bump_stop_front = false\n", 5e-3)), Some(&spec)).unwrap();
+    let mut linear = scenario(&text(stiff, 5e-3));
+    linear.plant = PlantModel::Linear;
+    linear.sim.integrator = Integrator::Rk4;
+    run_scenario(&linear, Some(&spec)).unwrap();
+    // A steep damper curve is named the same way.
+    // (Its slope at 0, the linear model's, is mild: 3000 N s/m.)
+    let damper = "[vehicle.damper_curve_front]\ncompression = [[0.0, 0.0], [0.1, 300.0], [0.2, 20300.0]]\nrebound = [[0.0, 0.0], [0.1, 300.0], [1.0, 3000.0]]\n";
+    let e = run_scenario(&scenario(&text(&format!("bump_stop_front = false\n{damper}"), 5e-3)), Some(&spec)).unwrap_err().to_string();
+    assert!(e.contains("at vehicle.damper_curve_front (steepest segment 2.000e5 N s/m"), "{e}");
+}

@@ -57,7 +57,7 @@ pub use actuator::with_actuator;
 pub use kind::{static_wheel_load_n, AntiRollBar, BodyDof, Corner, Layout, ModelKind, STANDARD_GRAVITY_MPS2};
 pub use mechanical::{mechanical_model, MechanicalMatrices};
 pub use modes::{modes, Mode};
-pub use nonlinear::{CornerForces, NonlinearModel, PiecewiseLinear};
+pub use nonlinear::{stiff_elements, CornerForces, NonlinearModel, PiecewiseLinear, StiffElement};
 
 use crate::error::Result;
 use crate::lti::StateSpace;

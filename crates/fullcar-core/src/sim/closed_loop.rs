@@ -46,6 +46,7 @@ use super::settings::Integrator;
 use crate::control::Controller;
 use crate::error::{Error, Result};
 use crate::lti::check::slice_all_within;
+use num_complex::Complex64;
 use crate::lti::{c2d_state, mul2_to_within_padded, select_rows, ColMajor, StateSpace};
 
 /// Largest state magnitude a simulation accepts (SI units); beyond it, or
@@ -533,13 +534,20 @@ impl RoadAt<'_> {
     }
 }
 
+/// Refuses an RK4 step beyond the stability limit of the closed loop's
+/// fastest eigenvalue; for the nonlinear plant also of the closed loop with
+/// each element at its stiffest tangent ([`NonlinearPlant::stiff`](super::NonlinearPlant::stiff),
+/// see [`stiff_elements`](crate::model::stiff_elements)), naming the element.
 fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result<()> {
     let a = controller.closed_loop_a(plant).unwrap_or_else(|| plant.sys.a.clone());
-    let probe = StateSpace::new(a, faer::Mat::zeros(plant.sys.nx(), 0), faer::Mat::zeros(0, plant.sys.nx()), faer::Mat::zeros(0, 0))?;
-    let eig = probe.poles()?;
-    if let Some(max_dt) = rk4_largest_stable_dt(&eig) {
+    let limit = |a: &faer::Mat<f64>| -> Result<Option<(f64, Complex64)>> {
+        let probe = StateSpace::new(a.clone(), faer::Mat::zeros(a.nrows(), 0), faer::Mat::zeros(0, a.nrows()), faer::Mat::zeros(0, 0))?;
+        let eig = probe.poles()?;
+        let fastest = eig.iter().max_by(|a, b| a.norm().total_cmp(&b.norm())).copied().unwrap_or_default();
+        Ok(rk4_largest_stable_dt(&eig).map(|dt| (dt, fastest)))
+    };
+    if let Some((max_dt, fastest)) = limit(&a)? {
         if dt > max_dt {
-            let fastest = eig.iter().max_by(|a, b| a.norm().total_cmp(&b.norm())).copied().unwrap_or_default();
             return Err(Error::invalid(
                 "sim.dt_s",
                 format!(
@@ -550,7 +558,36 @@ fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result
             ));
         }
     }
-    Ok(())
+    let Some(nl) = &plant.nonlinear else { return Ok(()) };
+    // The tightest single element; all at once only if no single one fails.
+    let mut worst: Option<(f64, Complex64, &crate::model::StiffElement)> = None;
+    for (e, delta) in nl.stiff.iter().filter(|(e, _)| !e.combined).chain(nl.stiff.iter().filter(|(e, _)| e.combined)) {
+        if e.combined && worst.is_some() {
+            break;
+        }
+        let mut stiff = a.clone();
+        for i in 0..delta.nrows() {
+            for j in 0..delta.ncols() {
+                stiff[(i, j)] += delta[(i, j)];
+            }
+        }
+        if let Some((max_dt, fastest)) = limit(&stiff)? {
+            if dt > max_dt && worst.as_ref().is_none_or(|w| max_dt < w.0) {
+                worst = Some((max_dt, fastest, e));
+            }
+        }
+    }
+    match worst {
+        None => Ok(()),
+        Some((max_dt, fastest, e)) => Err(Error::invalid(
+            "sim.dt_s",
+            format!(
+                "is an unstable RK4 step for the nonlinear plant at {} ({}; fastest eigenvalue {:.1}{:+.1}i); the largest stable dt_s is {:.3e}",
+                e.field, e.detail, fastest.re, fastest.im, max_dt
+            ),
+            dt,
+        )),
+    }
 }
 
 #[cfg(test)]

@@ -25,7 +25,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::StateSpace;
-use crate::model::{mechanical_model, Layout, ModelKind, NonlinearModel};
+use crate::model::{build_model, mechanical_model, stiff_elements, Layout, ModelKind, NonlinearModel, StiffElement};
 use crate::params::{Actuator, VehicleParams};
 use faer::Mat;
 use serde::{Deserialize, Serialize};
@@ -71,6 +71,10 @@ pub struct NonlinearPlant {
     pub d: Mat<f64>,
     /// Output names: the linear model's, then `bump_stop_force_*`.
     pub output_names: Vec<String>,
+    /// The elements at their stiffest tangents ([`stiff_elements`]), each
+    /// with what it adds to the linear model's `A` there (the RK4 step
+    /// check adds it to the closed loop's).
+    pub stiff: Vec<(StiffElement, Mat<f64>)>,
 }
 
 impl NonlinearPlant {
@@ -102,6 +106,14 @@ impl NonlinearPlant {
         let c = Mat::from_fn(ny + nc, nx, |i, j| if i < ny { sys.c[(i, j)] } else { 0.0 });
         let mut output_names = sys.output_names.clone();
         output_names.extend(layout.corners.iter().map(|c| format!("bump_stop_force_{}", c.name)));
-        Ok(Self { model, c, d, output_names })
+        let mut stiff = Vec::new();
+        for e in stiff_elements(vehicle) {
+            let delta = &build_model(&e.vehicle, kind, actuator)?.a - &sys.a;
+            // (An element of an axle this model does not have adds nothing.)
+            if (0..nx).any(|i| (0..nx).any(|j| delta[(i, j)] != 0.0)) {
+                stiff.push((e, delta));
+            }
+        }
+        Ok(Self { model, c, d, output_names, stiff })
     }
 }

@@ -54,9 +54,11 @@
 
 mod corner;
 mod curve;
+mod tangent;
 
 pub use corner::CornerForces;
 pub use curve::PiecewiseLinear;
+pub use tangent::{stiff_elements, StiffElement};
 
 use super::actuator::corner_actuator;
 use super::kind::{AntiRollBar, Corner, Layout};
