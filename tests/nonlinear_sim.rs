@@ -399,3 +399,21 @@ fn the_rk4_step_is_checked_at_the_stiffest_element() {
     let e = run_scenario(&scenario(&text(&format!("bump_stop_front = false\n{damper}"), 5e-3)), Some(&spec)).unwrap_err().to_string();
     assert!(e.contains("at vehicle.damper_curve_front (steepest segment 2.000e5 N s/m"), "{e}");
 }
+
+/// A sweep's override path reaches the new fields: `vehicle.bump_stop_front
+/// = false` switches the preset's stop off, a wheel-rate bar converts, and
+/// a table is set through its path.
+#[test]
+fn sweep_paths_reach_the_new_element_fields() {
+    use fullcar::sweep::with_fields;
+    use toml::Value;
+    let base = ScenarioSpec::builtin("single-bump-up").unwrap();
+    let s = with_fields(&base, &[("vehicle.bump_stop_front".into(), Value::Boolean(false)), ("vehicle.anti_roll_front_wheel_rate_n_per_m".into(), Value::Float(1e4))]).unwrap();
+    let v = s.resolve(Path::new(".")).unwrap().vehicle;
+    assert_eq!(v.bump_stop_front, None);
+    assert_eq!(v.bump_stop_rear, Some(VehicleParams::default_bump_stop()));
+    assert!((v.anti_roll_front_nm_per_rad - 1e4 * (2.0 * v.half_track_front_m).powi(2)).abs() < 1e-9);
+    let table = Value::Array(vec![Value::Array(vec![Value::Float(0.0), Value::Float(0.0)]), Value::Array(vec![Value::Float(0.01), Value::Float(2000.0)])]);
+    let s = with_fields(&base, &[("vehicle.bump_stop_front.force_table".into(), table)]).unwrap();
+    assert_eq!(s.resolve(Path::new(".")).unwrap().vehicle.bump_stop_front.unwrap().force_table, Some(vec![[0.0, 0.0], [0.01, 2000.0]]));
+}

@@ -208,3 +208,27 @@ fn a_linear_run_beyond_its_limits_warns_once() {
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&out.stderr).trim(), "error: vehicle.damper_curve_rear.rebound[2] speed_mps must increase (previous 0.2), got 0.1");
 }
+
+/// The nonlinear elements of issue #23's second round through a scenario
+/// file: a bad bump-stop table, both forms of one anti-roll bar and a step
+/// too large for a stiff stop are each one `error:` line with exit code 2;
+/// a good table with the rear stops switched off runs.
+#[test]
+fn bad_bump_stop_tables_and_steps_are_one_error_line() {
+    let dir = tmpdir();
+    let run = |name: &str, vehicle: &str, sim: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, format!("plant = \"nonlinear\"\n[vehicle]\n{vehicle}[road]\nkind = \"bump\"\nheight_m = 0.12\nstart_s = 0.2\nwidth_s = 0.2\nspeed_mps = 10.0\n[sim]\nduration_s = 1.0\n{sim}")).unwrap();
+        let out = fullcar(&["run", path.to_str().unwrap()]);
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).trim().to_string())
+    };
+    let (code, err) = run("table.toml", "bump_stop_front = { force_table = [[0.0, 0.0], [0.01, 1500.0], [0.02, 1400.0]] }\n", "");
+    assert_eq!((code, err.as_str()), (Some(2), "error: vehicle.bump_stop_front.force_table[2] force_n must not decrease (previous 1500), got 1400"));
+    let (code, err) = run("bars.toml", "anti_roll_rear_nm_per_rad = 8000.0\nanti_roll_rear_wheel_rate_n_per_m = 10000.0\n", "");
+    assert_eq!((code, err.as_str()), (Some(2), "error: vehicle.anti_roll_rear_wheel_rate_n_per_m is the same bar as anti_roll_rear_nm_per_rad: give one of the two"));
+    let (code, err) = run("step.toml", "bump_stop_front = { stiffness_n_per_m = 1e8 }\n", "dt_s = 0.005\n");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.starts_with("error: sim.dt_s is an unstable RK4 step for the nonlinear plant at vehicle.bump_stop_front") && err.lines().count() == 1, "{err}");
+    let (code, err) = run("good.toml", "bump_stop_rear = false\nanti_roll_front_wheel_rate_n_per_m = 20000.0\n[vehicle.bump_stop_front]\nforce_table = [[0.0, 0.0], [0.01, 1500.0], [0.02, 9000.0]]\n", "");
+    assert_eq!(code, Some(0), "{err}");
+}

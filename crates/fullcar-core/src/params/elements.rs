@@ -240,6 +240,14 @@ impl DamperCurve {
 /// increasing, forces strictly increasing, the point `(0, 0)` included;
 /// linear between points and beyond the ends (the end segments' slopes).
 /// The linear model takes the mean of the two slopes at 0 as its rate.
+///
+/// Springs act both ways, a curve as a linear rate: a coil spring whose
+/// extension goes beyond its free length (a deflection change from static
+/// past `F_s0 / k`, `F_s0` the corner's static spring force, its share of
+/// the sprung weight) keeps pulling the body down and the wheel up along
+/// its law, as if it were fixed to both seats; the plant does not let a
+/// spring unseat. Where that matters (a wheel hanging free), the rebound
+/// stop (`rebound_clearance_m`) is what limits the travel.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpringCurve {

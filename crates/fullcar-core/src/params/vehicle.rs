@@ -191,7 +191,9 @@ vehicle_fields! {
     pitch_inertia_kgm2: Positive = 2400.0,
     /// Body roll inertia about the longitudinal (x) axis through the CG, kg m^2.
     roll_inertia_kgm2: Positive = 400.0,
-    /// Suspension spring stiffness of each front corner, N/m.
+    /// Suspension spring stiffness of each front corner, N/m. Two-way, also
+    /// on the nonlinear plant: extended past its free length a spring keeps
+    /// pulling (see [`SpringCurve`]).
     spring_front_n_per_m: Positive = 36297.0,
     /// Suspension spring stiffness of each rear corner, N/m.
     spring_rear_n_per_m: Positive = 19620.0,

@@ -42,9 +42,13 @@
 //! where the `max` acts only with lift-off (`tyre_lift_off`, default on),
 //! `F_bar` is `k (d_l - d_r)` on the left corner and its negative on the
 //! right ([`AntiRollBar`]), `F_stop` the bump stops' law of
-//! [`BumpStop`](crate::params::BumpStop) (0 within the clearances, positive
-//! in compression, negative in rebound), `F_spring` and `F_damper` linear
-//! or the axle's curves. The actuator states follow the linear actuator
+//! [`BumpStop`](crate::params::BumpStop) (a polynomial or a
+//! force-deflection table; 0 within the clearances, positive in
+//! compression, negative in rebound), `F_spring` and `F_damper` linear or
+//! the axle's curves. Springs are two-way: one extended past its free
+//! length keeps pulling (it does not unseat). An RK4 step is checked at
+//! each element's stiffest tangent as well as on the linear model (see
+//! [`stiff_elements`]). The actuator states follow the linear actuator
 //! model of [`with_actuator`](super::with_actuator) unchanged (command and
 //! `v` in, force out): the actuators are linear.
 //!
