@@ -183,3 +183,66 @@ def test_bad_element_tables_raise_a_clear_error():
         fullcar.simulate(dict(scenario(1e-3), vehicle=bad))
     with pytest.raises(ValueError, match=r"vehicle\.bump_stop_front\.compression_clearance_m must be > 0, got -0\.01"):
         fullcar.NonlinearPlant(dict(VEHICLE, bump_stop_front={"compression_clearance_m": -0.01, "stiffness_n_per_m": 1.0}), kind="quarter")
+
+
+def _deep_compression_state(penetration):
+    """The quarter car with the body pushed down onto the front stop (wheel
+    at the road), at rest."""
+    return np.array([-(CC + penetration), 0.0, 0.0, 0.0])
+
+
+def test_a_bump_stop_force_table_from_python():
+    # A table of the stop's law: 1 kN at 1 cm, 4 kN at 2 cm, 300 kN/m beyond.
+    table = [[0.0, 0.0], [0.01, 1000.0], [0.02, 4000.0]]
+    v = dict(VEHICLE, bump_stop_front={"compression_clearance_m": CC, "rebound_clearance_m": RC, "force_table": table})
+    plant = fullcar.NonlinearPlant(v, kind="quarter")
+    for pen, want in [(0.005, 500.0), (0.015, 2500.0), (0.03, 7000.0)]:
+        x = _deep_compression_state(pen)
+        got = plant.rhs(x, np.zeros(2))
+        # Body: spring (k_s * compression, up) plus the stop's force, over MS.
+        assert got[2] * MS == pytest.approx(KS * (CC + pen) + want, rel=1e-12), pen
+    # A table of a linear law is that polynomial law: the same runs, bit for bit.
+    lin_table = dict(VEHICLE, bump_stop_front={"compression_clearance_m": CC, "rebound_clearance_m": RC, "force_table": [[0.0, 0.0], [1.0, KB]]})
+    lin_poly = dict(VEHICLE, bump_stop_front={"compression_clearance_m": CC, "rebound_clearance_m": RC, "stiffness_n_per_m": KB})
+    a = fullcar.simulate(dict(scenario(1e-3), vehicle=lin_table))
+    b = fullcar.simulate(dict(scenario(1e-3), vehicle=lin_poly))
+    assert a.signals["bump_stop_force_fl"].max() > 1000.0
+    for name in ("heave", "susp_defl_fl", "bump_stop_force_fl", "tyre_force_fl"):
+        np.testing.assert_array_equal(a.signals[name], b.signals[name])
+
+
+def test_switching_the_preset_stops_off_from_python():
+    v = dict(VEHICLE, bump_stop_front=False)
+    plant = fullcar.NonlinearPlant(v, kind="quarter")
+    got = plant.rhs(_deep_compression_state(0.05), np.zeros(2))
+    assert got[2] * MS == pytest.approx(KS * (CC + 0.05), rel=1e-12)  # the spring alone
+    r = fullcar.simulate(dict(scenario(1e-3), vehicle=v))
+    assert -r.signals["susp_defl_fl"].min() > 1.2 * CC  # beyond where the stop was
+    assert r.metrics["overall"]["bump_stop_contact_s"] == 0.0
+    with pytest.raises(ValueError, match="true names no stop"):
+        fullcar.NonlinearPlant(dict(VEHICLE, bump_stop_front=True), kind="quarter")
+
+
+def test_anti_roll_bar_as_a_wheel_rate_from_python():
+    # K = k_w T^2: the moment of the two forces k_w (d_l - d_r) = 2 k_w t phi,
+    # t either side of the centre line, per radian: 4 k_w t^2.
+    p = fullcar.vehicle_params({"anti_roll_front_wheel_rate_n_per_m": 1.0e4})
+    assert p["anti_roll_front_nm_per_rad"] == pytest.approx(4 * 1.0e4 * 0.505**2, rel=1e-12)
+    with pytest.raises(ValueError, match=r"vehicle\.anti_roll_front_wheel_rate_n_per_m is the same bar as anti_roll_front_nm_per_rad"):
+        fullcar.vehicle_params({"anti_roll_front_wheel_rate_n_per_m": 1.0e4, "anti_roll_front_nm_per_rad": 2.0e4})
+    with pytest.raises(ValueError, match=r"vehicle\.anti_roll_rear_wheel_rate_n_per_m must be >= 0, got -1"):
+        fullcar.vehicle_params({"anti_roll_rear_wheel_rate_n_per_m": -1.0})
+
+
+def test_bad_bump_stop_tables_and_steps_raise_value_error():
+    def with_table(table):
+        return dict(VEHICLE, bump_stop_front={"force_table": table})
+    with pytest.raises(ValueError, match=r"vehicle\.bump_stop_front\.force_table\[2\] force_n must not decrease \(previous 1000\), got 900"):
+        fullcar.simulate(dict(scenario(1e-3), vehicle=with_table([[0.0, 0.0], [0.01, 1000.0], [0.02, 900.0]])))
+    with pytest.raises(ValueError, match=r"vehicle\.bump_stop_front\.force_table\[0\] penetration_m must be 0 \(the curve starts at \(0, 0\)\), got 0\.01"):
+        fullcar.NonlinearPlant(with_table([[0.01, 0.0], [0.02, 1000.0]]), kind="quarter")
+    with pytest.raises(ValueError, match=r"vehicle\.bump_stop_front\.force_table\[1\] penetration_m must increase"):
+        fullcar.NonlinearPlant(with_table([[0.0, 0.0], [0.0, 1000.0]]), kind="quarter")
+    stiff = dict(VEHICLE, bump_stop_front={"stiffness_n_per_m": 1e8})
+    with pytest.raises(ValueError, match=r"sim\.dt_s is an unstable RK4 step for the nonlinear plant at vehicle\.bump_stop_front"):
+        fullcar.simulate(dict(scenario(5e-3), vehicle=stiff))

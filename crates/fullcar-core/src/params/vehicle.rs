@@ -234,7 +234,9 @@ vehicle_fields! {
     /// `d_r = -t phi`, so `F = 2 k_w t phi`, and the two forces, `t` either
     /// side of the centre line, return the moment `M = 2 t F = 4 k_w t^2 phi`:
     /// `K = 4 k_w t^2 = k_w T^2` with the track `T = 2 t`, and
-    /// `k_w = K / (4 t^2)`. An override may give the bar as `k_w`
+    /// `k_w = K / (4 t^2)`. (The textbook `K = k T^2 / 2` takes `k` as the
+    /// rate at each wheel in pure roll, `2 k_w`: the same bar.) An override
+    /// may give the bar as `k_w`
     /// ([`VehicleOverrides::anti_roll_front_wheel_rate_n_per_m`]).
     anti_roll_front_nm_per_rad: NonNegative = 0.0,
     /// Rear anti-roll bar's roll stiffness, N m/rad (see the front's); default 0.
