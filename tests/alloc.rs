@@ -76,6 +76,9 @@ fn step_loop_does_not_allocate() {
 fn nonlinear_allocations(kind: &str, duration_s: f64) -> usize {
     let mut s = Scenario::load("double-bump-up").unwrap();
     s.vehicle.bump_stop_front = Some(fullcar::params::BumpStop { compression_clearance_m: Some(0.01), rebound_clearance_m: None, stiffness_n_per_m: 1e5, cubic_n_per_m3: 0.0, damping_ns_per_m: 100.0, force_table: None });
+    // The rear as a force-deflection table (the other law).
+    let table = vec![[0.0, 0.0], [0.01, 1000.0], [0.02, 4000.0]];
+    s.vehicle.bump_stop_rear = Some(fullcar::params::BumpStop { stiffness_n_per_m: 0.0, force_table: Some(table), ..s.vehicle.bump_stop_front.clone().unwrap() });
     let plant = Plant::of(&s.vehicle, s.kind, &s.actuator, fullcar::sim::PlantModel::Nonlinear).unwrap();
     let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
     let settings = SimSettings { duration_s, dt_s: 1e-3, integrator: Integrator::Rk4, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
@@ -86,7 +89,9 @@ fn nonlinear_allocations(kind: &str, duration_s: f64) -> usize {
     let after = ALLOCS.with(Cell::get);
     let r = r.unwrap();
     // (The first bump is at 1 s: the warm-up run stops before it.)
-    assert!(duration_s < 1.0 || r.output("bump_stop_force_fl").unwrap().iter().any(|f| *f != 0.0), "the run reaches the stops");
+    for c in ["fl", "rl"] {
+        assert!(duration_s < 1.0 || r.output(&format!("bump_stop_force_{c}")).unwrap().iter().any(|f| *f != 0.0), "the run reaches the {c} stop");
+    }
     after - before
 }
 
