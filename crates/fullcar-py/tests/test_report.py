@@ -4,6 +4,7 @@ cross-checked against numpy / scipy / python-control rather than against the rep
 import re
 import subprocess
 import sys
+import warnings
 
 import control
 import numpy as np
@@ -46,22 +47,23 @@ def _table_after(md: str, heading: str) -> list[list[str]]:
     return rows
 
 
-def test_report_has_seven_sections_in_order(report):
+def test_report_has_eight_sections_in_order(report):
     _, md = report
-    pos = [md.index(f"\n## {n}. ") for n in range(1, 8)]
+    pos = [md.index(f"\n## {n}. ") for n in range(1, 9)]
     assert pos == sorted(pos)
     for title in ("The model", "Order reduction", "Controllability", "four bump scenarios", "comparison scenario",
-                  "Beyond the thesis", "does not reproduce"):
+                  "Beyond the thesis", "The nonlinear plant", "does not reproduce"):
         assert title in md
-    # Section 7 lists at least the Appendix A instability and one item per other finding.
-    gaps = [line for line in _section(md, 7).splitlines() if line.startswith("- ")]
+    # Section 8 lists at least the Appendix A instability and one item per other finding.
+    gaps = [line for line in _section(md, 8).splitlines() if line.startswith("- ")]
     assert len(gaps) >= 5
 
 
 def test_figures_exist_and_are_nonempty_pngs(report):
     out, md = report
     refs = re.findall(r"!\[[^\]]*\]\((figures/[^)]+\.png)\)", md)
-    expected = {"hsv", "full_vs_reduced", "poles", "comparison", "iso8608_speed", "transmissibility"} | {
+    expected = {"hsv", "full_vs_reduced", "poles", "comparison", "iso8608_speed", "transmissibility",
+                "nonlinear_comparison"} | {
         f"bump_{s}" for s in ("single-bump-up", "double-bump-up", "single-bump-down", "double-bump-down")}
     assert {r.split("/")[1][:-4] for r in refs} == expected
     for r in refs:
@@ -147,3 +149,78 @@ def test_help_teaches_the_command():
     r = subprocess.run([sys.executable, "-m", "fullcar.report", "--help"], capture_output=True, text=True)
     assert r.returncode == 0
     assert "--fast" in r.stdout and "python -m fullcar.report docs/" in r.stdout
+
+
+G = 9.80665
+CORNERS = ("fl", "fr", "rl", "rr")
+
+
+def _static_loads():
+    """Static total load of each corner's tyre, N, from the thesis car's masses and axle distances."""
+    v = fullcar.vehicle_params("thesis")
+    a, b, ms = v["cg_to_front_axle_m"], v["cg_to_rear_axle_m"], v["sprung_mass_kg"]
+    front = (ms * b / (a + b) / 2 + v["unsprung_mass_front_kg"]) * G
+    rear = (ms * a / (a + b) / 2 + v["unsprung_mass_rear_kg"]) * G
+    return np.array([front, front, rear, rear]), v["rattle_space_m"]
+
+
+def _cell_close(cell: str, value: float, what: str):
+    # Cells carry 3 significant digits.
+    assert float(cell) == pytest.approx(value, rel=6e-3, abs=1e-12), what
+
+
+@pytest.mark.parametrize("plant", ["linear", "nonlinear"])
+def test_nonlinear_section_limits_follow_from_the_signals(report, plant):
+    """The section's limit cells of thesis-comparison with the LQR, recomputed with numpy from the
+    run's recorded signals: travel, time beyond the stops, stop contact and force, airborne time, tyre load."""
+    _, md = report
+    rows = _table_after(_section(md, 7), "### thesis-comparison")
+    header = ["scenario", "controller", "plant", "wk", "accel", "travel", "contact", "stop", "airborne", "ratio",
+              "validity"]
+    row = dict(zip(header, next(r for r in rows if r[1] == "lqr" and r[2] == plant)))
+    sc = builtin_scenario("thesis-comparison")
+    sc.update(plant=plant, controller={"kind": "lqr"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = fullcar.simulate(sc)
+    dt = float(np.diff(r.time).mean())
+    f0, rattle = _static_loads()
+    d = np.array([r.signals[f"susp_defl_{c}"] for c in CORNERS])
+    load = np.array([r.signals[f"tyre_force_{c}"] for c in CORNERS]) + f0[:, None]
+    _cell_close(row["travel"], np.abs(d).max(), "travel peak")
+    _cell_close(row["accel"], np.abs(r.signals["heave_accel"]).max(), "heave acceleration peak")
+    if plant == "linear":
+        beyond = (np.abs(d) > rattle).any(axis=0)
+        assert beyond.any(), "the linear LQR run leaves the rattle space (issue #23)"
+        m = re.fullmatch(r"travel beyond the stops ([0-9.e-]+) s from t = ([0-9.e-]+) s(; .*)?", row["validity"])
+        assert m, row["validity"]
+        _cell_close(m.group(1), beyond.sum() * dt, "time beyond the stops")
+        _cell_close(m.group(2), r.time[np.argmax(beyond)], "first time beyond the stops")
+        assert (m.group(3) is not None) == bool((load < 0).any())
+        _cell_close(row["ratio"], (load / f0[:, None]).min(), "min tyre load ratio")
+        assert row["contact"] == row["stop"] == row["airborne"] == "-"
+    else:
+        stop = np.array([r.signals[f"bump_stop_force_{c}"] for c in CORNERS])
+        assert (np.abs(d).max() > rattle) == (stop != 0).any()
+        _cell_close(row["contact"], (stop != 0).any(axis=0).sum() * dt, "time on the stops")
+        _cell_close(row["stop"], np.abs(stop).max(), "stop force peak")
+        airborne = (load <= 1e-9 * f0[:, None]).any(axis=0)
+        _cell_close(row["airborne"], airborne.sum() * dt, "airborne time")
+        assert airborne.any() and row["ratio"] == "0"
+        assert row["validity"] == "-"
+
+
+def test_nonlinear_section_prose_counts_its_tables(report):
+    """Each group's sentence on how many linear runs break counts the table's own validity cells."""
+    _, md = report
+    s7 = _section(md, 7)
+    for block in s7.split("\n### ")[1:]:
+        rows = _table_after("### " + block, "### ")
+        linear = [r for r in rows if r[2] == "linear"]
+        broken = [r for r in linear if r[-1] != "valid"]
+        assert f"Of the {len(linear)} linear runs, {len(broken)} leave the range" in block
+        pulls = [r for r in linear if "a tyre pulls" in r[-1]]
+        assert all(float(r[9]) < 0 for r in pulls) and all(float(r[9]) >= 0 for r in linear if r not in pulls)
+        for r in rows:
+            if r[2] == "nonlinear":
+                assert float(r[9]) >= 0  # lift-off: a tyre never pulls

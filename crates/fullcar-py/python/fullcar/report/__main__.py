@@ -17,7 +17,10 @@ closed-loop stability and a Lyapunov check, 4 the four bump scenarios
 (LQR designed without vs with actuator dynamics, thesis tables beside ours),
 5 the comparison scenario (passive, PID, fuzzy, skyhook, LQR, LQG, MPC;
 Tables 4.18/4.19; ISO 2631 comfort), 6 ISO 8608 roads and transmissibility,
-7 what does not reproduce.
+7 the nonlinear plant (bump stops, tyre lift-off): thesis-comparison, the
+four bumps and ISO 8608 roads C-E at 20 m/s on the linear vs the nonlinear
+plant for passive, LQR and MPC, and where the linear results break,
+8 what does not reproduce.
 
 Every number is computed at generation time; the thesis's claims are quoted
 from fullcar/report/thesis_values.py. A full run takes a few minutes (MPC
@@ -34,7 +37,8 @@ def main(argv=None) -> int:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("outdir", help="output directory (created if missing); the report is OUTDIR/reproduction.md")
     p.add_argument("--fast", action="store_true",
-                   help="short runs (2 s ISO roads, 2 speeds, coarser steps, MPC with 20 ms samples), small figures")
+                   help="short runs (2 s ISO roads, 2 speeds, coarser steps, MPC with 20 ms samples, one scenario per "
+                        "group in section 7), small figures")
     p.add_argument("--dpi", type=int, default=100, help="figure resolution (default 100; fast mode uses 50)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     a = p.parse_args(argv)

@@ -1,4 +1,4 @@
-"""Assembles the seven sections into ``reproduction.md``."""
+"""Assembles the eight sections into ``reproduction.md``."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from .. import __version__
-from . import beyond, bumps, comparison, model_section, reduction, stability
+from . import beyond, bumps, comparison, model_section, nonlinear, reduction, stability
 from . import thesis_values as tv
 from .common import Context, write_atomic
 
@@ -16,7 +16,7 @@ EXTRA_ACTUATORS = ["electro_hydraulic"]
 
 
 def _gaps(ctx: Context) -> str:
-    out = ["## 7. What does not reproduce, and why\n"]
+    out = ["## 8. What does not reproduce, and why\n"]
     out += [f"- {g}" for g in ctx.gaps]
     out.append("- The actuator of Table 5.2 describes a hydraulic brake (pads, disc, caliper), not a suspension "
                "actuator; it cannot be modelled without inventing physics. Our plants use a first-order lag and a "
@@ -44,7 +44,8 @@ def build(outdir, fast: bool = False, dpi: int = 100, log=print) -> Path:
              ("3 stability", lambda: stability.section(ctx, [PLANT_ACTUATOR] + EXTRA_ACTUATORS)),
              ("4 bumps", lambda: bumps.section(ctx, PLANT_ACTUATOR, EXTRA_ACTUATORS)),
              ("5 comparison", lambda: comparison.section(ctx)),
-             ("6 beyond", lambda: beyond.section(ctx))]
+             ("6 beyond", lambda: beyond.section(ctx)),
+             ("7 nonlinear", lambda: nonlinear.section(ctx))]
     for name, fn in steps:
         t0 = time.perf_counter()
         parts.append(fn())

@@ -22,7 +22,7 @@ class Context:
     """Short runs, fewer speeds, small figures (what the test suite uses)."""
     dpi: int = 100
     gaps: list[str] = field(default_factory=list)
-    """What does not reproduce, one markdown bullet each (section 7)."""
+    """What does not reproduce, one markdown bullet each (section 8)."""
     figures: list[Path] = field(default_factory=list)
 
     @property
@@ -48,7 +48,7 @@ class Context:
         return f"![{caption}](figures/{name}.png)\n\n*{caption}*\n"
 
     def gap(self, text: str) -> None:
-        """Records something that does not reproduce (listed in section 7)."""
+        """Records something that does not reproduce (listed in section 8)."""
         self.gaps.append(text)
 
 
