@@ -9,6 +9,7 @@ never read without its accuracy.
     python benches/compare.py            # full run (about a minute)
     python benches/compare.py --quick    # fewer repeats
     python benches/compare.py --json out.json
+    python benches/compare.py --only nonlinear   # only the rows whose name contains "nonlinear"
 
 Needs the fullcar module (``pip install ./crates/fullcar-py``), numpy,
 scipy, control>=0.10 and slycot. The numbers in BENCHMARKS.md come from
@@ -91,16 +92,84 @@ def ride_problem(actuator: str):
     return sys, A, B, Q, R, S
 
 
+def nonlinear_rows(row, reps: int) -> None:
+    """Nonlinear full car, LQR, thesis-comparison (the thesis preset's bump stops and tyre lift-off),
+    10 s at 1 kHz: ``fullcar.simulate`` (design, RK4 run, every output and metric) against the same
+    right-hand side in numpy integrated by scipy's ``solve_ivp`` (RK45, rtol 1e-6, atol 1e-9, the
+    LQR acting continuously) and by a fixed-step RK4 in numpy (fullcar's scheme: the command held
+    over each 1 ms step, the road at the step's start, middle and end)."""
+    from scipy.integrate import solve_ivp
+
+    from fullcar.report.common import builtin_scenario
+    from nonlinear_ref import NonlinearFullCar, wheel_bumps
+
+    sc = builtin_scenario("thesis-comparison")
+    sc.update(plant="nonlinear", controller={"kind": "lqr"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ours = fullcar.simulate(sc)
+    K = fullcar.lqr_design(sc).K_plant
+    car = NonlinearFullCar(fullcar.vehicle_params("thesis"))
+    road = wheel_bumps(sc["road"]["bumps"])
+    dt, T = 1e-3, ours.time
+    states = ["heave", "pitch", "roll"] + [f"wheel_z_{c}" for c in ("fl", "fr", "rl", "rr")]
+    states += ["heave_rate", "pitch_rate", "roll_rate"] + [f"wheel_vel_{c}" for c in ("fl", "fr", "rl", "rr")]
+    X_ours = np.array([ours.signals[n] for n in states])
+
+    def scipy_run():
+        return solve_ivp(lambda t, x: car.rhs(x, -K @ x, road(t)), (0.0, T[-1]), np.zeros(14), method="RK45",
+                         rtol=1e-6, atol=1e-9, t_eval=T).y
+
+    def rk4_run():
+        x, X = np.zeros(14), np.empty((14, len(T)))
+        for k, t in enumerate(T):
+            X[:, k] = x
+            u = -K @ x
+            r0, rm, r1 = road(t), road(t + 0.5 * dt), road(t + dt)
+            k1 = car.rhs(x, u, r0)
+            k2 = car.rhs(x + 0.5 * dt * k1, u, rm)
+            k3 = car.rhs(x + 0.5 * dt * k2, u, rm)
+            k4 = car.rhs(x + dt * k3, u, r1)
+            x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return X
+
+    def peaks(X):
+        """Peak travel (m), peak bump-stop force (N) and time on a stop (s) of a state history."""
+        stop = np.array([car.forces(X[:, k], np.zeros(4), np.zeros(4))[1] for k in range(X.shape[1])])
+        d = car.gain @ X[:3] - X[3:7]
+        return np.abs(d).max(), np.abs(stop).max(), (stop != 0).any(axis=1).sum() * dt
+
+    p_ours = (ours.metrics["overall"]["susp_travel_peak"],
+              max(ours.metrics[f"bump_stop_force_{c}"]["peak_abs"] for c in ("fl", "fr", "rl", "rr")),
+              ours.metrics["overall"]["bump_stop_contact_s"])
+    # Each reference run takes seconds: three batches of one call are enough for a median.
+    for label, f_ref, ref in (("solve_ivp RK45", scipy_run, "scipy solve_ivp RK45 (numpy rhs)"),
+                              ("numpy RK4", rk4_run, "fixed-step RK4 in numpy (numpy rhs)")):
+        X = f_ref()
+        p = peaks(X)
+        acc = (f"max |x - x_ref| / max |x_ref| {np.abs(X_ours - X).max() / np.abs(X).max():.1e}; travel peak "
+               f"{p_ours[0]:.5f} vs {p[0]:.5f} m, stop force peak {p_ours[1]:.0f} vs {p[1]:.0f} N, on the stops "
+               f"{p_ours[2]:.3f} vs {p[2]:.3f} s")
+        row(f"nonlinear full car, LQR, thesis-comparison 10 s @ 1 kHz vs {label}",
+            lambda: fullcar.simulate(sc), f_ref, ref, acc, reps=min(reps, 3))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer repeats (noisier)")
     ap.add_argument("--repeats", type=int, default=None, help="batches per measurement (default 15, quick 5)")
     ap.add_argument("--json", help="also write the rows as JSON to this file")
+    ap.add_argument("--only", metavar="SUBSTRING", default="",
+                    help="run only the rows whose name contains SUBSTRING (case-insensitive), e.g. 'care' or 'nonlinear'")
     args = ap.parse_args()
     reps = args.repeats or (5 if args.quick else 15)
     rows = []
 
-    def row(name, f_ours, f_ref, ref_name, accuracy):
+    def want(*names):
+        """Whether a block with rows named ``names`` runs under ``--only``."""
+        return any(args.only.lower() in n.lower() for n in names)
+
+    def row(name, f_ours, f_ref, ref_name, accuracy, reps=reps):
         t_ours = median_time(f_ours, reps)
         t_ref = median_time(f_ref, reps)
         rows.append({"work": name, "fullcar_s": t_ours, "reference": ref_name, "reference_s": t_ref,
@@ -110,6 +179,8 @@ def main() -> None:
 
     # --- CARE n = 14 and n = 22 -------------------------------------------
     for actuator, n in (("ideal", 14), ("electro_hydraulic", 22)):
+        if not want(f"care n={n}"):
+            continue
         sys, A, B, Q, R, S = ride_problem(actuator)
         X1, _, _ = fullcar.care(A, B, Q, R, S)
 
@@ -139,76 +210,90 @@ def main() -> None:
     # --- balred 14 -> 10, hsvd ----------------------------------------------
     sys = fullcar.model("thesis")
     g = sys.to_control()
-    h1, h2 = fullcar.hsvd(sys), control.hsvd(g)
-    acc = f"max relative HSV difference {np.max(np.abs(h1 - h2) / h2):.1e}"
-    row("hsvd n=14", lambda: fullcar.hsvd(sys), lambda: control.hsvd(g), "control.hsvd (slycot)", acc)
-    r1, r2 = fullcar.balred(sys, 10), control.balred(g, 10)
-    w = np.logspace(-1, 3, 200)
-    f1 = fullcar.freqresp(r1, w)
-    f2 = np.asarray(r2.frequency_response(w).frdata)
-    acc = (f"max |G1-G2| / max |G| over 0.1..1000 rad/s: "
-           f"{np.max(np.abs(f1 - f2)) / np.max(np.abs(f2)):.1e}")
-    row("balred 14->10", lambda: fullcar.balred(sys, 10), lambda: control.balred(g, 10),
-        "control.balred (slycot)", acc)
+    if want("hsvd n=14"):
+        h1, h2 = fullcar.hsvd(sys), control.hsvd(g)
+        acc = f"max relative HSV difference {np.max(np.abs(h1 - h2) / h2):.1e}"
+        row("hsvd n=14", lambda: fullcar.hsvd(sys), lambda: control.hsvd(g), "control.hsvd (slycot)", acc)
+    if want("balred 14->10"):
+        r1, r2 = fullcar.balred(sys, 10), control.balred(g, 10)
+        w = np.logspace(-1, 3, 200)
+        f1 = fullcar.freqresp(r1, w)
+        f2 = np.asarray(r2.frequency_response(w).frdata)
+        acc = (f"max |G1-G2| / max |G| over 0.1..1000 rad/s: "
+               f"{np.max(np.abs(f1 - f2)) / np.max(np.abs(f2)):.1e}")
+        row("balred 14->10", lambda: fullcar.balred(sys, 10), lambda: control.balred(g, 10),
+            "control.balred (slycot)", acc)
 
     # --- lyap, c2d -----------------------------------------------------------
-    Qs = sys.B @ sys.B.T
-    P1 = fullcar.lyap(sys.A, Qs)
-    P2 = sla.solve_continuous_lyapunov(sys.A, -Qs)
-    acc = f"|P1-P2|/|P2| {np.linalg.norm(P1 - P2) / np.linalg.norm(P2):.1e}"
-    row("lyap n=14", lambda: fullcar.lyap(sys.A, Qs), lambda: sla.solve_continuous_lyapunov(sys.A, -Qs),
-        "scipy solve_continuous_lyapunov", acc)
-    d1 = fullcar.c2d(sys, 1e-3)
-    d2 = ss.cont2discrete((sys.A, sys.B, sys.C, sys.D), 1e-3, method="zoh")
-    acc = f"|Ad1-Ad2|/|Ad2| {np.linalg.norm(d1.A - d2[0]) / np.linalg.norm(d2[0]):.1e}"
-    row("c2d n=14", lambda: fullcar.c2d(sys, 1e-3),
-        lambda: ss.cont2discrete((sys.A, sys.B, sys.C, sys.D), 1e-3, method="zoh"),
-        "scipy cont2discrete", acc)
+    if want("lyap n=14"):
+        Qs = sys.B @ sys.B.T
+        P1 = fullcar.lyap(sys.A, Qs)
+        P2 = sla.solve_continuous_lyapunov(sys.A, -Qs)
+        acc = f"|P1-P2|/|P2| {np.linalg.norm(P1 - P2) / np.linalg.norm(P2):.1e}"
+        row("lyap n=14", lambda: fullcar.lyap(sys.A, Qs), lambda: sla.solve_continuous_lyapunov(sys.A, -Qs),
+            "scipy solve_continuous_lyapunov", acc)
+    if want("c2d n=14"):
+        d1 = fullcar.c2d(sys, 1e-3)
+        d2 = ss.cont2discrete((sys.A, sys.B, sys.C, sys.D), 1e-3, method="zoh")
+        acc = f"|Ad1-Ad2|/|Ad2| {np.linalg.norm(d1.A - d2[0]) / np.linalg.norm(d2[0]):.1e}"
+        row("c2d n=14", lambda: fullcar.c2d(sys, 1e-3),
+            lambda: ss.cont2discrete((sys.A, sys.B, sys.C, sys.D), 1e-3, method="zoh"),
+            "scipy cont2discrete", acc)
 
     # --- 10 s at 1 kHz closed-loop response -----------------------------------
-    _, A, B, Q, R, S = ride_problem("ideal")
-    K, _, _ = fullcar.lqr(A, B, Q, R, S)
-    nc = 4
-    Bc, Bw = sys.B[:, :nc], sys.B[:, nc:]
-    acl = A - Bc @ K
-    ccl = sys.C - sys.D[:, :nc] @ K
-    cl = fullcar.StateSpace(acl, Bw, ccl, sys.D[:, nc:])
-    cl_ctrl = cl.to_control()
-    T = np.arange(10001) * 1e-3
-    # Front bump (0.1 m cosine, 0.5 s at 1 s), rear 0.3 s later; both sides.
-    def bump(t0):
-        s = np.clip((T - t0) / 0.5, 0.0, 1.0)
-        return 0.05 * (1 - np.cos(2 * np.pi * s)) * ((T >= t0) & (T <= t0 + 0.5))
-    U = np.vstack([bump(1.0), bump(1.0), bump(1.3), bump(1.3)])
-    y1 = fullcar.forced_response(cl, T, U).outputs
-    y2 = control.forced_response(cl_ctrl, T, U).outputs
-    acc = f"max |y1-y2| / max |y2| {np.max(np.abs(y1 - y2)) / np.max(np.abs(y2)):.1e} (49 outputs)"
-    row("closed loop 10 s @ 1 kHz (forced_response)", lambda: fullcar.forced_response(cl, T, U),
-        lambda: control.forced_response(cl_ctrl, T, U), "control.forced_response", acc)
+    if want("closed loop 10 s @ 1 kHz (forced_response)", "scenario 10 s @ 1 kHz"):
+        _, A, B, Q, R, S = ride_problem("ideal")
+        K, _, _ = fullcar.lqr(A, B, Q, R, S)
+        nc = 4
+        Bc, Bw = sys.B[:, :nc], sys.B[:, nc:]
+        acl = A - Bc @ K
+        ccl = sys.C - sys.D[:, :nc] @ K
+        cl = fullcar.StateSpace(acl, Bw, ccl, sys.D[:, nc:])
+        cl_ctrl = cl.to_control()
+        T = np.arange(10001) * 1e-3
+
+        # Front bump (0.1 m cosine, 0.5 s at 1 s), rear 0.3 s later; both sides.
+        def bump(t0):
+            s = np.clip((T - t0) / 0.5, 0.0, 1.0)
+            return 0.05 * (1 - np.cos(2 * np.pi * s)) * ((T >= t0) & (T <= t0 + 0.5))
+        U = np.vstack([bump(1.0), bump(1.0), bump(1.3), bump(1.3)])
+        y1 = fullcar.forced_response(cl, T, U).outputs
+        y2 = control.forced_response(cl_ctrl, T, U).outputs
+        acc = f"max |y1-y2| / max |y2| {np.max(np.abs(y1 - y2)) / np.max(np.abs(y2)):.1e} (49 outputs)"
+        row("closed loop 10 s @ 1 kHz (forced_response)", lambda: fullcar.forced_response(cl, T, U),
+            lambda: control.forced_response(cl_ctrl, T, U), "control.forced_response", acc)
+
+    # --- the nonlinear full car: fullcar's run against the same right-hand
+    # side in numpy (benches/nonlinear_ref.py, written from the rustdoc
+    # equations), integrated by scipy's solve_ivp and by a fixed-step RK4 ----
+    if want("nonlinear"):
+        nonlinear_rows(row, reps)
 
     # --- whole scenarios and a sweep (no python-control equivalent: a
     # scenario also designs the controller, simulates and computes every
     # metric incl. ISO 2631 weighting) --------------------------------------
     road = {"kind": "bump", "height_m": 0.05, "start_s": 1.0, "width_s": 0.25, "speed_mps": 9.33, "sides": "both"}
-    scen = {"name": "bench", "road": road, "sim": {"duration_s": 10.0, "dt_s": 1e-3}, "controller": {"kind": "lqr"}}
-    t_scen = median_time(lambda: fullcar.simulate(scen), reps)
-    t_fr = next(r["reference_s"] for r in rows if r["work"].startswith("closed loop"))
-    rows.append({"work": "scenario 10 s @ 1 kHz, LQR design + sim + metrics (fullcar.simulate)",
-                 "fullcar_s": t_scen, "reference": "control.forced_response of the closed loop alone",
-                 "reference_s": t_fr, "ratio": t_scen / t_fr, "accuracy": "-"})
-    print(f"  scenario: {t_scen * 1e3:.3f} ms", flush=True)
+    if want("scenario 10 s @ 1 kHz, LQR design + sim + metrics (fullcar.simulate)"):
+        scen = {"name": "bench", "road": road, "sim": {"duration_s": 10.0, "dt_s": 1e-3}, "controller": {"kind": "lqr"}}
+        t_scen = median_time(lambda: fullcar.simulate(scen), reps)
+        t_fr = next(r["reference_s"] for r in rows if r["work"].startswith("closed loop"))
+        rows.append({"work": "scenario 10 s @ 1 kHz, LQR design + sim + metrics (fullcar.simulate)",
+                     "fullcar_s": t_scen, "reference": "control.forced_response of the closed loop alone",
+                     "reference_s": t_fr, "ratio": t_scen / t_fr, "accuracy": "-"})
+        print(f"  scenario: {t_scen * 1e3:.3f} ms", flush=True)
     n_runs = 200 if args.quick else 1000
-    specs = [{"name": f"s{i}", "road": road,
-              "vehicle": {"sprung_mass_kg": 1000.0 + i % 50 * 10.0},
-              "controller": {"kind": "lqr" if i % 2 else "passive"}, "sim": {"duration_s": 4.0}}
-             for i in range(n_runs)]
-    t0 = time.perf_counter()
-    res = fullcar.sweep(specs)
-    t_sweep = time.perf_counter() - t0
-    assert not [r for r in res if "error" in r]
-    rows.append({"work": f"sweep of {n_runs} runs (4 s, 1 kHz, passive/LQR), all cores",
-                 "fullcar_s": t_sweep, "reference": "-", "reference_s": float("nan"),
-                 "ratio": float("nan"), "accuracy": f"{n_runs / t_sweep:.0f} runs/s"})
+    if want(f"sweep of {n_runs} runs"):
+        specs = [{"name": f"s{i}", "road": road,
+                  "vehicle": {"sprung_mass_kg": 1000.0 + i % 50 * 10.0},
+                  "controller": {"kind": "lqr" if i % 2 else "passive"}, "sim": {"duration_s": 4.0}}
+                 for i in range(n_runs)]
+        t0 = time.perf_counter()
+        res = fullcar.sweep(specs)
+        t_sweep = time.perf_counter() - t0
+        assert not [r for r in res if "error" in r]
+        rows.append({"work": f"sweep of {n_runs} runs (4 s, 1 kHz, passive/LQR), all cores",
+                     "fullcar_s": t_sweep, "reference": "-", "reference_s": float("nan"),
+                     "ratio": float("nan"), "accuracy": f"{n_runs / t_sweep:.0f} runs/s"})
 
     print()
     print(f"BLAS threads of the references: {os.environ['OPENBLAS_NUM_THREADS']}")
