@@ -147,6 +147,8 @@ def nonlinear_rows(row, reps: int) -> None:
                               ("numpy RK4", rk4_run, "fixed-step RK4 in numpy (numpy rhs)")):
         X = f_ref()
         p = peaks(X)
+        # (solve_ivp's LQR acts continuously, fullcar's command is held over each 1 ms step: the state
+        # difference of that row is this hold, not integration error; it is the same at rtol 1e-9.)
         acc = (f"max |x - x_ref| / max |x_ref| {np.abs(X_ours - X).max() / np.abs(X).max():.1e}; travel peak "
                f"{p_ours[0]:.5f} vs {p[0]:.5f} m, stop force peak {p_ours[1]:.0f} vs {p[1]:.0f} N, on the stops "
                f"{p_ours[2]:.3f} vs {p[2]:.3f} s")

@@ -11,6 +11,8 @@
 //! - the engine on the same closed loop, 49 outputs and one logged, each
 //!   allocating its result (`simulate`) and writing into the previous
 //!   run's (`simulate_into`);
+//! - the nonlinear plant (RK4, bump stops, lift-off) against the linear
+//!   exact-ZOH engine, LQR on `thesis-comparison`, 10 s at 1 kHz;
 //! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
 //!   and every metric);
 //! - a 1,000-run sweep one by one (every output recorded, and only the two
@@ -198,6 +200,31 @@ fn yardstick(c: &mut Criterion) {
     }
 }
 
+/// The nonlinear plant (RK4 on the nonlinear right-hand side, the thesis
+/// preset's bump stops and tyre lift-off) against the linear exact-ZOH engine
+/// on the same scenario and law: LQR on `thesis-comparison` (0.20-0.30 m
+/// bumps, so the nonlinear run spends time on the stops), 10 s at 1 kHz,
+/// every output logged, in one group so the ratio comes from one run.
+fn nonlinear(c: &mut Criterion) {
+    let s = Scenario::load("thesis-comparison").expect("scenario");
+    assert!(s.vehicle.bump_stop_front.is_some() && s.vehicle.tyre_lift_off, "the thesis preset has stops and lift-off");
+    let mut g = c.benchmark_group("nonlinear full car, LQR, 10 s at 1 kHz");
+    for (name, model, integrator) in [
+        ("linear plant, exact ZOH", fullcar::sim::PlantModel::Linear, Integrator::Zoh),
+        ("nonlinear plant, RK4", fullcar::sim::PlantModel::Nonlinear, Integrator::Rk4),
+    ] {
+        let plant = Plant::of(&s.vehicle, s.kind, &s.actuator, model).expect("plant");
+        let mut lqr = ControllerSpec::of_kind("lqr").build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("lqr");
+        let settings = SimSettings { duration_s: 10.0, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
+        let r = simulate(&plant, lqr.controller.as_mut(), &s.road, &s.limits, &settings, None).expect("sim");
+        if model == fullcar::sim::PlantModel::Nonlinear {
+            assert!(r.output("bump_stop_force_fl").expect("stop force").iter().any(|f| *f != 0.0), "the run reaches the stops");
+        }
+        g.bench_function(name, |b| b.iter(|| simulate(&plant, lqr.controller.as_mut(), &s.road, &s.limits, &settings, None).expect("sim")));
+    }
+    g.finish();
+}
+
 fn scenarios(c: &mut Criterion) {
     let mut s = Scenario::load("single-bump-up").expect("scenario");
     s.sim.duration_s = 10.0;
@@ -325,6 +352,6 @@ fn sweep(c: &mut Criterion) {
 criterion_group! {
     name = core;
     config = Criterion::default().sample_size(10);
-    targets = numerics, step_loop, yardstick, scenarios, sweep
+    targets = numerics, step_loop, yardstick, nonlinear, scenarios, sweep
 }
 criterion_main!(core);
