@@ -109,20 +109,25 @@ def _prose(res: dict, names: list[str]) -> str:
         out.append(f"Where they do, the nonlinear plant's Wk RMS is {_range(dwk, lambda x: pct(x))} above the linear "
                    f"one's (negative: below) and its peak heave acceleration {_range(acc, lambda x: num(x, 2))} times "
                    "the linear one's")
-        on = [(nl["travel"], nl["stop_peak"], nl["contact"]) for _, _, _, nl in beyond]
-        if on:
-            out[-1] += (f"; the stops hold the travel to {_range([t for t, _, _ in on], num)} m, with peak stop forces "
-                        f"of {_range([f / 1e3 for _, f, _ in on if f is not None], num)} kN over "
-                        f"{_range([s for _, _, s in on if s is not None], num)} s of contact")
+        if beyond:
+            out[-1] += (f"; on the nonlinear plant the runs that went beyond the stops travel "
+                        f"{_range([nl['travel'] for _, _, _, nl in beyond], num)} m at most")
+            on = [nl for _, _, _, nl in beyond if nl["contact"]]
+            if on:
+                out[-1] += (f", {len(on)} of the {len(beyond)} reach the stops (peak stop forces "
+                            f"{_range([nl['stop_peak'] / 1e3 for nl in on], num)} kN, "
+                            f"{_range([nl['contact'] for nl in on], num)} s of contact)")
         air = [(n, c, nl["airborne"]) for n, c, _, nl in broken if nl["airborne"]]
         if air:
             out[-1] += ("; wheels leave the road for " + ", ".join(f"{num(a)} s ({label(n, c)})" for n, c, a in air))
         out[-1] += "."
     if valid:
         rel = [abs(nl["wk"] - lin["wk"]) / lin["wk"] for _, _, lin, nl in valid]
+        calm = all(not nl["contact"] and not nl["airborne"] for _, _, _, nl in valid)
         out.append(f"Where the linear run stays valid ({', '.join(label(n, c) for n, c, _, _ in valid)}) the two "
-                   f"plants' Wk RMS agree to a relative {num(max(rel), 2)} or better (no limit reached: the "
-                   "nonlinear plant is the linear one there, up to RK4 against exact ZOH).")
+                   f"plants' Wk RMS agree to a relative {num(max(rel), 2)} or better"
+                   + (" (the nonlinear runs reach no stop and lift no wheel: the plant is the linear one there, up "
+                      "to RK4 against exact ZOH)." if calm else "."))
     for n in names:
         ranks = {}
         for plant in PLANTS:
