@@ -7,8 +7,8 @@
 //! multiple of the pivot row from the rows below, then back substitution on
 //! the right-hand side part. Every inner loop runs along a row, so on the
 //! 14 x 14 systems with 28 right-hand sides of the CARE doubling the loops
-//! are long and vectorise (AVX when the CPU has it, chosen at run time; no
-//! FMA, so both paths round alike).
+//! are long and vectorise (the row operation is a kernel of
+//! `super::kernel::elimination`, AVX when the CPU has it).
 //!
 //! Why not faer's `partial_piv_lu` here: on systems this small its
 //! recursive factorisation and triangular solves, with a dispatching
@@ -30,11 +30,9 @@
 //! s.solution(0, x.as_mut()); // X = A^-1 B
 //! ```
 
+use super::kernel::elimination::{self, LANES};
+pub(crate) use super::kernel::elimination::Pivots;
 use faer::{MatMut, MatRef};
-
-/// Lanes of the row operations: rows are padded to a multiple of this, so
-/// every row operation is whole 4-wide chunks (no remainder loops).
-const LANES: usize = 4;
 
 fn padded(m: usize) -> usize {
     m.div_ceil(LANES) * LANES
@@ -51,25 +49,6 @@ pub(crate) struct Augmented {
     /// row length
     width: usize,
     rows: Vec<f64>,
-}
-
-/// The pivots of an elimination (the diagonal of `U` in `P A = L U`).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Pivots {
-    /// smallest `|u_jj|` (NaN if a pivot is NaN)
-    pub min_abs: f64,
-    /// largest `|u_jj|`
-    pub max_abs: f64,
-    /// `ln |det A|` (`-inf` or NaN when a pivot is zero)
-    pub log_abs_det: f64,
-}
-
-impl Pivots {
-    /// Whether `min |u_jj| > tol max |u_jj|` with a finite maximum (a cheap
-    /// test that `A` is far from singular).
-    pub(crate) fn well_conditioned(&self, tol: f64) -> bool {
-        self.max_abs.is_finite() && self.min_abs > tol * self.max_abs
-    }
 }
 
 impl Augmented {
@@ -136,15 +115,7 @@ impl Augmented {
     /// left-overs below it: not meaningful).
     /// Set `A` and `B` again before the next elimination.
     pub(crate) fn eliminate(&mut self) -> Pivots {
-        let (n, w, r0) = (self.n, self.width, self.rhs0);
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx") {
-                // SAFETY: the CPU has AVX (checked just above).
-                return unsafe { eliminate_avx(n, r0, w, &mut self.rows) };
-            }
-        }
-        eliminate_rows::<false>(n, r0, w, &mut self.rows)
+        elimination::eliminate(self.n, self.rhs0, self.width, &mut self.rows)
     }
 
     /// Copies the solution columns `col0..col0 + dst.ncols()` into `dst`.
@@ -161,118 +132,6 @@ impl Augmented {
 /// column-major constructor, transposed, is the correct one.)
 fn row_major_mut(slice: &mut [f64], nrows: usize, ncols: usize, w: usize) -> MatMut<'_, f64> {
     MatMut::from_column_major_slice_with_stride_mut(slice, ncols, nrows, w).transpose_mut()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-unsafe fn eliminate_avx(n: usize, rhs0: usize, w: usize, rows: &mut [f64]) -> Pivots {
-    eliminate_rows::<true>(n, rhs0, w, rows)
-}
-
-/// `dst -= f src` over whole chunks (the lengths are multiples of [`LANES`]).
-#[inline(always)]
-fn sub_scaled(dst: &mut [f64], src: &[f64], f: f64) {
-    for (d, s) in dst.chunks_exact_mut(LANES).zip(src.chunks_exact(LANES)) {
-        for (d, s) in d.iter_mut().zip(s) {
-            *d -= f * s;
-        }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-mod avx {
-    use std::arch::x86_64::*;
-
-    /// [`super::sub_scaled`] by 4-lane intrinsics (the same multiply, then
-    /// subtract, per entry: the same bits).
-    #[inline]
-    #[target_feature(enable = "avx")]
-    pub(super) fn sub_scaled(dst: &mut [f64], src: &[f64], f: f64) {
-        let fv = _mm256_set1_pd(f);
-        let len = dst.len().min(src.len()) / super::LANES * super::LANES;
-        let (d, s) = (dst.as_mut_ptr(), src.as_ptr());
-        let mut k = 0;
-        while k < len {
-            // SAFETY: k + 3 < len <= dst.len(), src.len().
-            unsafe {
-                let r = _mm256_sub_pd(_mm256_loadu_pd(d.add(k)), _mm256_mul_pd(fv, _mm256_loadu_pd(s.add(k))));
-                _mm256_storeu_pd(d.add(k), r);
-            }
-            k += super::LANES;
-        }
-    }
-}
-
-/// The row operation of the elimination, AVX or portable.
-#[inline(always)]
-fn row_op<const AVX: bool>(dst: &mut [f64], src: &[f64], f: f64) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if AVX {
-            // SAFETY: `AVX` is true only inside `eliminate_avx`, which runs
-            // only on a CPU with AVX.
-            return unsafe { avx::sub_scaled(dst, src, f) };
-        }
-    }
-    sub_scaled(dst, src, f)
-}
-
-/// The elimination of [`Augmented::eliminate`] on `n` rows of width `w`
-/// (right-hand sides from column `rhs0`; both multiples of [`LANES`]).
-/// `AVX = true` runs AVX instructions: it is instantiated only inside
-/// `eliminate_avx`, which runs only after the CPU check. The pivots are
-/// inverted once per step (`1 / u_jj`, then products): for a subnormal
-/// pivot the reciprocal overflows where a division would not, which only
-/// matters for matrices scaled near the underflow range.
-#[inline(always)]
-fn eliminate_rows<const AVX: bool>(n: usize, rhs0: usize, w: usize, rows: &mut [f64]) -> Pivots {
-    let (mut min_abs, mut max_abs, mut log_abs_det) = (f64::INFINITY, 0.0f64, 0.0);
-    for j in 0..n {
-        let (mut p, mut big) = (j, rows[j * w + j].abs());
-        for i in j + 1..n {
-            let v = rows[i * w + j].abs();
-            if v > big {
-                (p, big) = (i, v);
-            }
-        }
-        if p != j {
-            let (top, bottom) = rows.split_at_mut(p * w);
-            top[j * w..(j + 1) * w].swap_with_slice(&mut bottom[..w]);
-        }
-        (min_abs, max_abs, log_abs_det) = (min_abs.min(big), max_abs.max(big), log_abs_det + big.ln());
-        // from the chunk holding column j + 1: the columns before it in the
-        // rows below are multipliers and no longer read
-        let j0 = (j + 1) / LANES * LANES;
-        let (upper, lower) = rows.split_at_mut((j + 1) * w);
-        let prow = &upper[j * w..(j + 1) * w];
-        let inv = 1.0 / prow[j];
-        for row in lower.chunks_exact_mut(w.max(1)) {
-            let f = row[j] * inv;
-            if f != 0.0 {
-                row_op::<AVX>(&mut row[j0..], &prow[j0..], f);
-            }
-        }
-    }
-    // back substitution on the right-hand sides: x_j = (b_j - sum u_jc x_c) / u_jj
-    // (none without right-hand sides: only the pivots are wanted)
-    if w > rhs0 {
-        for j in (0..n).rev() {
-            let (upper, lower) = rows.split_at_mut((j + 1) * w);
-            let row = &mut upper[j * w..];
-            for (c, solved) in lower.chunks_exact(w.max(1)).enumerate() {
-                let u = row[j + 1 + c];
-                if u != 0.0 {
-                    row_op::<AVX>(&mut row[rhs0..], &solved[rhs0..], u);
-                }
-            }
-            let inv = 1.0 / row[j];
-            row[rhs0..].iter_mut().for_each(|v| *v *= inv);
-        }
-    }
-    if log_abs_det.is_nan() {
-        min_abs = f64::NAN; // a NaN pivot: never well conditioned
-    }
-    Pivots { min_abs, max_abs, log_abs_det }
 }
 
 #[cfg(test)]
@@ -323,7 +182,7 @@ mod tests {
                 let mut s = Augmented::new(n, b.ncols());
                 s.set_a(a.as_ref());
                 s.set_rhs(0, b.as_ref());
-                eliminate_rows::<false>(n, s.rhs0, s.width, &mut s.rows);
+                elimination::eliminate_portable(n, s.rhs0, s.width, &mut s.rows);
                 let mut xp = Mat::zeros(n, b.ncols());
                 s.solution(0, xp.as_mut());
                 assert_eq!(xp, x);

@@ -18,7 +18,6 @@
 //! assert!((d[1] / d[0] - 2f64.powi(-20)).abs() < 1e-3 * d[1] / d[0]);
 //! ```
 
-use crate::lti::dense::mat_by_cols;
 use faer::{Mat, MatRef};
 
 /// Parlett-Reinsch balancing of a square `m`: returns `e` (powers of 2)
@@ -104,15 +103,10 @@ pub fn state_scaling(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>)
 /// The Hamiltonian `[[A, -G], [-Q, -A']]`.
 pub(crate) fn hamiltonian(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Mat<f64> {
     let n = a.nrows();
-    mat_by_cols(2 * n, 2 * n, |j, col| {
-        let (top, bottom) = col.split_at_mut(n);
-        if j < n {
-            top.iter_mut().zip(a.col(j).iter()).for_each(|(h, v)| *h = *v);
-            bottom.iter_mut().zip(q.col(j).iter()).for_each(|(h, v)| *h = -v);
-        } else {
-            top.iter_mut().zip(g.col(j - n).iter()).for_each(|(h, v)| *h = -v);
-            // column j - n of -A' is row j - n of -A
-            bottom.iter_mut().zip(a.row(j - n).iter()).for_each(|(h, v)| *h = -v);
-        }
+    Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => a[(i, j)],
+        (true, false) => -g[(i, j - n)],
+        (false, true) => -q[(i - n, j)],
+        (false, false) => -a[(j - n, i - n)],
     })
 }

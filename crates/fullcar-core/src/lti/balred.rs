@@ -1,7 +1,8 @@
 //! Balanced truncation / singular-perturbation reduction (square-root
 //! method), with the unstable part split off and kept exactly.
 
-use super::dense::{blockdiag, hcat, mat_by_cols, singular_values, validate, vcat};
+use super::dense::{singular_values, validate};
+use faer::concat;
 use super::gram::{stable_schur, BalancingFactors};
 use super::lyap::BalancedSchur;
 use super::schur::complex_schur;
@@ -167,7 +168,7 @@ fn split(sys: &StateSpace) -> Result<(Split, Option<BalancedSchur>)> {
         if vu.ncols() != n - ns {
             return Err(Error::Numerical("stable and unstable subspaces do not add up to the state space".into()));
         }
-        let t = hcat(vs.as_ref(), vu.as_ref());
+        let t = concat![[vs, vu]];
         let sv = t.singular_values().map_err(|e| Error::Numerical(format!("SVD of the split transform: {e:?}")))?;
         if !(sv[n - 1] > 1e-10 * sv[0]) {
             return Err(Error::Numerical(format!(
@@ -363,8 +364,8 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
         let ul = bal.u.as_ref().submatrix(0, 0, ns, k).transpose() * bal.lo.transpose();
         let lv = &bal.lc * bal.v.as_ref().submatrix(0, 0, ns, k);
         let w: Vec<f64> = hsv[..k].iter().map(|h| 1.0 / h.sqrt()).collect();
-        let tl = mat_by_cols(k, ns, |j, col| col.iter_mut().zip(ul.col(j).iter()).zip(&w).for_each(|((x, u), wi)| *x = u * wi));
-        let tr = mat_by_cols(ns, k, |j, col| col.iter_mut().zip(lv.col(j).iter()).for_each(|(x, l)| *x = l * w[j]));
+        let tl = Mat::from_fn(k, ns, |i, j| ul[(i, j)] * w[i]);
+        let tr = Mat::from_fn(ns, k, |i, j| lv[(i, j)] * w[j]);
         (tl, tr)
     };
     let (tl, tr, ar, br, cr, dr) = match method {
@@ -380,7 +381,7 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
             let a12 = ab.as_ref().submatrix(0, rs, rs, k2);
             let a22 = ab.as_ref().submatrix(rs, rs, k2, k2);
             let c2 = cb.as_ref().submatrix(0, rs, cb.nrows(), k2);
-            let rhs = hcat(ab.as_ref().submatrix(rs, 0, k2, rs), bb.as_ref().submatrix(rs, 0, k2, bb.ncols()));
+            let rhs = concat![[ab.as_ref().submatrix(rs, 0, k2, rs), bb.as_ref().submatrix(rs, 0, k2, bb.ncols())]];
             // steady state of the discarded states: continuous
             // 0 = A22 x2 + A21 x1 + B2 u, x2 = -A22^-1 (A21 x1 + B2 u);
             // discrete x2 = A22 x2 + A21 x1 + B2 u, x2 = (I - A22)^-1 (...)
@@ -409,15 +410,17 @@ pub fn balred(sys: &StateSpace, spec: ReductionOrder, method: BalredMethod) -> R
     } else {
         let t_inv_s = sp.t_inv.as_ref().submatrix(0, 0, ns, n);
         let t_inv_u = sp.t_inv.as_ref().submatrix(ns, 0, n_unstable, n);
-        let t_left = vcat((&tl * t_inv_s).as_ref(), t_inv_u);
-        let t_right = hcat((sp.t.as_ref().submatrix(0, 0, n, ns) * &tr).as_ref(), sp.t.as_ref().submatrix(0, ns, n, n_unstable));
+        let t_left = concat![[&tl * t_inv_s], [t_inv_u]];
+        let t_right = concat![[sp.t.as_ref().submatrix(0, 0, n, ns) * &tr, sp.t.as_ref().submatrix(0, ns, n, n_unstable)]];
         (t_left, t_right)
     };
     // [stable reduced; unstable] (no unstable part: the stable one as it is)
     let (ar, br, cr) = if n_unstable == 0 {
         (ar, br, cr)
     } else {
-        (blockdiag(ar.as_ref(), sp.u.a.as_ref()), vcat(br.as_ref(), sp.u.b.as_ref()), hcat(cr.as_ref(), sp.u.c.as_ref()))
+        let (ua, ra) = (&sp.u.a, &ar);
+        let a = concat![[ra, Mat::<f64>::zeros(ra.nrows(), ua.ncols())], [Mat::<f64>::zeros(ua.nrows(), ra.ncols()), ua]];
+        (a, concat![[br], [&sp.u.b]], concat![[cr, &sp.u.c]])
     };
     let reduced = StateSpace::with_names(
         ar,

@@ -367,7 +367,7 @@ fn check_dt(dt_s: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lti::dense::{fro, mat_by_cols};
+    use crate::lti::dense::fro;
 
     /// The top-rows ZOH equals `expm` of the whole block matrix on every
     /// branch (each Pade degree, degree 13 with and without scaling), for
@@ -386,9 +386,10 @@ mod tests {
             let a = Mat::from_fn(n, n, |i, j| rnd() - if i == j { 1.5 } else { 0.0 });
             let b = Mat::from_fn(n, m, |_, _| rnd());
             for target_norm in [5e-3, 0.1, 0.5, 1.5, 4.0, 30.0, 400.0] {
-                let big = mat_by_cols(n + m, n + m, |j, col| {
-                    let src = if j < n { a.col(j) } else { b.col(j - n) };
-                    col[..n].iter_mut().zip(src.iter()).for_each(|(x, v)| *x = *v);
+                let big = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+                    (true, true) => a[(i, j)],
+                    (true, false) => b[(i, j - n)],
+                    _ => 0.0,
                 });
                 let dt = target_norm / norm1(big.as_ref());
                 let e = expm((Scale(dt) * &big).as_ref()).unwrap();

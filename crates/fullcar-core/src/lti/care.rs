@@ -48,7 +48,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::hamiltonian;
 use crate::lti::check;
-use crate::lti::dense::{fro, mat_by_cols, mul_add};
+use crate::lti::dense::{fro, mul_add};
 use crate::lti::lyap::BalancedSchur;
 use crate::lti::dare::doubling;
 use crate::lti::riccati::{
@@ -170,7 +170,7 @@ impl Equation for Care {
         mul_add(at_x.as_mut(), p.a.transpose(), x, 1.0);
         // Res = A'X + X'A - quad + Q, then (Res + Res') / 2
         let r = |i: usize, j: usize| ((at_x[(i, j)] + at_x[(j, i)]) - quad[(i, j)]) + p.q[(i, j)];
-        let res = mat_by_cols(n, n, |j, col| col.iter_mut().enumerate().for_each(|(i, c)| *c = 0.5 * (r(i, j) + r(j, i))));
+        let res = Mat::from_fn(n, n, |i, j| 0.5 * (r(i, j) + r(j, i)));
         let (nq, nquad, nr) = (fro(p.q.as_ref()), fro(quad.as_ref()), fro(res.as_ref()));
         let den = nq + 2.0 * fro(p.a.as_ref()) * fro(x) + nquad;
         let sharp = ratio(nr, nq + 2.0 * fro(at_x.as_ref()) + nquad);

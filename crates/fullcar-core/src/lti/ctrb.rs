@@ -2,7 +2,7 @@
 //! the Popov-Belevitch-Hautus (PBH) eigenvalue tests.
 
 use super::check;
-use super::dense::{eigenvalues, hcat, singular_values, to_complex};
+use super::dense::{eigenvalues, singular_values, to_complex};
 use crate::error::Result;
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
@@ -33,7 +33,7 @@ pub fn ctrb(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let mut out = Mat::<f64>::zeros(n, 0);
     let mut blk = b.to_owned();
     for _ in 0..n {
-        out = hcat(out.as_ref(), blk.as_ref());
+        out = faer::concat![[out, blk]];
         blk = a * &blk;
     }
     Ok(out)
@@ -94,7 +94,7 @@ pub fn numerical_rank(m: MatRef<'_, f64>, tol: Option<f64>) -> Result<(usize, f6
 pub fn uncontrollable_modes(a: MatRef<'_, f64>, b: MatRef<'_, f64>, tol: Option<f64>) -> Result<Vec<Complex64>> {
     let n = check_pair(a, b, "B")?;
     let tol = tol.unwrap_or(PBH_DEFAULT_TOL);
-    let ab = hcat(a, b);
+    let ab = faer::concat![[a, b]];
     let scale = singular_values("[A, B]", ab.as_ref())?.first().copied().unwrap_or(0.0);
     let mut abc = to_complex(ab.as_ref());
     let mut out = Vec::new();

@@ -1,30 +1,9 @@
-//! Small dense helpers shared by the LTI routines (block assembly, norms,
-//! real-to-complex conversion, eigenvalues with typed errors). Crate-private.
+//! Small dense helpers shared by the LTI routines (sequential products,
+//! norms, eigenvalues and singular values with typed errors). Crate-private.
 
 use crate::error::{Error, Result};
 use faer::{Mat, MatMut, MatRef};
 use num_complex::Complex64;
-
-/// The `rows x cols` matrix whose column `j` is written by `fill(j, col)`
-/// into a contiguous slice (plain loops, without the per-entry closure
-/// call and index check of `Mat::from_fn`).
-pub(crate) fn mat_by_cols(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
-    let mut m = Mat::<f64>::zeros(rows, cols);
-    let mut spare = Vec::new();
-    for j in 0..cols {
-        match m.col_mut(j).try_as_col_major_mut() {
-            Some(c) => fill(j, c.as_slice_mut()),
-            None => {
-                // (owned columns are contiguous; kept for completeness)
-                spare.clear();
-                spare.resize(rows, 0.0);
-                fill(j, &mut spare);
-                m.col_mut(j).iter_mut().zip(&spare).for_each(|(x, v)| *x = *v);
-            }
-        }
-    }
-    m
-}
 
 /// `dst = lhs rhs` (sequential, into place).
 pub(crate) fn mul(dst: MatMut<'_, f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
@@ -48,9 +27,7 @@ pub(crate) fn col_major_vec<T: Copy>(m: MatRef<'_, T>) -> Vec<T> {
 
 /// Induced 1-norm (largest absolute column sum).
 pub(crate) fn norm1(m: MatRef<'_, f64>) -> f64 {
-    (0..m.ncols())
-        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+    (0..m.ncols()).map(|j| m.col(j).norm_l1()).fold(0.0, f64::max)
 }
 
 /// Frobenius norm by a plain sum of squares (faer's `norm_l2` rescales to
@@ -110,28 +87,6 @@ impl Abs2 for Complex64 {
     }
 }
 
-/// `[a, b]` (same number of rows).
-pub(crate) fn hcat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    let k = a.ncols();
-    Mat::from_fn(a.nrows(), k + b.ncols(), |i, j| if j < k { a[(i, j)] } else { b[(i, j - k)] })
-}
-
-/// `[a; b]` (same number of columns).
-pub(crate) fn vcat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    let k = a.nrows();
-    Mat::from_fn(k + b.nrows(), a.ncols(), |i, j| if i < k { a[(i, j)] } else { b[(i - k, j)] })
-}
-
-/// `diag(a, b)`.
-pub(crate) fn blockdiag(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    let (r, c) = (a.nrows(), a.ncols());
-    Mat::from_fn(r + b.nrows(), c + b.ncols(), |i, j| match (i < r, j < c) {
-        (true, true) => a[(i, j)],
-        (false, false) => b[(i - r, j - c)],
-        _ => 0.0,
-    })
-}
-
 pub(crate) use super::schur::to_complex;
 
 /// Eigenvalues of a square real matrix (empty for order 0); `what` names it in errors.
@@ -184,25 +139,6 @@ pub(crate) fn select_rows(m: MatRef<'_, f64>, rows: &[usize]) -> Mat<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Column `j` of [`mat_by_cols`] is what the fill wrote for `j`, in
-    /// every row (rectangular, both orientations, and empty shapes); the
-    /// reference is indexed entry by entry.
-    #[test]
-    fn mat_by_cols_places_each_column() {
-        for (rows, cols) in [(3, 5), (5, 3), (1, 1), (0, 4), (4, 0)] {
-            let m = mat_by_cols(rows, cols, |j, col| {
-                assert_eq!(col.len(), rows);
-                col.iter_mut().enumerate().for_each(|(i, x)| *x = (i + 10 * j) as f64);
-            });
-            assert_eq!((m.nrows(), m.ncols()), (rows, cols));
-            for j in 0..cols {
-                for i in 0..rows {
-                    assert_eq!(m[(i, j)], (i + 10 * j) as f64, "({i}, {j}) of {rows} x {cols}");
-                }
-            }
-        }
-    }
 
     /// [`fro`] against the definition (a square root of the sum of squares
     /// in `f64`, entry by entry, to 1e-15 relative: the four sums only

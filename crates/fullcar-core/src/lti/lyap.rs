@@ -34,7 +34,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::balance;
 use crate::lti::check;
-use crate::lti::dense::{fro, mat_by_cols};
+use crate::lti::dense::fro;
 use crate::lti::riccati::ratio;
 use crate::lti::schur::{complex_schur, complex_schur_cplx, fmt_mode, to_complex, ComplexSchur};
 use crate::lti::{francis_qr, quasi_lyap};
@@ -163,9 +163,7 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
 /// Parlett-Reinsch balancing `D^-1 A D` of `a` ([`balance`]): `(d, D^-1 A D)`.
 fn balanced(a: MatRef<'_, f64>) -> (Vec<f64>, Mat<f64>) {
     let d = balance(a);
-    let ab = mat_by_cols(a.nrows(), a.nrows(), |j, col| {
-        col.iter_mut().zip(a.col(j).iter()).zip(&d).for_each(|((x, aij), di)| *x = aij * d[j] / di)
-    });
+    let ab = Mat::from_fn(a.nrows(), a.nrows(), |i, j| a[(i, j)] * d[j] / d[i]);
     (d, ab)
 }
 
@@ -218,7 +216,7 @@ impl BalancedSchur {
         let real = francis_qr::real_schur(ab.as_ref())
             .and_then(|(r, qv)| quasi_lyap::diagonal_blocks(n, &r).map(|blocks| (r, blocks, qv)));
         let form = match real {
-            Some((r, blocks, qv)) => Form::Real { r, blocks, q: mat_by_cols(n, n, |j, col| col.copy_from_slice(&qv[j * n..(j + 1) * n])) },
+            Some((r, blocks, qv)) => Form::Real { r, blocks, q: MatRef::from_column_major_slice(&qv, n, n).to_owned() },
             None => Form::Complex(complex_schur_cplx(to_complex(ab.as_ref()).as_ref())?),
         };
         Ok(BalancedSchur { d, norm, form })
@@ -264,12 +262,7 @@ impl BalancedSchur {
                 mm(&mut t1, u.as_ref(), MatRef::from_column_major_slice(&y, n, n));
                 mm(&mut cv, MatRef::from_column_major_slice(&t1, n, n), u.transpose());
                 // symmetric part, scaled back
-                mat_by_cols(n, n, |j, col| {
-                    let (cj, rj) = (&cv[j * n..(j + 1) * n], cv[j..].iter().step_by(n));
-                    for (i, ((x, cij), cji)) in col.iter_mut().zip(cj).zip(rj).enumerate() {
-                        *x = 0.5 * (cij + cji) * w(i, j);
-                    }
-                })
+                Mat::from_fn(n, n, |i, j| 0.5 * (cv[j * n + i] + cv[i * n + j]) * w(i, j))
             }
             Form::Complex(schur) => {
                 let rev = |i: usize| n - 1 - i;
@@ -309,18 +302,12 @@ impl BalancedSchur {
         };
         let n = self.d.len();
         let (y, c) = self.real_in_form(self.scaled(q, transposed).as_ref(), transposed)?;
-        let y = mat_by_cols(n, n, |j, col| {
-            let (yj, rj) = (&y[j * n..(j + 1) * n], y[j..].iter().step_by(n));
-            col.iter_mut().zip(yj).zip(rj).for_each(|((x, a), b)| *x = 0.5 * (a + b));
-        });
+        let y = Mat::from_fn(n, n, |i, j| 0.5 * (y[j * n + i] + y[i * n + j]));
         // Y symmetric: Y R' = (R Y)'
         let rm = MatRef::from_column_major_slice(r, n, n);
         let mut p = vec![0.0f64; n * n];
         mm(&mut p, if transposed { rm.transpose() } else { rm }, y.as_ref());
-        let res = mat_by_cols(n, n, |j, col| {
-            let (pj, pr, cj) = (&p[j * n..(j + 1) * n], p[j..].iter().step_by(n), &c[j * n..(j + 1) * n]);
-            col.iter_mut().zip(pj).zip(pr).zip(cj).for_each(|(((x, a), b), c)| *x = a + b + c);
-        });
+        let res = Mat::from_fn(n, n, |i, j| p[j * n + i] + p[i * n + j] + c[j * n + i]);
         let cm = MatRef::from_column_major_slice(&c, n, n);
         acceptable(ratio(fro(res.as_ref()), 2.0 * self.norm * fro(y.as_ref()) + fro(cm)), Kind::Continuous)?;
         Ok(Some(y))
@@ -335,10 +322,9 @@ impl BalancedSchur {
         let (n, k) = (self.d.len(), f.ncols());
         let mut uf = vec![0.0f64; n * k];
         mm(&mut uf, u.as_ref(), f);
-        Some(mat_by_cols(n, k, |j, col| {
-            for ((x, v), di) in col.iter_mut().zip(&uf[j * n..(j + 1) * n]).zip(&self.d) {
-                *x = if transposed { v / di } else { v * di };
-            }
+        Some(Mat::from_fn(n, k, |i, j| {
+            let (v, di) = (uf[j * n + i], self.d[i]);
+            if transposed { v / di } else { v * di }
         }))
     }
 
@@ -346,12 +332,7 @@ impl BalancedSchur {
     /// `D^-1 Q D^-1` (`transposed = false`) or `D Q D`.
     fn scaled(&self, q: MatRef<'_, f64>, transposed: bool) -> Mat<f64> {
         let n = self.d.len();
-        mat_by_cols(n, n, |j, col| {
-            let (qj, qr) = (q.col(j).iter(), q.transpose().col(j).iter());
-            for (i, ((x, qij), qji)) in col.iter_mut().zip(qj).zip(qr).enumerate() {
-                *x = 0.5 * (qij + qji) / self.weight(i, j, transposed);
-            }
-        })
+        Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]) / self.weight(i, j, transposed))
     }
 
     /// Entry `(i, j)` of the scaling between `X` and the balanced
@@ -546,10 +527,7 @@ fn residual(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: MatRef<'_, f64>, kind: Ki
         // X is symmetric: X A' = (A X)'
         Kind::Continuous => {
             let ax = a * x;
-            let r = mat_by_cols(q.nrows(), q.ncols(), |j, col| {
-                let (axj, axr, qj) = (ax.col(j).iter(), ax.transpose().col(j).iter(), q.col(j).iter());
-                col.iter_mut().zip(axj).zip(axr).zip(qj).for_each(|(((x, aij), aji), qij)| *x = aij + aji + qij)
-            });
+            let r = Mat::from_fn(q.nrows(), q.ncols(), |i, j| ax[(i, j)] + ax[(j, i)] + q[(i, j)]);
             (r, 2.0 * na * nx + nq)
         }
         Kind::Discrete => (a * x * a.transpose() - x + q, (na * na + 1.0) * nx + nq),

@@ -15,6 +15,7 @@
 //! that order (ascending `j`, states first), skipping zero coefficients:
 //! the same value on every target.
 
+use super::kernel::axpy::axpy;
 use faer::MatRef;
 
 /// Samples per block.
@@ -186,31 +187,6 @@ fn write_outputs<'r>(terms: &[Vec<(usize, f64)>], row: impl Fn(usize) -> &'r [f6
             axpy(a, row(slot), acc);
         }
         sink.write(i, start, acc);
-    }
-}
-
-/// `acc += a * v`, 4 lanes wide where the CPU has AVX (the same bits).
-#[inline]
-fn axpy(a: f64, v: &[f64], acc: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU reports AVX.
-        unsafe { axpy_avx(a, v, acc) };
-        return;
-    }
-    axpy_kernel(a, v, acc);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-fn axpy_avx(a: f64, v: &[f64], acc: &mut [f64]) {
-    axpy_kernel(a, v, acc);
-}
-
-#[inline(always)]
-fn axpy_kernel(a: f64, v: &[f64], acc: &mut [f64]) {
-    for (y, x) in acc.iter_mut().zip(v) {
-        *y += a * x;
     }
 }
 

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::state_scaling;
 use crate::lti::check;
-use crate::lti::dense::{col_major_vec, fro, mat_by_cols, mul_add};
+use crate::lti::dense::{col_major_vec, fro, mul_add};
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
 use faer::{Mat, MatRef, Side};
@@ -175,13 +175,9 @@ impl Problem {
     /// under- or overflow), without a second factorisation.
     pub fn scaled(&self) -> Self {
         let (d, nx) = (&self.d, self.a.nrows());
-        // column by column: m~_ij = m_ij * row_i * col_j (plain slices)
+        // m~_ij = m_ij * col_j * row_i
         let scale = |m: &Mat<f64>, rows: &dyn Fn(usize) -> f64, cols: &dyn Fn(usize) -> f64| {
-            let row: Vec<f64> = (0..m.nrows()).map(rows).collect();
-            mat_by_cols(m.nrows(), m.ncols(), |j, out| {
-                let cj = cols(j);
-                out.iter_mut().zip(m.col(j).iter()).zip(&row).for_each(|((o, v), ri)| *o = v * cj * ri);
-            })
+            Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * cols(j) * rows(i))
         };
         let (inv, one) = (|i: usize| 1.0 / d[i], |_| 1.0);
         let dd = |i: usize| d[i];
@@ -400,8 +396,8 @@ pub(crate) fn solve<E: Equation>(
     }
     let condition = lin.and_then(|l| condition(scaled, &l, x.as_ref())).unwrap_or(f64::INFINITY);
     let d = &original.problem().d;
-    let x = mat_by_cols(x.nrows(), x.ncols(), |j, c| c.iter_mut().zip(x.col(j).iter()).zip(d).for_each(|((o, v), di)| *o = v / (di * d[j])));
-    let k = mat_by_cols(ev.k.nrows(), ev.k.ncols(), |j, c| c.iter_mut().zip(ev.k.col(j).iter()).for_each(|(o, v)| *o = v / d[j]));
+    let x = Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]));
+    let k = Mat::from_fn(ev.k.nrows(), ev.k.ncols(), |i, j| ev.k[(i, j)] / d[j]);
     let residual = original.evaluate(x.as_ref())?.rel;
     let worst = residual.max(ev.rel);
     if worst.is_nan() || worst > 1e-6 {

@@ -8,7 +8,8 @@
 //! entry; larger matrices accumulate in `y` column by column. The order of
 //! every sum is fixed, so a given input gives the same bits on every target.
 //!
-//! The kernel is chosen once per matrix, when it is built ([`Path`]): on
+//! The kernel is chosen once per matrix, when it is built, from the
+//! process's cached [`Path`] (see [`super`]): on
 //! x86-64 CPUs with AVX-512F the strides that are whole 8-lane registers
 //! (8, 16, 24, 32) run as explicit 8-lane intrinsics, with AVX the fixed
 //! strides as 4-lane intrinsics, and the rest as the portable code (compiled
@@ -17,6 +18,8 @@
 //! multiplies and adds in the portable order, no FMA, hence the same bits
 //! as the portable path (tested). A product is one indirect call into its
 //! kernel, with no dispatch on the stride per call.
+
+use super::Path;
 
 /// A column-major copy of a faer matrix for the hot loop; each column is
 /// padded with zeros to `stride` rows so that small products run with the
@@ -30,42 +33,6 @@ pub(crate) struct ColMajor {
     path: Path,
     /// `y = M x` and `y += M x` for this stride on `path`.
     kernels: Kernels,
-}
-
-/// Which code a [`ColMajor`] product runs (chosen from the CPU's features).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-pub(crate) enum Path {
-    /// Plain Rust, any target.
-    Portable,
-    /// 4-lane AVX intrinsics for the fixed strides.
-    Avx,
-    /// 8-lane AVX-512F intrinsics for strides 8, 16, 24, 32 (AVX for 4
-    /// and 12; `mul_samples` 8 lanes wide for every stride up to 32).
-    Avx512,
-}
-
-impl Path {
-    /// The widest path this CPU runs.
-    pub fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx") {
-                return Path::Avx512;
-            }
-            if std::is_x86_feature_detected!("avx") {
-                return Path::Avx;
-            }
-        }
-        Path::Portable
-    }
-
-    /// Every path this CPU runs, narrowest first (for the tests).
-    #[cfg(test)]
-    pub fn available() -> Vec<Self> {
-        let widest = Self::detect();
-        [Path::Portable, Path::Avx, Path::Avx512].into_iter().filter(|p| *p as u8 <= widest as u8).collect()
-    }
 }
 
 /// A product kernel: `y = M x` or `y += M x`. `unsafe` because an AVX or
@@ -90,7 +57,7 @@ impl ColMajor {
     /// [`from_faer`](Self::from_faer) on a given path (at most
     /// [`Path::detect`]'s: a wider one falls back to it).
     pub fn from_faer_on(m: faer::MatRef<'_, f64>, path: Path) -> Self {
-        let path = if path as u8 > Path::detect() as u8 { Path::detect() } else { path };
+        let path = path.at_most_detected();
         let (rows, cols) = (m.nrows(), m.ncols());
         let stride = STRIDES.iter().copied().find(|&s| s >= rows).unwrap_or(rows.max(1));
         let data = (0..cols)
@@ -177,7 +144,7 @@ fn check_samples(m: &ColMajor, x: &[f64], x_stride: usize, n: usize, y: &[f64], 
 /// masked stores do not allow). On AVX-512 with equal rows and a stride of
 /// whole 8-lane registers it is one kernel (both products and the test in
 /// registers); otherwise the two products and
-/// [`slice_all_within`](super::check::slice_all_within).
+/// [`slice_all_within`](crate::lti::check::slice_all_within).
 pub(crate) fn mul2_to_within_padded(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2: &[f64], y: &mut [f64], bound: f64) -> bool {
     assert!(y.len() >= m1.stride, "mul2_to_within_padded: y has {} entries, the stride is {}", y.len(), m1.stride);
     #[cfg(target_arch = "x86_64")]
@@ -199,7 +166,7 @@ pub(crate) fn mul2_to_within_padded(m1: &ColMajor, x1: &[f64], m2: &ColMajor, x2
     let y = &mut y[..m1.rows];
     m1.mul_to(x1, y);
     m2.mul_add(x2, y);
-    super::check::slice_all_within(y, bound)
+    crate::lti::check::slice_all_within(y, bound)
 }
 
 /// The even and odd column sums of `M x` for stride `8 V` (as
@@ -741,6 +708,48 @@ mod tests {
             assert!(short(16, 16, 14 * 16, 16, 3 * 16 + 15), "{path:?}: y one short");
             assert!(short(17, 16, 14 * 17, 16, 4 * 17), "{path:?}: n beyond the stride");
             assert!(short(2, usize::MAX / 4, 64, 2, 8), "{path:?}: overflowing stride");
+        }
+    }
+
+    /// Every path against the portable reference on the kernel module's
+    /// awkward row counts (with odd and even column counts): `mul_to`,
+    /// `mul_add`, `mul_samples` on padded sample rows, and the fused step,
+    /// bit for bit.
+    #[test]
+    fn awkward_row_counts_agree_with_the_portable_path() {
+        for rows in crate::lti::kernel::AWKWARD_ROWS {
+            for cols in [1, 3, 4, 14, 22] {
+                let m = faer::Mat::from_fn(rows, cols, |i, j| ((i * 7 + j * 3) % 13) as f64 / 7.0 - 0.8);
+                let m2 = faer::Mat::from_fn(rows, rows, |i, j| ((i * 5 + j * 11) % 9) as f64 / 5.0 - 0.75);
+                let x: Vec<f64> = (0..cols).map(|j| (j as f64 * 0.53).cos() * 3.0).collect();
+                let x2: Vec<f64> = (0..rows).map(|j| (j as f64 * 0.29).sin()).collect();
+                let (xs, ys, n) = (40, 41, 37); // padded sample rows
+                let xb: Vec<f64> = (0..cols * xs).map(|v| (v as f64 * 0.173).sin()).collect();
+                let run = |k: &ColMajor, k2: &ColMajor| {
+                    let (mut to, mut add) = (vec![9.0; rows], vec![0.5; rows]);
+                    k.mul_to(&x, &mut to);
+                    k.mul_add(&x, &mut add);
+                    let mut block = vec![f64::NAN; rows * ys];
+                    k.mul_samples(&xb, xs, n, &mut block, ys);
+                    let mut fused = vec![0.0; k.stride().max(k2.stride())];
+                    let within = mul2_to_within_padded(k, &x, k2, &x2, &mut fused, 1e3);
+                    fused.truncate(rows);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    (bits(&to), bits(&add), bits(&block), bits(&fused), within)
+                };
+                let want = run(&ColMajor::from_faer_on(m.as_ref(), Path::Portable), &ColMajor::from_faer_on(m2.as_ref(), Path::Portable));
+                for path in Path::available() {
+                    let got = run(&ColMajor::from_faer_on(m.as_ref(), path), &ColMajor::from_faer_on(m2.as_ref(), path));
+                    assert!(got == want, "{rows}x{cols} on {path:?}");
+                }
+                // The reference itself against the definition.
+                let mut y = vec![0.0; rows];
+                ColMajor::from_faer_on(m.as_ref(), Path::Portable).mul_to(&x, &mut y);
+                for (i, yi) in y.iter().enumerate() {
+                    let def: f64 = (0..cols).map(|j| m[(i, j)] * x[j]).sum();
+                    assert!((yi - def).abs() <= 1e-13 * (1.0 + def.abs()), "{rows}x{cols} row {i}");
+                }
+            }
         }
     }
 

@@ -4,11 +4,12 @@
 //! (`ColMajor::mul_samples`, `OutputBlocks::write_samples`) read each state
 //! along the samples. Pure data movement: every path gives the same values.
 
-use super::colmajor::Path;
+use super::Path;
 
 /// `dst[j * dst_stride + k] = src[k * src_stride + j]` for the `m` entries
 /// `j < m` of the `n` samples `k < n`; nothing else of `dst` is written.
-/// On AVX-512F (`path`) in 8 x 8 register blocks, else entry by entry.
+/// On AVX-512F (`path`, clamped to the detected one) in 8 x 8 register
+/// blocks, else entry by entry (the portable reference).
 ///
 /// Panics (a caller's bug) if `m > src_stride`, `n > dst_stride`, or a
 /// buffer is too short for its rows.
@@ -24,8 +25,8 @@ pub(crate) fn transpose(src: &[f64], src_stride: usize, n: usize, m: usize, dst:
         "transpose: buffers too short"
     );
     #[cfg(target_arch = "x86_64")]
-    if path == Path::Avx512 {
-        // SAFETY: `Path::Avx512` is chosen only on a CPU with AVX-512F.
+    if path.at_most_detected() == Path::Avx512 {
+        // SAFETY: the detected path is AVX-512F only on a CPU with AVX-512F.
         unsafe { transpose_avx512(src, src_stride, n, m, dst, dst_stride) };
         return;
     }
@@ -130,6 +131,29 @@ mod tests {
                     let (j, k) = (i / dst_stride, i % dst_stride);
                     let want = if j < m && k < n { src[k * src_stride + j] } else { sentinel };
                     assert_eq!(got.to_bits(), want.to_bits(), "{path:?} n {n} m {m} stride {src_stride}: dst[{j}][{k}]");
+                }
+            }
+        }
+    }
+
+    /// The kernel module's awkward sizes as entries and as samples, with
+    /// padded rows on both sides: every path against the portable
+    /// reference, bit for bit.
+    #[test]
+    fn awkward_sizes_agree_with_the_portable_path() {
+        let sizes = crate::lti::kernel::AWKWARD_ROWS;
+        for m in sizes {
+            for n in sizes.into_iter().chain([16, 64]) {
+                let (src_stride, dst_stride) = (m + 3, n + 5);
+                let src: Vec<f64> = (0..(n - 1) * src_stride + m).map(|i| (i as f64 * 0.77).sin()).collect();
+                let run = |path: Path| {
+                    let mut dst = vec![-1.5; (m - 1) * dst_stride + n + 2];
+                    transpose(&src, src_stride, n, m, &mut dst, dst_stride, path);
+                    dst.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                };
+                let want = run(Path::Portable);
+                for path in Path::available() {
+                    assert!(run(path) == want, "{path:?}: n {n} m {m}");
                 }
             }
         }
