@@ -5,7 +5,7 @@
 //! which instruction set the kernels use (portable Rust, AVX, AVX-512F);
 //! every kernel below is picked from that one cached choice. A kernel that
 //! needs AVX or AVX-512F is reached only through a [`Path`] at most the
-//! detected one, which is what makes its `unsafe` call sound.
+//! detected one, which is what makes calling it sound.
 //!
 //! The kernels (each with its portable reference and a test that the two
 //! agree on awkward sizes):
