@@ -367,7 +367,6 @@ fn check_dt(dt_s: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lti::dense::fro;
 
     /// The top-rows ZOH equals `expm` of the whole block matrix on every
     /// branch (each Pade degree, degree 13 with and without scaling), for
@@ -396,8 +395,8 @@ mod tests {
                 let (ad, bd) = zoh(a.as_ref(), b.as_ref(), dt).unwrap();
                 assert!(ad.as_ref().is_all_finite(), "{n}x{m}, ||M||_1 = {target_norm}: {ad:?}");
                 let (ea, eb) = (e.as_ref().submatrix(0, 0, n, n), e.as_ref().submatrix(0, n, n, m));
-                let diff = fro((&ad - ea).as_ref()) + fro((&bd - eb).as_ref());
-                let err = if diff == 0.0 { 0.0 } else { diff / fro(e.as_ref()) };
+                let diff = (&ad - ea).norm_l2() + (&bd - eb).norm_l2();
+                let err = if diff == 0.0 { 0.0 } else { diff / e.norm_l2() };
                 // exp's relative condition number grows with ||M||: each of the
                 // two evaluations compared is off by up to about ||M|| eps, so
                 // they may differ by twice that (e^-400 of the 1x1 block: 1.3e-13

@@ -48,7 +48,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::hamiltonian;
 use crate::lti::check;
-use crate::lti::dense::{fro, mul_add};
+use crate::lti::dense::mul_add;
 use crate::lti::lyap::BalancedSchur;
 use crate::lti::dare::doubling;
 use crate::lti::riccati::{
@@ -116,7 +116,7 @@ fn problems(p: Problem) -> Result<(Care, Care)> {
 
 /// PBH tests, Schur method, refinement: every error of [`care`] comes from here.
 fn schur_path(original: &Care, scaled: &Care) -> Result<RiccatiSolution> {
-    let unscaled = fro(original.0.a_n.as_ref());
+    let unscaled = original.0.a_n.norm_l2();
     scaled.0.require_well_posed(
         |l, s| l.re >= -BOUNDARY_TOL * s,
         |l, s| l.re.abs() <= BOUNDARY_TOL * s,
@@ -142,8 +142,8 @@ fn doubling_path(original: &Care, scaled: &Care) -> Option<RiccatiSolution> {
     // the largest of the scales the Schur path's boundary tests use (PBH:
     // ||A||, ||A_N||; Hamiltonian eigenvalues: ||H||), so that no problem
     // that path rejects as on the axis is accepted here
-    let (na, nan) = (fro(p.a.as_ref()), fro(p.a_n.as_ref()));
-    let nh = (2.0 * nan * nan + fro(p.g.as_ref()).powi(2) + fro(p.q_n.as_ref()).powi(2)).sqrt();
+    let (na, nan) = (p.a.norm_l2(), p.a_n.norm_l2());
+    let nh = (2.0 * nan * nan + p.g.norm_l2().powi(2) + p.q_n.norm_l2().powi(2)).sqrt();
     let margin = BOUNDARY_TOL * na.max(nh);
     let clean = s.status == RiccatiStatus::Solved && s.closed_loop_poles.iter().all(|l| l.re < -margin);
     clean.then_some(s)
@@ -171,9 +171,9 @@ impl Equation for Care {
         // Res = A'X + X'A - quad + Q, then (Res + Res') / 2
         let r = |i: usize, j: usize| ((at_x[(i, j)] + at_x[(j, i)]) - quad[(i, j)]) + p.q[(i, j)];
         let res = Mat::from_fn(n, n, |i, j| 0.5 * (r(i, j) + r(j, i)));
-        let (nq, nquad, nr) = (fro(p.q.as_ref()), fro(quad.as_ref()), fro(res.as_ref()));
-        let den = nq + 2.0 * fro(p.a.as_ref()) * fro(x) + nquad;
-        let sharp = ratio(nr, nq + 2.0 * fro(at_x.as_ref()) + nquad);
+        let (nq, nquad, nr) = (p.q.norm_l2(), quad.norm_l2(), res.norm_l2());
+        let den = nq + 2.0 * p.a.norm_l2() * x.norm_l2() + nquad;
+        let sharp = ratio(nr, nq + 2.0 * at_x.norm_l2() + nquad);
         Ok(Eval { rel: ratio(nr, den), sharp, k, res })
     }
 
@@ -194,7 +194,7 @@ impl Equation for Care {
     }
 
     fn condition_slope(&self, x_norm: f64) -> f64 {
-        2.0 * fro(self.0.a_n.as_ref()) + fro(self.0.g.as_ref()) * x_norm
+        2.0 * self.0.a_n.norm_l2() + self.0.g.norm_l2() * x_norm
     }
 
     fn stable(&self, l: Complex64) -> bool {
@@ -211,14 +211,14 @@ fn schur_method(p: &Problem, unscaled_norm: f64) -> Result<Mat<f64>> {
     let n = p.a.nrows();
     let h = hamiltonian(p.a_n.as_ref(), p.g.as_ref(), p.q_n.as_ref());
     let mut s = complex_schur(h.as_ref())?;
-    let tol = BOUNDARY_TOL * fro(h.as_ref());
+    let tol = BOUNDARY_TOL * h.norm_l2();
     if let Some(l) = s.eigenvalues().into_iter().find(|l| l.re.abs() <= tol) {
         if l.re.abs() > BOUNDARY_TOL * unscaled_norm {
             return Err(Error::NoSolution(format!(
                 "the problem is too badly scaled to solve: the Hamiltonian's norm ||H|| = {:.3e} dwarfs its \
                  eigenvalue {} (|Re| below {BOUNDARY_TOL:e} ||H||), so its stable and unstable halves cannot be \
                  told apart; rescale the weights (e.g. R tiny against B' B)",
-                fro(h.as_ref()),
+                h.norm_l2(),
                 fmt_mode(l)
             )));
         }
@@ -350,7 +350,7 @@ mod tests {
         let p = p.scaled();
         assert!(cayley_doubling(&p, 2).is_err());
         let x = cayley_doubling(&p, MAX_DOUBLING).unwrap();
-        let xs = schur_method(&p, fro(a.as_ref())).unwrap();
+        let xs = schur_method(&p, a.norm_l2()).unwrap();
         assert!((&x - &xs).norm_l2() <= 1e-10 * xs.norm_l2(), "{x:?} vs {xs:?}");
     }
 

@@ -35,7 +35,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::check;
-use crate::lti::dense::{fro, mul};
+use crate::lti::dense::mul;
 use crate::lti::lyap::dlyap;
 use crate::lti::riccati::{
     eigenvalues, ratio, solve, Equation, Eval, Problem, RiccatiMethod, RiccatiSolution, BOUNDARY_TOL,
@@ -66,7 +66,7 @@ pub fn dare(
         |l, s| l.norm() >= 1.0 - s1(s),
         |l, s| (l.norm() - 1.0).abs() <= s1(s),
         "on the unit circle",
-        super::dense::fro(p.a_n.as_ref()),
+        p.a_n.norm_l2(),
     )?;
     let (x0, method) = match doubling(ps.a_n.as_ref(), ps.g.as_ref(), ps.q_n.as_ref(), MAX_DOUBLING, DOUBLING_TOL) {
         Ok(x) if stabilising(&ps, x.as_ref())? => (x, RiccatiMethod::Doubling),
@@ -199,7 +199,7 @@ pub(crate) fn doubling(
         mul(t.as_mut(), h.as_ref(), wa);
         mul(dh.as_mut(), a.transpose(), t.as_ref());
         add_symmetrized(&mut h, &dh);
-        change = ratio(fro(dh.as_ref()), fro(h.as_ref()));
+        change = ratio(dh.norm_l2(), h.norm_l2());
         if !change.is_finite() {
             break;
         }
@@ -212,7 +212,7 @@ pub(crate) fn doubling(
         mul(a1.as_mut(), a.as_ref(), wa);
         std::mem::swap(&mut a, &mut a1);
         add_symmetrized(&mut g, &dg);
-        if fro(a.as_ref()) == 0.0 {
+        if a.norm_l2() == 0.0 {
             return Ok(h);
         }
     }

@@ -34,7 +34,6 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::balance;
 use crate::lti::check;
-use crate::lti::dense::fro;
 use crate::lti::riccati::ratio;
 use crate::lti::schur::{complex_schur, complex_schur_cplx, fmt_mode, to_complex, ComplexSchur};
 use crate::lti::{francis_qr, quasi_lyap};
@@ -148,7 +147,7 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<LyapSolut
         Kind::Discrete => {
             let (d, ab) = balanced(a);
             let schur = complex_schur(ab.as_ref())?;
-            let norm = fro(ab.as_ref());
+            let norm = ab.norm_l2();
             let (t, u) = (&schur.t, &schur.z);
             let qb = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]) / (d[i] * d[j]));
             let c = u.adjoint() * to_complex(qb.as_ref()) * u;
@@ -212,7 +211,7 @@ impl BalancedSchur {
         let n = check::square("A", a)?;
         check::finite("A", a)?;
         let (d, ab) = balanced(a);
-        let norm = fro(ab.as_ref());
+        let norm = ab.norm_l2();
         let real = francis_qr::real_schur(ab.as_ref())
             .and_then(|(r, qv)| quasi_lyap::diagonal_blocks(n, &r).map(|blocks| (r, blocks, qv)));
         let form = match real {
@@ -309,7 +308,7 @@ impl BalancedSchur {
         mm(&mut p, if transposed { rm.transpose() } else { rm }, y.as_ref());
         let res = Mat::from_fn(n, n, |i, j| p[j * n + i] + p[i * n + j] + c[j * n + i]);
         let cm = MatRef::from_column_major_slice(&c, n, n);
-        acceptable(ratio(fro(res.as_ref()), 2.0 * self.norm * fro(y.as_ref()) + fro(cm)), Kind::Continuous)?;
+        acceptable(ratio(res.norm_l2(), 2.0 * self.norm * y.norm_l2() + cm.norm_l2()), Kind::Continuous)?;
         Ok(Some(y))
     }
 
@@ -522,7 +521,7 @@ fn singular(li: Complex64, lj: Complex64, kind: Kind) -> Error {
 
 /// The relative residual documented on [`LyapSolution::residual`] (`x` symmetric).
 fn residual(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: MatRef<'_, f64>, kind: Kind) -> f64 {
-    let (na, nx, nq) = (fro(a), fro(x), fro(q));
+    let (na, nx, nq) = (a.norm_l2(), x.norm_l2(), q.norm_l2());
     let (r, den) = match kind {
         // X is symmetric: X A' = (A X)'
         Kind::Continuous => {
@@ -532,5 +531,5 @@ fn residual(a: MatRef<'_, f64>, q: MatRef<'_, f64>, x: MatRef<'_, f64>, kind: Ki
         }
         Kind::Discrete => (a * x * a.transpose() - x + q, (na * na + 1.0) * nx + nq),
     };
-    ratio(fro(r.as_ref()), den)
+    ratio(r.norm_l2(), den)
 }

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::state_scaling;
 use crate::lti::check;
-use crate::lti::dense::{col_major_vec, fro, mul_add};
+use crate::lti::dense::{col_major_vec, mul_add};
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
 use faer::{Mat, MatRef, Side};
@@ -231,7 +231,7 @@ impl Problem {
                      tolerance of the scaled problem (||A_N||_F = {:.3e} scaled, {unscaled_norm:.3e} as given); \
                      rescale the weights (e.g. R tiny against B' B)",
                     fmt_mode(l),
-                    fro(self.a_n.as_ref())
+                    self.a_n.norm_l2()
                 )));
             }
             return Err(Error::NoSolution(format!(
@@ -269,9 +269,9 @@ fn uncontrollable_mode(
     select: &impl Fn(Complex64, f64) -> bool,
 ) -> Result<Option<Complex64>> {
     let n = a.nrows();
-    let na = fro(a);
+    let na = a.norm_l2();
     let s = if na > 0.0 { na } else { 1.0 };
-    let nb = fro(b);
+    let nb = b.norm_l2();
     let bs = if nb > 0.0 { s / nb } else { 1.0 };
     let ac = to_complex(a);
     for l in fast_eigenvalues(a)? {
@@ -338,8 +338,8 @@ pub(crate) trait Equation {
 fn condition<E: Equation>(eq: &E, lin: &E::Lin, x: MatRef<'_, f64>) -> Result<f64> {
     let n = x.nrows();
     let h = norm2_sym(eq.closed_loop_lyap(lin, Mat::<f64>::identity(n, n).as_ref())?.as_ref())?;
-    let nx = fro(x);
-    let qterm = if nx > 0.0 { fro(eq.problem().q_n.as_ref()) / nx } else { 0.0 };
+    let nx = x.norm_l2();
+    let qterm = if nx > 0.0 { (eq.problem().q_n.as_ref()).norm_l2() / nx } else { 0.0 };
     Ok(h * (qterm + eq.condition_slope(nx)))
 }
 
@@ -473,7 +473,7 @@ const SQUARINGS: usize = 6;
 fn squared_start(h: MatRef<'_, f64>) -> Option<Mat<f64>> {
     let n = h.nrows();
     let normalise = |m: &mut Mat<f64>| {
-        let s = fro(m.as_ref());
+        let s = m.norm_l2();
         let ok = s > 0.0 && s.is_finite();
         if ok {
             *m *= faer::Scale(1.0 / s);

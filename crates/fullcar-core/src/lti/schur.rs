@@ -32,7 +32,6 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::lti::dense::fro;
 use crate::lti::{check, francis_qr, hessenberg_qr};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::evd::ComputeEigenvectors;
@@ -62,7 +61,7 @@ pub fn complex_schur(a: MatRef<'_, f64>) -> Result<ComplexSchur> {
     check::finite("A", a)?;
     match francis_qr::schur(a) {
         Some((t, z, lower)) => {
-            let scale = fro(a).max(f64::MIN_POSITIVE);
+            let scale = a.norm_l2().max(f64::MIN_POSITIVE);
             if lower.is_nan() || lower > 1e-8 * scale {
                 // The 2x2 rotations left too much below the diagonal: try
                 // the complex QR (and QZ) path before giving up.
@@ -105,7 +104,7 @@ pub fn complex_schur_cplx(a: MatRef<'_, Complex64>) -> Result<ComplexSchur> {
 fn triangular_factor(a: MatRef<'_, Complex64>, z: Mat<Complex64>) -> Result<ComplexSchur> {
     let n = a.nrows();
     let mut t = z.adjoint() * a * &z;
-    let scale = fro(a).max(f64::MIN_POSITIVE);
+    let scale = a.norm_l2().max(f64::MIN_POSITIVE);
     let mut lower2 = 0.0f64;
     for j in 0..n {
         for i in j + 1..n {
