@@ -367,7 +367,6 @@ fn check_dt(dt_s: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lti::dense::{fro, mat_by_cols};
 
     /// The top-rows ZOH equals `expm` of the whole block matrix on every
     /// branch (each Pade degree, degree 13 with and without scaling), for
@@ -386,17 +385,18 @@ mod tests {
             let a = Mat::from_fn(n, n, |i, j| rnd() - if i == j { 1.5 } else { 0.0 });
             let b = Mat::from_fn(n, m, |_, _| rnd());
             for target_norm in [5e-3, 0.1, 0.5, 1.5, 4.0, 30.0, 400.0] {
-                let big = mat_by_cols(n + m, n + m, |j, col| {
-                    let src = if j < n { a.col(j) } else { b.col(j - n) };
-                    col[..n].iter_mut().zip(src.iter()).for_each(|(x, v)| *x = *v);
+                let big = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+                    (true, true) => a[(i, j)],
+                    (true, false) => b[(i, j - n)],
+                    _ => 0.0,
                 });
                 let dt = target_norm / norm1(big.as_ref());
                 let e = expm((Scale(dt) * &big).as_ref()).unwrap();
                 let (ad, bd) = zoh(a.as_ref(), b.as_ref(), dt).unwrap();
                 assert!(ad.as_ref().is_all_finite(), "{n}x{m}, ||M||_1 = {target_norm}: {ad:?}");
                 let (ea, eb) = (e.as_ref().submatrix(0, 0, n, n), e.as_ref().submatrix(0, n, n, m));
-                let diff = fro((&ad - ea).as_ref()) + fro((&bd - eb).as_ref());
-                let err = if diff == 0.0 { 0.0 } else { diff / fro(e.as_ref()) };
+                let diff = (&ad - ea).norm_l2() + (&bd - eb).norm_l2();
+                let err = if diff == 0.0 { 0.0 } else { diff / e.norm_l2() };
                 // exp's relative condition number grows with ||M||: each of the
                 // two evaluations compared is off by up to about ||M|| eps, so
                 // they may differ by twice that (e^-400 of the 1x1 block: 1.3e-13

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::lti::balance::state_scaling;
 use crate::lti::check;
-use crate::lti::dense::{col_major_vec, fro, mat_by_cols, mul_add};
+use crate::lti::dense::{col_major_vec, mul_add};
 use crate::lti::schur::{fmt_mode, to_complex};
 use faer::linalg::solvers::{Llt, Solve};
 use faer::{Mat, MatRef, Side};
@@ -175,13 +175,9 @@ impl Problem {
     /// under- or overflow), without a second factorisation.
     pub fn scaled(&self) -> Self {
         let (d, nx) = (&self.d, self.a.nrows());
-        // column by column: m~_ij = m_ij * row_i * col_j (plain slices)
+        // m~_ij = m_ij * col_j * row_i
         let scale = |m: &Mat<f64>, rows: &dyn Fn(usize) -> f64, cols: &dyn Fn(usize) -> f64| {
-            let row: Vec<f64> = (0..m.nrows()).map(rows).collect();
-            mat_by_cols(m.nrows(), m.ncols(), |j, out| {
-                let cj = cols(j);
-                out.iter_mut().zip(m.col(j).iter()).zip(&row).for_each(|((o, v), ri)| *o = v * cj * ri);
-            })
+            Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * cols(j) * rows(i))
         };
         let (inv, one) = (|i: usize| 1.0 / d[i], |_| 1.0);
         let dd = |i: usize| d[i];
@@ -235,7 +231,7 @@ impl Problem {
                      tolerance of the scaled problem (||A_N||_F = {:.3e} scaled, {unscaled_norm:.3e} as given); \
                      rescale the weights (e.g. R tiny against B' B)",
                     fmt_mode(l),
-                    fro(self.a_n.as_ref())
+                    self.a_n.norm_l2()
                 )));
             }
             return Err(Error::NoSolution(format!(
@@ -273,9 +269,9 @@ fn uncontrollable_mode(
     select: &impl Fn(Complex64, f64) -> bool,
 ) -> Result<Option<Complex64>> {
     let n = a.nrows();
-    let na = fro(a);
+    let na = a.norm_l2();
     let s = if na > 0.0 { na } else { 1.0 };
-    let nb = fro(b);
+    let nb = b.norm_l2();
     let bs = if nb > 0.0 { s / nb } else { 1.0 };
     let ac = to_complex(a);
     for l in fast_eigenvalues(a)? {
@@ -342,8 +338,8 @@ pub(crate) trait Equation {
 fn condition<E: Equation>(eq: &E, lin: &E::Lin, x: MatRef<'_, f64>) -> Result<f64> {
     let n = x.nrows();
     let h = norm2_sym(eq.closed_loop_lyap(lin, Mat::<f64>::identity(n, n).as_ref())?.as_ref())?;
-    let nx = fro(x);
-    let qterm = if nx > 0.0 { fro(eq.problem().q_n.as_ref()) / nx } else { 0.0 };
+    let nx = x.norm_l2();
+    let qterm = if nx > 0.0 { (eq.problem().q_n.as_ref()).norm_l2() / nx } else { 0.0 };
     Ok(h * (qterm + eq.condition_slope(nx)))
 }
 
@@ -400,8 +396,8 @@ pub(crate) fn solve<E: Equation>(
     }
     let condition = lin.and_then(|l| condition(scaled, &l, x.as_ref())).unwrap_or(f64::INFINITY);
     let d = &original.problem().d;
-    let x = mat_by_cols(x.nrows(), x.ncols(), |j, c| c.iter_mut().zip(x.col(j).iter()).zip(d).for_each(|((o, v), di)| *o = v / (di * d[j])));
-    let k = mat_by_cols(ev.k.nrows(), ev.k.ncols(), |j, c| c.iter_mut().zip(ev.k.col(j).iter()).for_each(|(o, v)| *o = v / d[j]));
+    let x = Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]));
+    let k = Mat::from_fn(ev.k.nrows(), ev.k.ncols(), |i, j| ev.k[(i, j)] / d[j]);
     let residual = original.evaluate(x.as_ref())?.rel;
     let worst = residual.max(ev.rel);
     if worst.is_nan() || worst > 1e-6 {
@@ -477,7 +473,7 @@ const SQUARINGS: usize = 6;
 fn squared_start(h: MatRef<'_, f64>) -> Option<Mat<f64>> {
     let n = h.nrows();
     let normalise = |m: &mut Mat<f64>| {
-        let s = fro(m.as_ref());
+        let s = m.norm_l2();
         let ok = s > 0.0 && s.is_finite();
         if ok {
             *m *= faer::Scale(1.0 / s);
