@@ -14,11 +14,11 @@
 //! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
 //!   and every metric);
 //! - a 1,000-run sweep one by one (every output recorded, and only the two
-//!   the sweep asks about), in parallel, and batched (series dropped after
-//!   the summary, as the Python sweep does); the engine alone one by one,
-//!   into a reused result, and by the SoA `simulate_batch` (the lean lanes
-//!   for these unlimited static-gain runs), every output recorded and only
-//!   the sweep's two.
+//!   the sweep asks about), in parallel, and through `run_batch_with`
+//!   (shared designs, runs one by one in parallel, series dropped after
+//!   the summary, as the Python sweep does); the engine alone one by one
+//!   and into a reused result, every output recorded and only the sweep's
+//!   two.
 //!
 //! `cargo bench --bench core`; speed claims are ratios measured in one run
 //! (see BENCHMARKS.md). `benches/compare.py` compares with python-control.
@@ -54,7 +54,7 @@ fn numerics(c: &mut Criterion) {
     let full = build_model(&v, ModelKind::Full, &Actuator::Ideal).expect("model");
     let plant = Plant::new(full.clone()).expect("plant");
     let lqr = ControllerSpec::of_kind("lqr").build(&plant, &v, ModelKind::Full, &Actuator::Ideal, 1e-3).expect("lqr");
-    let k = lqr.controller.static_gain(&plant).expect("gain");
+    let k = lqr.controller.static_gain().expect("gain").gain().clone();
     let cmd = plant.command_inputs.clone();
     let road: Vec<usize> = plant.road_inputs.iter().map(|&(i, _)| i).collect();
     let bc = fullcar::faer::Mat::from_fn(14, cmd.len(), |i, j| full.b[(i, cmd[j])]);
@@ -221,7 +221,7 @@ fn sweep_runs() -> Vec<Scenario> {
         .collect()
 }
 
-/// Runs per batch in the batched variants (the Python sweep's default chunk).
+/// Runs per `run_batch_with` call (the Python sweep's default chunk).
 const CHUNK: usize = 16;
 
 fn sweep(c: &mut Criterion) {
@@ -266,13 +266,13 @@ fn sweep(c: &mut Criterion) {
         });
     }
     // The engine alone (models and gains built beforehand, no metrics):
-    // `simulate` one by one vs `simulate_batch`, on one core.
-    let built: Vec<(Plant, fullcar::faer::Mat<f64>)> = runs
+    // `simulate` one by one, on one core.
+    let built: Vec<(Plant, fullcar::control::StateFeedback)> = runs
         .iter()
         .map(|s| {
             let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).expect("model")).expect("plant");
             let law = s.controller.build(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s).expect("law");
-            let k = law.controller.static_gain(&plant).expect("static gain");
+            let fullcar::control::Law::StaticGain(k) = law.controller else { panic!("passive and LQR are static gains") };
             (plant, k)
         })
         .collect();
@@ -293,31 +293,13 @@ fn sweep(c: &mut Criterion) {
                             if !reuse {
                                 out = SimResult::default();
                             }
-                            let mut law = fullcar::control::StateFeedback::new("k", k.clone());
-                            simulate_into(plant, &mut law, &s.road, &s.limits, settings, None, &mut out).expect("sim");
+                            simulate_into(plant, k, &s.road, &s.limits, settings, None, &mut out).expect("sim");
                             out.outputs[0][out.outputs[0].len() - 1]
                         })
                         .sum::<f64>()
                 })
             });
         }
-        let batch: Vec<fullcar::sim::batch::BatchRun<'_>> = built
-            .iter()
-            .zip(&runs)
-            .map(|((plant, gain), s)| fullcar::sim::batch::BatchRun { plant, gain, road: &s.road, limits: s.limits })
-            .collect();
-        g.bench_function(format!("engine only, simulate_batch{what}"), |b| {
-            b.iter(|| {
-                batch
-                    .chunks(CHUNK)
-                    .flat_map(|c| fullcar::sim::batch::simulate_batch(c, settings).expect("batch"))
-                    .map(|r| {
-                        let r = r.expect("sim");
-                        r.outputs[0][r.outputs[0].len() - 1]
-                    })
-                    .sum::<f64>()
-            })
-        });
     }
     g.finish();
 }

@@ -3,7 +3,7 @@
 //! and that `simulate_into` writing into an earlier result allocates no
 //! memory that grows with the run.
 
-use fullcar::control::{Controller, ControllerSpec};
+use fullcar::control::ControllerSpec;
 use fullcar::model::build_model;
 use fullcar::scenario::Scenario;
 use fullcar::sim::{simulate, Integrator, Plant, SimSettings};
@@ -49,7 +49,7 @@ fn allocations(kind: &str, integrator: Integrator, duration_s: f64) -> usize {
     let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let mut built = ControllerSpec::of_kind(kind).build(&plant, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap();
     let settings = SimSettings { duration_s, dt_s: 1e-3, integrator, log_rate_hz: 100.0, outputs: None, initial_state: Vec::new() };
-    let c: &mut dyn Controller = built.controller.as_mut();
+    let c = built.controller.as_mut();
     let before = ALLOCS.with(Cell::get);
     COUNTING.with(|f| f.set(true));
     let r = simulate(&plant, c, &s.road, &s.limits, &settings, None);

@@ -18,7 +18,7 @@ fn spec(weights: &str, dm: DesignModel, inc: bool) -> LqrSpec {
 }
 
 fn closed_loop_stable(c: &StateFeedback, p: &Plant) -> bool {
-    c.closed_loop_a(p).unwrap().eigenvalues().unwrap().iter().all(|z| z.re < 0.0)
+    c.closed_loop_a(p).eigenvalues().unwrap().iter().all(|z| z.re < 0.0)
 }
 
 #[test]

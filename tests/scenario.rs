@@ -41,8 +41,7 @@ fn reduced_model_lqr_is_stable_on_the_full_plant_and_helps() {
     assert_eq!(design.lqr_sys.nx(), 10);
     let plant = fullcar::sim::Plant::new(fullcar::model::build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let c = design.controller("lqr", &plant).unwrap();
-    use fullcar::control::Controller;
-    let cl = c.closed_loop_a(&plant).unwrap();
+    let cl = c.closed_loop_a(&plant);
     assert!(cl.eigenvalues().unwrap().iter().all(|p| p.re < 0.0), "reduced LQR destabilises the full plant");
     let passive = run_scenario(&s, Some(&ControllerSpec::of_kind("passive"))).unwrap();
     assert!(out.summary.get("heave_accel", "wk_rms").unwrap() < passive.summary.get("heave_accel", "wk_rms").unwrap());

@@ -2,7 +2,7 @@
 //! divergence detection.
 
 use faer::Mat;
-use fullcar::control::{Passive, StateFeedback};
+use fullcar::control::{Law, Passive, StateFeedback};
 use fullcar::model::{build_model, ModelKind};
 use fullcar::params::{Actuator, VehicleParams};
 use fullcar::sim::{simulate, ActuatorLimits, FlatRoad, Integrator, Plant, RoadSource, SimSettings};
@@ -207,8 +207,8 @@ impl fullcar::control::Controller for Opaque {
         "opaque"
     }
     fn reset(&mut self) {}
-    fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]) {
-        self.0.update(t_s, x, y, u);
+    fn update(&mut self, _t_s: f64, x: &[f64], _y: &[f64], u: &mut [f64]) {
+        self.0.command(x, u);
     }
     fn reads_outputs(&self) -> bool {
         false
@@ -228,7 +228,7 @@ fn max_rel_diff(a: &fullcar::sim::SimResult, b: &fullcar::sim::SimResult) -> f64
 
 #[test]
 fn folded_static_gain_step_matches_the_unfolded_step_with_and_without_limits() {
-    use fullcar::control::Controller;
+    use fullcar::control::LawMut;
     let p = plant(Actuator::Ideal);
     let mut k = Mat::zeros(4, 14);
     for i in 0..4 {
@@ -241,7 +241,7 @@ fn folded_static_gain_step_matches_the_unfolded_step_with_and_without_limits() {
     ];
     for limits in cases {
         let mut folded = StateFeedback::new("k", k.clone());
-        assert!(folded.static_gain(&p).is_some());
+        assert!(matches!(LawMut::from(&mut folded), LawMut::StaticGain(_)));
         let mut plain = Opaque(StateFeedback::new("k", k.clone()));
         let s = settings(Integrator::Zoh, 1e-3);
         let a = simulate(&p, &mut folded, &TestBump, &limits, &s, None).unwrap();
@@ -330,10 +330,10 @@ fn laws_that_read_some_outputs_run_as_if_every_output_were_formed() {
     let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let sim = SimSettings { duration_s: 3.0, ..Default::default() };
     for kind in ["lqg", "skyhook", "pid", "fuzzy"] {
-        let mut some = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller;
+        let Law::Dynamic(mut some) = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller else { panic!("{kind} is a dynamic law") };
         let rows = some.measured_outputs().map(<[usize]>::to_vec).unwrap_or_default();
         assert!(!rows.is_empty() && rows.len() < p.sys.ny(), "{kind} reads {} of {} outputs", rows.len(), p.sys.ny());
-        let all = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller;
+        let Law::Dynamic(all) = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller else { panic!("{kind} is a dynamic law") };
         let mut all = ReadsAll(all);
         let a = simulate(&p, some.as_mut(), &s.road, &s.limits, &sim, None).unwrap();
         let b = simulate(&p, &mut all, &s.road, &s.limits, &sim, None).unwrap();
@@ -450,7 +450,6 @@ fn block_sampled_road_gives_the_step_by_step_loops_bits() {
 /// the same message.
 #[test]
 fn lean_runs_give_the_stepped_loops_bits_and_errors() {
-    use fullcar::control::Controller;
     use fullcar::sim::ClosedLoop;
     let actuators = [Actuator::Ideal, Actuator::FirstOrder { bandwidth_hz: 10.0 }, Actuator::ElectroHydraulic(Default::default())];
     // With tyre damping the plant has road-rate inputs (8 road values).
@@ -474,8 +473,8 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
             _ => 0.0,
         });
         let x0: Vec<f64> = (0..nx).map(|j| if j < 2 { 0.01 } else { 0.0 }).collect();
-        let laws: [(&str, Box<dyn Fn() -> Box<dyn Controller>>); 2] =
-            [("passive", Box::new(|| Box::new(Passive))), ("k", Box::new(|| Box::new(StateFeedback::new("k", k.clone()))))];
+        let laws: [(&str, Box<dyn Fn() -> Law>); 2] =
+            [("passive", Box::new(|| Law::passive(&p))), ("k", Box::new(|| Law::StaticGain(StateFeedback::new("k", k.clone()))))];
         for (name, law) in &laws {
             // A run ending inside a block, runs shorter than a block, and runs
             // whose sample count or step count is a whole number of blocks.

@@ -149,7 +149,7 @@ fn simulate<'py>(
     Ok(d)
 }
 
-/// Runs many scenarios in parallel, batched (`scenario::run_batch_with`: shared
+/// Runs many scenarios one by one in parallel (`scenario::run_batch_with`: shared
 /// designs, state-feedback runs on the shared model; GIL released); each entry
 /// is a dict or a `{"error": message}` dict, in input order.
 #[pyfunction]

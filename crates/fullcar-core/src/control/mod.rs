@@ -1,10 +1,14 @@
 //! Controllers: one trait, one file per law.
 //!
 //! A controller is built for a specific [`crate::sim::Plant`] (it
-//! knows the plant's state and output layout) and is called once per step.
+//! knows the plant's state and output layout). A built law is a [`Law`]:
+//! a static gain `u = -K x` ([`StateFeedback`]), whose command the
+//! simulation loop forms itself, or a dynamic law (a [`Controller`]),
+//! called once per step.
 
 mod corner;
 mod fuzzy;
+mod law;
 mod lqg;
 mod lqr;
 pub mod mpc;
@@ -23,6 +27,7 @@ pub use fuzzy::{
     fuzzy_membership, FuzzyController, FuzzyScales, DEFAULT_FUZZY_BODY_VEL_SCALE_MPS, DEFAULT_FUZZY_FORCE_SCALE_N,
     DEFAULT_FUZZY_SUSP_VEL_SCALE_MPS, FUZZY_GRID, FUZZY_RULES, FUZZY_SETS, FUZZY_SET_NAMES,
 };
+pub use law::{Law, LawMut};
 pub use passive::Passive;
 pub use pid::{
     Pid, PidController, PidGains, DEFAULT_DERIVATIVE_FILTER_S, DEFAULT_KD_NS_PER_M, DEFAULT_KI_N_PER_MS, DEFAULT_KP_N_PER_M,
@@ -36,9 +41,10 @@ use crate::sim::Plant;
 use faer::Mat;
 use std::collections::BTreeMap;
 
-/// A discrete-time control law called once per simulation step (a static
-/// gain without limits under ZOH excepted: see
-/// [`static_gain`](Controller::static_gain)).
+/// A discrete-time control law called once per simulation step: a dynamic
+/// law ([`Law::Dynamic`]). A static gain `u = -K x` is not one: it is a
+/// [`StateFeedback`] ([`Law::StaticGain`]), whose command the loop forms
+/// itself.
 pub trait Controller: Send {
     /// Short name used in tables and logs (`passive`, `lqr`, ...).
     fn name(&self) -> &str;
@@ -81,24 +87,6 @@ pub trait Controller: Send {
     /// states), if the law is linear; used to check an RK4 step against the
     /// fastest closed-loop eigenvalue. `None` means: check the plant alone.
     fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
-        let _ = plant;
-        None
-    }
-
-    /// The gain `K` (commands x plant states) if the law is the static
-    /// state feedback `u = -K x` (zeros for the passive car); such laws run
-    /// on a shared design in [`run_batch`](crate::scenario::run_batch), can
-    /// be stepped in lockstep by [`sim::batch`](crate::sim::batch), and
-    /// under ZOH the loop steps with `Ad - Bd_u K` itself (see
-    /// [`ClosedLoop::new`](crate::sim::ClosedLoop::new)): `update` must then
-    /// compute exactly `u = -K x`. Under ZOH without actuator limits, on
-    /// the full car's input layout and up to 64 states,
-    /// [`simulate`](crate::sim::simulate) does not call `update` (nor
-    /// `applied`) at all: it steps the states alone and forms `-K x` for the
-    /// log a block of samples at a time (the same bits as `StateFeedback`'s
-    /// product); `reset`, `static_gain`, `reads_outputs` and
-    /// `measured_outputs` are still called once when the run starts.
-    fn static_gain(&self, plant: &Plant) -> Option<Mat<f64>> {
         let _ = plant;
         None
     }

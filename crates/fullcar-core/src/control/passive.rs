@@ -1,10 +1,12 @@
 //! The passive suspension: no actuator command.
 
 use super::Controller;
-use crate::sim::Plant;
-use faer::Mat;
 
 /// Commands zero force: the suspension is its springs and dampers only.
+/// As a dynamic law it is called at every step; the passive car a
+/// `[controller]` table builds is the zero static gain
+/// ([`Law::passive`](super::Law::passive)), which the loop steps without
+/// calling anything.
 #[derive(Debug, Clone, Default)]
 pub struct Passive;
 
@@ -18,8 +20,5 @@ impl Controller for Passive {
     }
     fn reads_outputs(&self) -> bool {
         false
-    }
-    fn static_gain(&self, plant: &Plant) -> Option<Mat<f64>> {
-        Some(Mat::zeros(plant.n_commands(), plant.sys.nx()))
     }
 }

@@ -5,11 +5,10 @@ use super::fuzzy::{FuzzyController, FuzzyScales};
 use super::lqg::{Lqg, DEFAULT_SENSORS};
 use super::lqr::{design_lqr, DesignModel, LqrDesign, LqrSpec};
 use super::mpc::{Mpc, MpcOptions};
-use super::passive::Passive;
 use super::pid::{PidController, PidGains};
 use super::skyhook::{SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
 use super::weights::WeightsSpec;
-use super::Controller;
+use super::{Controller, Law};
 use crate::error::{Error, Result};
 use crate::limits::{check_count, MAX_MPC_HORIZON, MAX_MPC_ITERATIONS};
 use crate::model::ModelKind;
@@ -203,8 +202,8 @@ const KEY_KINDS: &[(&str, &[&str])] = &[
 
 /// A controller ready to run, with its design when it has one.
 pub struct BuiltController {
-    /// The law.
-    pub controller: Box<dyn Controller>,
+    /// The law: a static gain (passive, LQR) or a dynamic law.
+    pub controller: Law,
     /// The LQR design behind it (LQR and LQG).
     pub design: Option<LqrDesign>,
 }
@@ -343,14 +342,15 @@ impl ControllerSpec {
     }
 
     /// The passive and baseline (per-corner) controllers; `None` for LQR / LQG.
-    fn build_baseline(&self, k: &str, plant: &Plant, dt_s: f64) -> Result<Option<Box<dyn Controller>>> {
-        Ok(Some(match k {
-            "passive" => Box::new(Passive),
+    fn build_baseline(&self, k: &str, plant: &Plant, dt_s: f64) -> Result<Option<Law>> {
+        let law: Box<dyn Controller> = match k {
+            "passive" => return Ok(Some(Law::passive(plant))),
             "pid" => Box::new(CornerController::new(PidController::new(self.pid_gains(), dt_s)?, plant)?),
             "fuzzy" => Box::new(CornerController::new(FuzzyController::new(self.fuzzy_scales())?, plant)?),
             "skyhook" | "groundhook" | "hybrid" => Box::new(CornerController::new(self.hook_law(k), plant)?),
             _ => return Ok(None),
-        }))
+        };
+        Ok(Some(Law::Dynamic(law)))
     }
 
     /// The controller kind (default [`DEFAULT_CONTROLLER_KIND`], `lqr`), checked.
@@ -428,11 +428,11 @@ impl ControllerSpec {
             return Ok(BuiltController { controller, design: None });
         }
         let design = design_lqr(vehicle, kind, actuator, &self.lqr_spec()?)?;
-        let controller: Box<dyn Controller> = if k == "lqr" {
-            Box::new(design.controller("lqr", plant)?)
+        let controller = if k == "lqr" {
+            Law::StaticGain(design.controller("lqr", plant)?)
         } else if k == "mpc" {
             let opts = self.mpc_options(&ctx.limits);
-            Box::new(Mpc::new("mpc", plant, &design, &opts, vehicle.rattle_space_m, dt_s, ctx.road)?)
+            Law::Dynamic(Box::new(Mpc::new("mpc", plant, &design, &opts, vehicle.rattle_space_m, dt_s, ctx.road)?))
         } else {
             let sensors: Vec<String> = match &self.sensors {
                 Some(s) => s.clone(),
@@ -444,7 +444,7 @@ impl ControllerSpec {
             };
             // The filter runs on the unreduced design model; a reduced
             // design's gain acts through its projection (k_named).
-            Box::new(Lqg::new("lqg", plant, &design.design_sys, &design.k_named, &sensors, dt_s)?)
+            Law::Dynamic(Box::new(Lqg::new("lqg", plant, &design.design_sys, &design.k_named, &sensors, dt_s)?))
         };
         Ok(BuiltController { controller, design: Some(design) })
     }

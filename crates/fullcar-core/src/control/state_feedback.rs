@@ -1,6 +1,6 @@
-//! Static state feedback `u = -K x` on (a selection of) the plant state.
+//! Static state feedback `u = -K x` on (a selection of) the plant state:
+//! the static-gain form of a law ([`Law::StaticGain`](super::Law)).
 
-use super::Controller;
 use crate::error::{Error, Result};
 use crate::lti::ColMajor;
 use crate::sim::Plant;
@@ -9,6 +9,10 @@ use faer::Mat;
 /// `u = -K x_plant`, with `K` already expressed in plant coordinates
 /// (see [`StateFeedback::from_design`] to map a gain designed on another
 /// state vector, e.g. one without actuator states or a reduced one).
+///
+/// It is not a [`Controller`](super::Controller): the simulation loop
+/// forms `-K x` itself (see [`Law`](super::Law)); a law that wraps state
+/// feedback in a dynamic law calls [`command`](Self::command).
 #[derive(Debug, Clone)]
 pub struct StateFeedback {
     name: String,
@@ -75,24 +79,31 @@ impl StateFeedback {
     pub fn gain(&self) -> &Mat<f64> {
         &self.gain
     }
-}
 
-impl Controller for StateFeedback {
-    fn name(&self) -> &str {
+    /// Short name used in tables and logs (`lqr`, `passive`, ...).
+    pub fn name(&self) -> &str {
         &self.name
     }
-    fn reset(&mut self) {}
-    fn update(&mut self, _t_s: f64, x: &[f64], _y: &[f64], u: &mut [f64]) {
+
+    /// `u = -K x`. Does not allocate.
+    #[inline]
+    pub fn command(&self, x: &[f64], u: &mut [f64]) {
         self.minus_k.mul_to(x, u);
     }
-    fn reads_outputs(&self) -> bool {
-        false
+
+    /// `-K`, column-major (the simulation loop forms commands from it).
+    pub(crate) fn minus_k(&self) -> &ColMajor {
+        &self.minus_k
     }
-    fn static_gain(&self, _plant: &Plant) -> Option<Mat<f64>> {
-        Some(self.gain.clone())
-    }
-    fn closed_loop_a(&self, plant: &Plant) -> Option<Mat<f64>> {
+
+    /// The closed loop's state matrix `A - B_u K` on `plant`; a zero gain
+    /// (the passive car) leaves the plant's `A` as it is, bit for bit.
+    pub fn closed_loop_a(&self, plant: &Plant) -> Mat<f64> {
+        if (0..self.gain.ncols()).all(|j| (0..self.gain.nrows()).all(|i| self.gain[(i, j)] == 0.0)) {
+            return plant.sys.a.clone();
+        }
         let b = plant.b_commands();
-        Some(&plant.sys.a - &b * &self.gain)
+        &plant.sys.a - &b * &self.gain
     }
 }
+

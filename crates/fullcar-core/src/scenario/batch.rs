@@ -1,23 +1,19 @@
-//! Running many scenarios as a batch: shared designs, parallel runs.
+//! Running many scenarios: shared designs, runs one by one in parallel.
 //!
 //! [`run_batch`] gives the same [`RunOutput`]s as [`run_scenario`] on each
 //! scenario (in order, each run failing alone), faster for sweeps:
 //!
-//! 1. **Shared designs.** Runs of a static state feedback (passive, LQR)
-//!    with the same vehicle, model kind, actuator, controller spec, limits
-//!    and step build their model and gain once (a sweep over roads or
-//!    speeds designs one LQR, not hundreds) and are simulated with the
-//!    shared plant and gain.
+//! 1. **Shared designs.** Runs of a static gain ([`Law::StaticGain`]:
+//!    passive, LQR) with the same vehicle, model kind, actuator, controller
+//!    spec, limits and step build their model and gain once (a sweep over
+//!    roads or speeds designs one LQR, not hundreds) and are simulated with
+//!    the shared plant and gain (a static gain holds no state: the runs
+//!    borrow it).
 //! 2. Other laws (LQG, PID, fuzzy, skyhook, MPC: they hold state, and some
 //!    read the road when built) run as [`run_scenario`], built per run.
-//! 3. Designs and runs (simulation and metric summary) run on rayon's pool
-//!    (all cores, or the pool the caller installs).
-//!
-//! The structure-of-arrays engine [`simulate_batch`](crate::sim::batch::simulate_batch)
-//! is not used here: a run's road sampling, log and result are per run in
-//! either form, and the lanes do not step faster than the one-by-one loop
-//! where its products already fill the vector unit (see `sim::batch`, and
-//! BENCHMARKS.md).
+//! 3. Designs and runs (simulation and metric summary) run one by one on
+//!    rayon's pool (all cores, or the pool the caller installs), each with
+//!    [`simulate`](crate::sim::simulate)'s one path.
 //!
 //! ```
 //! use fullcar_core::scenario::{run_batch, run_scenario, Scenario};
@@ -38,24 +34,20 @@
 
 use super::run::RunOutput;
 use super::spec::Scenario;
-use crate::control::BuildContext;
+use crate::control::{BuildContext, Law, StateFeedback};
 use crate::error::{catch_panic, Result};
 use crate::metrics::summarize;
-use crate::control::StateFeedback;
 use crate::sim::{simulate_into, Plant, SimResult};
-use faer::Mat;
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
 
 /// A built model and law, shared by the runs with the same design key.
 struct Design {
     plant: Plant,
-    /// The law's name.
-    name: String,
     /// The LQR design behind it, if any.
     lqr: Option<crate::control::LqrDesign>,
-    /// `Some(K)` for a static state feedback `u = -K x`.
-    gain: Option<Mat<f64>>,
+    /// `Some` for a static gain `u = -K x` (the runs borrow it).
+    gain: Option<StateFeedback>,
 }
 
 /// Everything a model and controller build depends on (laws with a static
@@ -68,8 +60,11 @@ fn build(s: &Scenario) -> Result<Design> {
     let plant = s.build_plant()?;
     let ctx = BuildContext { limits: s.limits, road: Some(&s.road) };
     let built = s.controller.build_in(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s, &ctx)?;
-    let gain = built.controller.static_gain(&plant);
-    Ok(Design { name: built.controller.name().to_string(), lqr: built.design, plant, gain })
+    let gain = match built.controller {
+        Law::StaticGain(k) => Some(k),
+        Law::Dynamic(_) => None,
+    };
+    Ok(Design { lqr: built.design, plant, gain })
 }
 
 /// What a batch keeps of each run's time series.
@@ -148,15 +143,14 @@ pub fn run_batch_with(scenarios: &[Scenario], series: Series) -> Vec<Result<RunO
                 Err(e) => Err(e.clone()),
                 Ok(d) => match &d.gain {
                     Some(k) => catch_panic(|| {
-                        let mut law = StateFeedback::new(&d.name, k.clone());
-                        simulate_into(&d.plant, &mut law, &s.road, &s.limits, &s.sim, None, buf)?;
+                        simulate_into(&d.plant, k, &s.road, &s.limits, &s.sim, None, buf)?;
                         let summary = summarize(buf, &s.vehicle)?;
                         let result = match series {
                             Series::Keep => std::mem::take(buf),
                             Series::Drop => SimResult::default(),
                         };
                         Ok(RunOutput {
-                            controller: d.name.clone(),
+                            controller: k.name().to_string(),
                             result,
                             summary,
                             design: d.lqr.clone(),

@@ -4,13 +4,14 @@
 //! static gain without limits under ZOH, over its lean step: see
 //! [`simulate`](super::simulate)); the type is
 //! public for callers that own the loop themselves (co-simulation,
-//! hardware in the loop, a road that is only known as the run goes). A step
-//! is two calls:
+//! hardware in the loop, a road that is only known as the run goes). The
+//! law is a [`LawMut`]: a static gain, whose command `-K x` the loop forms,
+//! or a dynamic law, called at every step. A step is two calls:
 //!
 //! 1. [`ClosedLoop::control`] at `t_k` with the road under the wheels: the
-//!    controller reads `x_k` (and `y_k = C x_k + D [u_{k-1}; w(t_k)]` if it
-//!    uses outputs: the rows it names in `Controller::measured_outputs`, or
-//!    all of them), the limits act, the command `u_k` is applied;
+//!    law reads `x_k` (and a dynamic law `y_k = C x_k + D [u_{k-1}; w(t_k)]`
+//!    if it uses outputs: the rows it names in `Controller::measured_outputs`,
+//!    or all of them), the limits act, the command `u_k` is applied;
 //! 2. [`ClosedLoop::advance`] to `t_{k+1}` with `u_k` held: exact ZOH with
 //!    the road at the step's midpoint, or RK4 with the road at `t_k`,
 //!    `t_k + dt/2`, `t_k + dt`.
@@ -43,7 +44,7 @@ use super::plant::{copy_short, Plant};
 use super::rk4::rk4_largest_stable_dt;
 use super::run::{RoadSource, LEAN_STATES};
 use super::settings::Integrator;
-use crate::control::Controller;
+use crate::control::LawMut;
 use crate::error::{Error, Result};
 use crate::lti::check::slice_all_within;
 use crate::lti::{c2d_state, mul2_to_within_padded, select_rows, ColMajor, StateSpace};
@@ -73,7 +74,8 @@ pub(crate) fn diverged(t_s: f64, names: &[String], x: &[f64]) -> Error {
 
 enum Stepper {
     Zoh { ad: ColMajor, bd: ColMajor },
-    /// ZOH under a static gain `u = -K x`, folded into the state matrix:
+    /// ZOH under a static gain `u = -K x` (`LawMut::StaticGain`), folded
+    /// into the state matrix:
     /// `x+ = Bd_w w_road + (Ad - Bd_u K) x + Bd_u (u - u_law)`. The road
     /// term (`bw`: the road columns of `Bd`, see `Plant::road_columns`) does
     /// not depend on `x` and is formed first; the last term is nonzero only
@@ -82,7 +84,7 @@ enum Stepper {
     /// [`ClosedLoop::new`]). Valid only for the step right after
     /// [`ClosedLoop::control`]; a further `advance` with the command held
     /// takes the plain step on `ad`.
-    Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor, bw: ColMajor, minus_k: ColMajor },
+    Folded { acl: ColMajor, ad: ColMajor, bd: ColMajor, bu: ColMajor, bw: ColMajor },
     Rk4 { a: ColMajor, b: ColMajor },
     /// Classic RK4 on the plant's nonlinear right-hand side (`Plant::nonlinear`).
     Nonlinear,
@@ -92,11 +94,11 @@ enum Stepper {
 /// module docs.
 pub struct ClosedLoop<'a> {
     plant: &'a Plant,
-    controller: &'a mut dyn Controller,
+    law: LawMut<'a>,
     limits: ActuatorLimits,
     dt_s: f64,
     stepper: Stepper,
-    /// The rows of `C` and `D` the controller reads (all, or its
+    /// The rows of `C` and `D` a dynamic law reads (all, or its
     /// `measured_outputs`), formed into `ys` and scattered into `y`.
     c: ColMajor,
     d: ColMajor,
@@ -132,20 +134,19 @@ pub struct ClosedLoop<'a> {
 
 impl<'a> ClosedLoop<'a> {
     /// Discretises the plant (ZOH) or checks the RK4 step against the
-    /// closed loop's eigenvalues (the controller's linear closed loop if it
-    /// has one, else the plant's), resets the controller and starts from
-    /// `x0` (zero if `None`).
+    /// closed loop's eigenvalues (the law's linear closed loop if it has
+    /// one, else the plant's), resets a dynamic law and starts from `x0`
+    /// (zero if `None`). `law` is anything [`LawMut`] is built from: a
+    /// `&mut Law`, a `&mut StateFeedback`, a `&mut` controller.
     ///
-    /// Under ZOH, a law with a static gain (`Controller::static_gain`: state
-    /// feedback, passive) is folded into the step: `Ad - Bd_u K` is formed
-    /// once, the law still computes its command at every `control` call
-    /// (for the caller, the log and the limits) and a step the limits
-    /// changed adds `Bd_u (u - u_law)`. (`simulate` without limits steps
-    /// such a loop lean and does not call the law: see
-    /// [`simulate`](super::simulate).)
-    /// That is the same recursion in exact arithmetic with a shorter
-    /// dependent chain per step; results agree with the unfolded step to
-    /// rounding.
+    /// Under ZOH a static gain ([`LawMut::StaticGain`]: state feedback,
+    /// the passive car's zero gain) is folded into the step: `Ad - Bd_u K`
+    /// is formed once, every `control` call forms the command `-K x` (for
+    /// the caller, the log and the limits) and a step the limits changed
+    /// adds `Bd_u (u - u_law)`. (`simulate` without limits steps such a
+    /// loop lean: see [`simulate`](super::simulate).) That is the same
+    /// recursion in exact arithmetic with a shorter dependent chain per
+    /// step; results agree with the unfolded step to rounding.
     ///
     /// Errors: invalid limits or `dt_s`, an initial state of the wrong
     /// length, a static gain of the wrong shape, measured output rows the
@@ -153,18 +154,22 @@ impl<'a> ClosedLoop<'a> {
     /// stable one), a failed discretisation.
     pub fn new(
         plant: &'a Plant,
-        controller: &'a mut dyn Controller,
+        law: impl Into<LawMut<'a>>,
         limits: ActuatorLimits,
         integrator: Integrator,
         dt_s: f64,
         x0: Option<&[f64]>,
     ) -> Result<Self> {
+        let mut law = law.into();
         limits.validate()?;
         crate::params::Rule::Positive.check("sim.dt_s", dt_s)?;
         let sys = &plant.sys;
         let (nx, nw, ny, nc) = (sys.nx(), sys.nu(), sys.ny(), plant.n_commands());
-        let gain = controller.static_gain(plant);
-        if let Some(k) = &gain {
+        let gain = match &law {
+            LawMut::StaticGain(k) => Some(k.gain()),
+            LawMut::Dynamic(_) => None,
+        };
+        if let Some(k) = gain {
             if (k.nrows(), k.ncols()) != (nc, nx) {
                 return Err(Error::Dimension(format!(
                     "the controller's gain is {}x{}, the plant needs {nc}x{nx} (commands x states)",
@@ -181,7 +186,7 @@ impl<'a> ClosedLoop<'a> {
                         reason: "must be rk4 for the nonlinear plant (zoh is exact only for a linear one)".into(),
                     });
                 }
-                check_rk4_step(plant, &*controller, dt_s)?;
+                check_rk4_step(plant, &law, dt_s)?;
                 Stepper::Nonlinear
             }
             (Integrator::Zoh, Some(k)) => {
@@ -189,14 +194,13 @@ impl<'a> ClosedLoop<'a> {
                 let bu = faer::Mat::from_fn(nx, nc, |i, j| bd[(i, plant.command_inputs[j])]);
                 let road = plant.road_columns();
                 let bw = faer::Mat::from_fn(nx, road.len(), |i, j| bd[(i, road[j])]);
-                let acl = &ad - &bu * &k;
+                let acl = &ad - &bu * k;
                 Stepper::Folded {
                     acl: ColMajor::from_faer(acl.as_ref()),
                     ad: ColMajor::from_faer(ad.as_ref()),
                     bd: ColMajor::from_faer(bd.as_ref()),
                     bu: ColMajor::from_faer(bu.as_ref()),
                     bw: ColMajor::from_faer(bw.as_ref()),
-                    minus_k: ColMajor::from_faer((-&k).as_ref()),
                 }
             }
             (Integrator::Zoh, None) => {
@@ -204,7 +208,7 @@ impl<'a> ClosedLoop<'a> {
                 Stepper::Zoh { ad: ColMajor::from_faer(ad.as_ref()), bd: ColMajor::from_faer(bd.as_ref()) }
             }
             (Integrator::Rk4, _) => {
-                check_rk4_step(plant, &*controller, dt_s)?;
+                check_rk4_step(plant, &law, dt_s)?;
                 Stepper::Rk4 { a: ColMajor::from_faer(sys.a.as_ref()), b: ColMajor::from_faer(sys.b.as_ref()) }
             }
         };
@@ -215,9 +219,15 @@ impl<'a> ClosedLoop<'a> {
             Some(v) => v.to_vec(),
             None => vec![0.0; nx],
         };
-        controller.reset();
-        let reads_outputs = controller.reads_outputs();
-        let measured: Vec<usize> = match controller.measured_outputs() {
+        // (A static gain reads the state only.)
+        let (reads_outputs, rows) = match &mut law {
+            LawMut::StaticGain(_) => (false, None),
+            LawMut::Dynamic(c) => {
+                c.reset();
+                (c.reads_outputs(), c.measured_outputs())
+            }
+        };
+        let measured: Vec<usize> = match rows {
             Some(rows) if reads_outputs => {
                 if let Some(&bad) = rows.iter().find(|&&r| r >= ny) {
                     return Err(Error::Dimension(format!("the controller reads output row {bad}, the plant has {ny} outputs")));
@@ -232,7 +242,7 @@ impl<'a> ClosedLoop<'a> {
         let (c, d) = (select_rows(c_out.as_ref(), &measured), select_rows(d_out.as_ref(), &measured));
         Ok(Self {
             plant,
-            controller,
+            law,
             limits,
             dt_s,
             stepper,
@@ -280,7 +290,10 @@ impl<'a> ClosedLoop<'a> {
                 self.y[row] = v;
             }
         }
-        self.controller.update(t_s, &self.x, &self.y, &mut self.u);
+        match &mut self.law {
+            LawMut::StaticGain(k) => k.command(&self.x, &mut self.u),
+            LawMut::Dynamic(c) => c.update(t_s, &self.x, &self.y, &mut self.u),
+        }
         // Without limits the command is the law's.
         if self.limits.is_active() {
             copy_short(&mut self.u_law, &self.u);
@@ -289,7 +302,9 @@ impl<'a> ClosedLoop<'a> {
             self.clipped += clipped;
         }
         self.fresh = true;
-        self.controller.applied(&self.u);
+        if let LawMut::Dynamic(c) = &mut self.law {
+            c.applied(&self.u);
+        }
         p.assemble(self.canonical, &self.u, heights, rates, &mut self.w[..nw]);
         &self.u
     }
@@ -423,17 +438,18 @@ impl<'a> ClosedLoop<'a> {
     }
 
     /// The lean step of this loop, if it has one: under ZOH a static gain
-    /// folded into the step, no limits (so the command is the law's `-K x`
-    /// whatever the law's state) and the full car's input layout
-    /// (`Plant::is_canonical`), at most [`LEAN_STATES`] states. `simulate`
-    /// then steps the states alone
+    /// folded into the step, no limits (so the command is `-K x`) and the
+    /// full car's input layout (`Plant::is_canonical`), at most
+    /// [`LEAN_STATES`] states. `simulate` then steps the states alone
     /// ([`Lean::step`]) and forms the commands a block of samples at a time
-    /// from the logged states (`-K x`, the same bits as the law's product),
-    /// without calling the law.
+    /// from the logged states (`-K x`, the same bits as
+    /// [`control`](Self::control)'s product).
     pub(crate) fn lean(&self) -> Option<Lean<'_>> {
-        match &self.stepper {
-            Stepper::Folded { acl, bw, minus_k, .. } if !self.limits.is_active() && self.canonical && self.x.len() <= LEAN_STATES => {
-                Some(Lean { acl, bw, minus_k, road_inputs: self.w_road.len() })
+        match (&self.stepper, &self.law) {
+            (Stepper::Folded { acl, bw, .. }, LawMut::StaticGain(k))
+                if !self.limits.is_active() && self.canonical && self.x.len() <= LEAN_STATES =>
+            {
+                Some(Lean { acl, bw, minus_k: k.minus_k(), road_inputs: self.w_road.len() })
             }
             _ => None,
         }
@@ -533,8 +549,11 @@ impl RoadAt<'_> {
     }
 }
 
-fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result<()> {
-    let a = controller.closed_loop_a(plant).unwrap_or_else(|| plant.sys.a.clone());
+fn check_rk4_step(plant: &Plant, law: &LawMut<'_>, dt: f64) -> Result<()> {
+    let a = match law {
+        LawMut::StaticGain(k) => k.closed_loop_a(plant),
+        LawMut::Dynamic(c) => c.closed_loop_a(plant).unwrap_or_else(|| plant.sys.a.clone()),
+    };
     let probe = StateSpace::new(a, faer::Mat::zeros(plant.sys.nx(), 0), faer::Mat::zeros(0, plant.sys.nx()), faer::Mat::zeros(0, 0))?;
     let eig = probe.poles()?;
     if let Some(max_dt) = rk4_largest_stable_dt(&eig) {
@@ -556,7 +575,7 @@ fn check_rk4_step(plant: &Plant, controller: &dyn Controller, dt: f64) -> Result
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{Passive, StateFeedback};
+    use crate::control::{Law, Passive, StateFeedback};
     use crate::model::{build_model, ModelKind};
     use crate::params::{Actuator, VehicleParams};
 
@@ -565,9 +584,10 @@ mod tests {
     }
 
     /// `simulate` runs lean exactly when the loop says so: static gains
-    /// under ZOH without limits on the full car (every actuator model); not
-    /// with limits, under RK4, for laws without a static gain, or for a
-    /// plant without the full car's input layout.
+    /// (state feedback, the passive car's zero gain) under ZOH without
+    /// limits on the full car (every actuator model); not with limits,
+    /// under RK4, for dynamic laws (a PID, `Passive` called as a law), or
+    /// for a plant without the full car's input layout.
     #[test]
     fn the_lean_step_is_offered_exactly_where_it_holds() {
         let limited = ActuatorLimits { force_limit_n: Some(500.0), rate_limit_n_per_s: None };
@@ -575,30 +595,32 @@ mod tests {
             let p = plant(ModelKind::Full, act);
             let k = faer::Mat::from_fn(4, p.sys.nx(), |i, j| if i == j % 4 { 1e3 } else { 0.0 });
             let mut sf = StateFeedback::new("k", k);
-            let lean = |law: &mut dyn Controller, limits: ActuatorLimits, integrator: Integrator| {
+            let mut passive = Law::passive(&p);
+            fn lean<'a>(p: &'a Plant, law: LawMut<'a>, limits: ActuatorLimits, integrator: Integrator) -> bool {
                 // (RK4 at a step stable for the stiff actuators.)
                 let dt = if integrator == Integrator::Rk4 { 1e-5 } else { 1e-3 };
-                ClosedLoop::new(&p, law, limits, integrator, dt, None).expect("loop").lean().is_some()
-            };
-            assert!(lean(&mut sf, ActuatorLimits::default(), Integrator::Zoh), "{act:?}");
-            assert!(lean(&mut Passive, ActuatorLimits::default(), Integrator::Zoh), "{act:?}");
-            assert!(!lean(&mut sf, limited, Integrator::Zoh), "{act:?}: limits");
-            assert!(!lean(&mut sf, ActuatorLimits::default(), Integrator::Rk4), "{act:?}: rk4");
+                ClosedLoop::new(p, law, limits, integrator, dt, None).expect("loop").lean().is_some()
+            }
+            assert!(lean(&p, (&mut sf).into(), ActuatorLimits::default(), Integrator::Zoh), "{act:?}");
+            assert!(lean(&p, passive.as_mut(), ActuatorLimits::default(), Integrator::Zoh), "{act:?}");
+            assert!(!lean(&p, (&mut Passive).into(), ActuatorLimits::default(), Integrator::Zoh), "{act:?}: a dynamic law");
+            assert!(!lean(&p, (&mut sf).into(), limited, Integrator::Zoh), "{act:?}: limits");
+            assert!(!lean(&p, (&mut sf).into(), ActuatorLimits::default(), Integrator::Rk4), "{act:?}: rk4");
         }
         // Tyre damping: road rates as inputs, still the full car's layout.
         let mut damped = VehicleParams::thesis();
         damped.tyre_damping_front_ns_per_m = 300.0;
         let pd = Plant::new(build_model(&damped, ModelKind::Full, &Actuator::Ideal).expect("model")).expect("plant");
         assert_eq!(pd.road_rate_inputs.len(), 4);
-        assert!(ClosedLoop::new(&pd, &mut Passive, ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_some());
+        assert!(ClosedLoop::new(&pd, &mut Law::passive(&pd), ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_some());
         // A law without a static gain (a PID per corner reads outputs).
         let p = plant(ModelKind::Full, Actuator::Ideal);
         let s = crate::scenario::Scenario::load("single-bump-up").expect("scenario");
         let mut pid = crate::control::ControllerSpec::of_kind("pid").build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).expect("pid");
-        assert!(pid.controller.static_gain(&p).is_none());
+        assert!(pid.controller.static_gain().is_none());
         assert!(ClosedLoop::new(&p, pid.controller.as_mut(), ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_none());
         // The quarter car has one road input: not the full car's layout.
         let q = plant(ModelKind::Quarter, Actuator::Ideal);
-        assert!(ClosedLoop::new(&q, &mut Passive, ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_none());
+        assert!(ClosedLoop::new(&q, &mut Law::passive(&q), ActuatorLimits::default(), Integrator::Zoh, 1e-3, None).expect("loop").lean().is_none());
     }
 }

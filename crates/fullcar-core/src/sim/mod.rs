@@ -33,8 +33,6 @@
 //! e^50 = 5e21 in 10 s) and would otherwise hand back huge numbers as if
 //! they were results.
 
-pub mod batch;
-mod batch_lean;
 mod budget;
 mod closed_loop;
 mod limits;

@@ -5,7 +5,7 @@
 //! states).
 
 use super::result::SimResult;
-use crate::lti::{select_rows, ColMajor, OutputBlocks, StateSpace, BLOCK};
+use crate::lti::{select_rows, ColMajor, OutputBlocks, BLOCK};
 use faer::Mat;
 
 /// `v` emptied, with room for `samples` values (its memory kept if it has
@@ -40,8 +40,6 @@ pub(crate) struct Recorder {
     /// sample is a few stores; the series grow by a block at a time.
     plain: Vec<f64>,
     fill: usize,
-    /// One lane's state (`record_lane`'s scratch).
-    lane_x: Vec<f64>,
     /// `record_states`' scratch: a chunk source-major (`rows[j * CHUNK +
     /// k]`: the states, then the inputs).
     rows: Vec<f64>,
@@ -49,24 +47,15 @@ pub(crate) struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder for `samples` samples of the outputs `rows` of `sys`
-    /// (see [`SimSettings::output_rows`](super::SimSettings::output_rows))
-    /// with `n_commands` commands.
-    pub fn new(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize) -> Self {
-        Self::reusing(sys, rows, n_commands, samples, SimResult::default())
-    }
-
-    /// [`new`](Self::new), the series taking the memory of `old`'s (emptied
-    /// first, grown only where `old`'s are shorter than `samples`): a loop
-    /// of runs that hands each result back here allocates no series after
-    /// the first run (see [`simulate_into`](super::simulate_into)).
-    pub fn reusing(sys: &StateSpace, rows: &[usize], n_commands: usize, samples: usize, old: SimResult) -> Self {
-        Self::reusing_map(&sys.c, &sys.d, &sys.output_names, rows, n_commands, samples, old)
-    }
-
-    /// [`reusing`](Self::reusing) for the output map `y = C x + D w` with
-    /// output names `names` (a nonlinear plant's, whose `w` holds its force
-    /// residuals after the inputs: see `sim::NonlinearPlant`).
+    /// A recorder for `samples` samples of the outputs `rows` (see
+    /// [`SimSettings::output_rows`](super::SimSettings::output_rows)) of
+    /// the output map `y = C x + D w` with output names `names` (a
+    /// nonlinear plant's `w` holds its force residuals after the inputs:
+    /// see `sim::NonlinearPlant`), with `n_commands` commands. The series
+    /// take the memory of `old`'s (emptied first, grown only where `old`'s
+    /// are shorter than `samples`): a loop of runs that hands each result
+    /// back here allocates no series after the first run (see
+    /// [`simulate_into`](super::simulate_into)).
     pub fn reusing_map(c: &Mat<f64>, d: &Mat<f64>, names: &[String], rows: &[usize], n_commands: usize, samples: usize, old: SimResult) -> Self {
         let (nx, nw) = (c.ncols(), d.ncols());
         let (c, d) = (select_rows(c.as_ref(), rows), select_rows(d.as_ref(), rows));
@@ -79,7 +68,6 @@ impl Recorder {
             road: old.road.map(|r| emptied(r, samples)),
             plain: vec![0.0; (1 + n_commands + 4) * BLOCK],
             fill: 0,
-            lane_x: Vec::with_capacity(nx),
             rows: vec![0.0; (nx + nw) * CHUNK],
             nx,
         }
@@ -87,23 +75,8 @@ impl Recorder {
 
     /// Records the sample at `t_s`: state `x`, full input `w` (commands
     /// applied), commands `u`, road heights `h`.
-    #[inline]
-    pub fn record(&mut self, t_s: f64, x: &[f64], w: &[f64], u: &[f64], h: &[f64; 4]) {
-        self.record_with(t_s, x, w, u, h);
-    }
-
-    /// Records lane `lane` of a structure-of-arrays state (see [`record`](Self::record)).
-    #[inline]
-    pub fn record_lane<const L: usize>(&mut self, t_s: f64, x: &[[f64; L]], lane: usize, w: &[f64], u: &[f64], h: &[f64; 4]) {
-        let mut xl = std::mem::take(&mut self.lane_x);
-        xl.clear();
-        xl.extend(x.iter().map(|v| v[lane]));
-        self.record_with(t_s, &xl, w, u, h);
-        self.lane_x = xl;
-    }
-
     #[inline(always)]
-    fn record_with(&mut self, t_s: f64, x: &[f64], w: &[f64], u: &[f64], h: &[f64; 4]) {
+    pub fn record(&mut self, t_s: f64, x: &[f64], w: &[f64], u: &[f64], h: &[f64; 4]) {
         let k = self.fill;
         let nc = self.commands.len();
         self.plain[k] = t_s;
@@ -196,6 +169,7 @@ impl Recorder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lti::StateSpace;
     use faer::Mat;
 
     #[test]
@@ -205,7 +179,7 @@ mod tests {
         let d = Mat::from_fn(1, 3, |_, j| if j == 0 { -1.0 } else { 0.0 });
         let sys = StateSpace::new(Mat::zeros(2, 2), Mat::zeros(2, 3), c, d).expect("ss");
         for samples in [0, 1, BLOCK - 1, BLOCK, 2 * BLOCK + 5] {
-            let mut rec = Recorder::new(&sys, &[0], 2, samples);
+            let mut rec = Recorder::reusing_map(&sys.c, &sys.d, &sys.output_names, &[0], 2, samples, SimResult::default());
             for k in 0..samples {
                 let kf = k as f64;
                 rec.record(kf * 0.5, &[kf, kf + 1.0], &[-kf, 0.0, 0.0], &[10.0 + kf, 20.0 + kf], &[kf, 2.0 * kf, 3.0 * kf, 4.0 * kf]);

@@ -7,7 +7,7 @@ use super::plant::Plant;
 use super::record::{Recorder, CHUNK};
 use super::result::SimResult;
 use super::settings::{Integrator, SimSettings};
-use crate::control::Controller;
+use crate::control::LawMut;
 use crate::error::Result;
 use crate::lti::{transpose, Path};
 use crate::road::Road;
@@ -57,12 +57,15 @@ pub(crate) const LEAN_STATES: usize = 64;
 /// ZOH); also the chunk of states the lean loop logs at once.
 const ROAD_BLOCK: usize = CHUNK;
 
-/// Simulates `plant` under `controller` over `road` from `x0` (if `None`,
-/// the settings' [`initial_state`](SimSettings::initial_state) by name, or
-/// zero: at rest in equilibrium).
+/// Simulates `plant` under `law` over `road` from `x0` (if `None`, the
+/// settings' [`initial_state`](SimSettings::initial_state) by name, or
+/// zero: at rest in equilibrium). `law` is anything [`LawMut`] is built
+/// from: a built law (`&mut Law`, e.g. `built.controller.as_mut()`), a
+/// static gain (`&mut StateFeedback`) or any controller (`&mut C`,
+/// `&mut dyn Controller`).
 ///
 /// Before an RK4 run the step is checked against the closed loop's
-/// eigenvalues (the controller's linear closed loop if it has one, else the
+/// eigenvalues (the law's linear closed loop if it has one, else the
 /// plant's); an unstable step is refused with the largest stable `dt_s`.
 /// A state beyond [`DIVERGENCE_LIMIT`](super::DIVERGENCE_LIMIT) (1e9) in
 /// magnitude or not finite stops the run with the time and the state's
@@ -76,26 +79,27 @@ const ROAD_BLOCK: usize = CHUNK;
 /// ascending); a source must therefore not depend on the order of its
 /// calls.
 ///
-/// Under ZOH, a static-gain law (`Controller::static_gain`: LQR and other
-/// state feedback, passive) without actuator limits on the full car's
+/// The path is chosen by the law's type, in one place (`simulate_into`):
+/// under ZOH a static gain ([`LawMut::StaticGain`]: LQR and other state
+/// feedback, the passive car) without actuator limits on the full car's
 /// input layout runs lean: the loop steps the states alone (`x+ = Bd_w
 /// w_road + (Ad - Bd_u K) x`) and forms the commands `-K x`, the inputs
-/// and the outputs a block of samples at a time when it logs them; the
-/// law's `update` is not called. The results are the same bits as
-/// stepping [`ClosedLoop`] (tested).
+/// and the outputs a block of samples at a time when it logs them, the
+/// same bits as stepping [`ClosedLoop`] (tested). Every other run steps
+/// [`ClosedLoop`].
 ///
 /// The result's series are allocated for the run; a loop of many runs
 /// that keeps no result can use [`simulate_into`] instead.
-pub fn simulate(
+pub fn simulate<'l>(
     plant: &Plant,
-    controller: &mut dyn Controller,
+    law: impl Into<LawMut<'l>>,
     road: &dyn RoadSource,
     limits: &ActuatorLimits,
     settings: &SimSettings,
     x0: Option<&[f64]>,
 ) -> Result<SimResult> {
     let mut out = SimResult::default();
-    simulate_into(plant, controller, road, limits, settings, x0, &mut out)?;
+    run(plant, law.into(), road, limits, settings, x0, &mut out)?;
     Ok(out)
 }
 
@@ -129,9 +133,25 @@ pub fn simulate(
 /// assert!(peaks[1] < peaks[0]);
 /// ```
 #[allow(clippy::too_many_arguments)]
-pub fn simulate_into(
+pub fn simulate_into<'l>(
     plant: &Plant,
-    controller: &mut dyn Controller,
+    law: impl Into<LawMut<'l>>,
+    road: &dyn RoadSource,
+    limits: &ActuatorLimits,
+    settings: &SimSettings,
+    x0: Option<&[f64]>,
+    out: &mut SimResult,
+) -> Result<()> {
+    run(plant, law.into(), road, limits, settings, x0, out)
+}
+
+/// One run, from the settings to the step loop: set-up, then the lean loop
+/// (a static gain without limits under ZOH, see [`ClosedLoop::lean`]) or
+/// [`ClosedLoop`] stepped sample by sample (every other run).
+#[allow(clippy::too_many_arguments)]
+fn run(
+    plant: &Plant,
+    mut law: LawMut<'_>,
     road: &dyn RoadSource,
     limits: &ActuatorLimits,
     settings: &SimSettings,
@@ -146,19 +166,36 @@ pub fn simulate_into(
     // An explicit `x0` wins over the settings' named initial state.
     let named = if x0.is_none() { settings.initial_state_vector(&plant.sys.state_names)? } else { None };
     let x0 = x0.or(named.as_deref());
-    let mut cl = ClosedLoop::new(plant, controller, *limits, settings.integrator, dt, x0)?;
+    let mut cl = ClosedLoop::new(plant, law.reborrow(), *limits, settings.integrator, dt, x0)?;
     // (`out` is taken only once the run can start: a refused run leaves it as it was.)
     let (c_out, d_out) = plant.output_matrices();
     let mut rec = Recorder::reusing_map(c_out, d_out, plant.output_names(), &rows, plant.n_commands(), steps + 1, std::mem::take(out));
     let zoh = settings.integrator == Integrator::Zoh;
     let mut block = RoadBlock::new(zoh);
-    // (Only a ZOH loop has a lean step.)
-    if let Some(lean) = cl.lean() {
-        lean_loop(plant, &lean, road, dt, steps, cl.state(), &mut block, &mut rec)?;
-        *out = rec.finish(plant.command_names(), dt, 0);
-        return Ok(());
-    }
+    // The dispatch, by the law's type (`ClosedLoop::lean`): a static gain
+    // without limits under ZOH steps the states alone; every other run
+    // steps the closed loop sample by sample.
+    let clipped = match cl.lean() {
+        Some(lean) => {
+            lean_loop(plant, &lean, road, dt, steps, cl.state(), &mut block, &mut rec)?;
+            0
+        }
+        None => {
+            stepped_loop(&mut cl, road, dt, steps, &mut block, &mut rec)?;
+            cl.clipped_commands()
+        }
+    };
+    *out = rec.finish(plant.command_names(), dt, clipped);
+    out.plant = plant.model();
+    Ok(())
+}
+
+/// The loop over [`ClosedLoop`]: at each sample the law acts, the sample
+/// is logged, the plant steps (ZOH with the block's midpoint road, or RK4
+/// sampling its own).
+fn stepped_loop(cl: &mut ClosedLoop<'_>, road: &dyn RoadSource, dt: f64, steps: usize, block: &mut RoadBlock, rec: &mut Recorder) -> Result<()> {
     let per_step = block.per_step;
+    let zoh = per_step == 2;
     for k0 in (0..=steps).step_by(ROAD_BLOCK) {
         let n = block.sample(road, k0, steps, dt);
         let (times, h, r) = (&block.times, &block.heights, &block.rates);
@@ -176,9 +213,6 @@ pub fn simulate_into(
             }
         }
     }
-    let clipped = cl.clipped_commands();
-    *out = rec.finish(plant.command_names(), dt, clipped);
-    out.plant = plant.model();
     Ok(())
 }
 

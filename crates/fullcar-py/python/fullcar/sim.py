@@ -210,11 +210,11 @@ def sweep(scenarios: Iterable, executor=None, chunk_size: int = 16) -> list[dict
 
     Each dict has ``scenario``, ``controller`` and ``metrics``, or ``error``
     (a failed run does not stop the others). The runs go through the
-    engine's batched path (``run_batch_with``, time series dropped after
-    the metrics): runs with the same design share it (a sweep over roads
-    or speeds designs one LQR), and state-feedback runs (passive, LQR) are
-    simulated on the shared model without a rebuild, each writing into the
-    memory of the run before it.
+    engine's ``run_batch_with`` (time series dropped after the metrics):
+    runs with the same design share it (a sweep over roads or speeds
+    designs one LQR), and every run is simulated one by one, in parallel;
+    static-gain runs (passive, LQR) use the shared model and gain without
+    a rebuild, each writing into the memory of the run before it.
     Without an executor everything runs on the engine's own thread pool
     (all cores, GIL released). With any ``concurrent.futures.Executor`` --
     for example a Dask ``distributed`` client's ``client.get_executor()`` --
