@@ -596,3 +596,50 @@ fn simulate_into_gives_simulates_bits_whatever_it_reuses() {
     let s = few(Integrator::Zoh, 0.5);
     assert_eq!(run(&full, &open, &s, Some(&mut out)).unwrap(), run(&full, &open, &s, None).unwrap());
 }
+
+/// A built law is a static gain exactly for the passive car (the zero
+/// gain, named `passive`) and LQR (the design's gain in plant coordinates);
+/// every other kind is a dynamic law. The passive car's static gain gives
+/// the bits of `Passive` called as a dynamic law under RK4 (the same
+/// closed loop stepped the same way, the command `-0 x` summed from +0),
+/// and agrees with it to rounding under ZOH (the lean loop against the
+/// plain stepped loop), with and without limits.
+#[test]
+fn built_laws_are_static_gains_exactly_for_passive_and_lqr() {
+    use fullcar::control::{design_lqr, ControllerSpec, LqrSpec, CONTROLLER_KINDS};
+    let s = fullcar::scenario::Scenario::load("single-bump-up").unwrap();
+    let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+    for kind in CONTROLLER_KINDS {
+        let ctx = fullcar::control::BuildContext { limits: s.limits, road: Some(&s.road) };
+        let built = ControllerSpec::of_kind(kind).build_in(&p, &s.vehicle, s.kind, &s.actuator, 1e-3, &ctx).unwrap();
+        match (*kind, &built.controller) {
+            ("passive", Law::StaticGain(k)) => {
+                assert_eq!(k.name(), "passive");
+                assert_eq!((k.gain().nrows(), k.gain().ncols()), (4, 14));
+                assert!((0..4).all(|i| (0..14).all(|j| k.gain()[(i, j)] == 0.0)));
+            }
+            ("lqr", Law::StaticGain(k)) => {
+                let d = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).unwrap();
+                assert_eq!(k.gain(), d.controller("lqr", &p).unwrap().gain());
+                assert_eq!(k.name(), "lqr");
+            }
+            ("passive" | "lqr", Law::Dynamic(_)) => panic!("{kind} must build to a static gain"),
+            (_, Law::StaticGain(_)) => panic!("{kind} must build to a dynamic law"),
+            (_, Law::Dynamic(c)) => assert!(!c.name().is_empty(), "{kind}"),
+        }
+    }
+    let limited = ActuatorLimits { force_limit_n: Some(300.0), rate_limit_n_per_s: Some(1e5) };
+    for limits in [ActuatorLimits::default(), limited] {
+        let rk4 = settings(Integrator::Rk4, 1e-3);
+        let a = simulate(&p, &mut Law::passive(&p), &TestBump, &limits, &rk4, None).unwrap();
+        let b = simulate(&p, &mut Passive, &TestBump, &limits, &rk4, None).unwrap();
+        assert_eq!(a, b, "{limits:?}");
+        assert!(a.commands.iter().flatten().all(|u| u.to_bits() == 0), "+0 commands");
+        let zoh = settings(Integrator::Zoh, 1e-3);
+        let a = simulate(&p, &mut Law::passive(&p), &TestBump, &limits, &zoh, None).unwrap();
+        let b = simulate(&p, &mut Passive, &TestBump, &limits, &zoh, None).unwrap();
+        let d = max_rel_diff(&a, &b);
+        assert!(d < 1e-12, "{limits:?}: lean passive vs stepped differ by {d:e} of the peak");
+        assert!(a.output("heave_accel").unwrap().iter().any(|v| v.abs() > 0.1), "the bump must move the car");
+    }
+}
