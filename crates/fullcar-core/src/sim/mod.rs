@@ -21,9 +21,12 @@
 //! [`ClosedLoop`] is one step of this loop (steps 1-2 and 4) for callers
 //! that drive the loop themselves; [`simulate`] adds the road and the log
 //! (and [`simulate_into`] writes the log into the memory of an earlier one).
-//! For a static gain without limits under ZOH (LQR, passive) `simulate`
-//! skips steps 1-2: the command is `-K x`, formed from the logged states a
-//! block of samples at a time, with the same bits (see [`simulate`]).
+//! The law is a static gain or a dynamic law, by type
+//! ([`Law`](crate::control::Law)): a static gain's command `-K x` is formed
+//! by the loop, a dynamic law is called in step 1. For a static gain
+//! without limits under ZOH (LQR, passive) `simulate` skips steps 1-2: the
+//! command is `-K x`, formed from the logged states a block of samples at a
+//! time, with the same bits (see [`simulate`]).
 //!
 //! A run fails as diverged (an error naming the time and the state) as
 //! soon as a state is not finite or its magnitude exceeds
