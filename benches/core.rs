@@ -14,9 +14,7 @@
 //! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
 //!   and every metric);
 //! - a 1,000-run sweep one by one (every output recorded, and only the two
-//!   the sweep asks about), in parallel, and through `run_batch_with`
-//!   (shared designs, runs one by one in parallel, series dropped after
-//!   the summary, as the Python sweep does); the engine alone one by one
+//!   the sweep asks about) and in parallel; the engine alone one by one
 //!   and into a reused result, every output recorded and only the sweep's
 //!   two.
 //!
@@ -29,7 +27,7 @@ use fullcar::lti::{balred, c2d, care, BalredMethod, ReductionOrder};
 use fullcar::model::{build_model, ModelKind};
 use fullcar::params::{Actuator, VehicleParams};
 use fullcar::road::Road;
-use fullcar::scenario::{run_scenario, Scenario, Series};
+use fullcar::scenario::{run_scenario, Scenario};
 use fullcar::sim::{simulate, simulate_into, ClosedLoop, Integrator, Plant, RoadSource, SimResult, SimSettings};
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
@@ -221,17 +219,13 @@ fn sweep_runs() -> Vec<Scenario> {
         .collect()
 }
 
-/// Runs per `run_batch_with` call (the Python sweep's default chunk).
-const CHUNK: usize = 16;
-
 fn sweep(c: &mut Criterion) {
     let runs = sweep_runs();
     let mut g = c.benchmark_group("sweep 1000 runs");
     g.throughput(Throughput::Elements(runs.len() as u64));
     g.sample_size(10);
     // Every variant keeps what a sweep reports (the summaries) and drops
-    // the time series as it goes; batches are chunks of CHUNK runs, as the
-    // Python sweep sends them (all 1,000 series at once would be 460 MB).
+    // the time series as it goes (all 1,000 series at once would be 460 MB).
     let summary = |o: fullcar::scenario::RunOutput| o.summary;
     g.bench_function("one by one, 1 core", |b| b.iter(|| runs.iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()));
     // The same sweep recording only what its question needs (`sim.outputs`):
@@ -249,18 +243,6 @@ fn sweep(c: &mut Criterion) {
     });
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
-        // `Series::Drop`, as the Python sweep without signals: each run's
-        // series are summarised and their memory reused by the next run.
-        g.bench_function(format!("batched, series dropped, {threads} thread(s)"), |b| {
-            b.iter(|| {
-                pool.install(|| {
-                    runs.par_chunks(CHUNK)
-                        .flat_map_iter(|c| fullcar::scenario::run_batch_with(c, Series::Drop).into_iter().map(|r| summary(r.expect("run"))))
-                        .collect::<Vec<_>>()
-                        .len()
-                })
-            })
-        });
         g.bench_function(format!("parallel one by one, {threads} thread(s)"), |b| {
             b.iter(|| pool.install(|| runs.par_iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()))
         });
