@@ -16,11 +16,9 @@
 //! - whole 10 s scenarios at 1 kHz (passive, LQR, LQG: design, simulation
 //!   and every metric);
 //! - a 1,000-run sweep one by one (every output recorded, and only the two
-//!   the sweep asks about), in parallel, and batched (series dropped after
-//!   the summary, as the Python sweep does); the engine alone one by one,
-//!   into a reused result, and by the SoA `simulate_batch` (the lean lanes
-//!   for these unlimited static-gain runs), every output recorded and only
-//!   the sweep's two.
+//!   the sweep asks about) and in parallel; the engine alone one by one
+//!   and into a reused result, every output recorded and only the sweep's
+//!   two.
 //!
 //! `cargo bench --bench core`; speed claims are ratios measured in one run
 //! (see BENCHMARKS.md). `benches/compare.py` compares with python-control.
@@ -31,7 +29,7 @@ use fullcar::lti::{balred, c2d, care, BalredMethod, ReductionOrder};
 use fullcar::model::{build_model, ModelKind};
 use fullcar::params::{Actuator, VehicleParams};
 use fullcar::road::Road;
-use fullcar::scenario::{run_scenario, Scenario, Series};
+use fullcar::scenario::{run_scenario, Scenario};
 use fullcar::sim::{simulate, simulate_into, ClosedLoop, Integrator, Plant, RoadSource, SimResult, SimSettings};
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
@@ -56,7 +54,7 @@ fn numerics(c: &mut Criterion) {
     let full = build_model(&v, ModelKind::Full, &Actuator::Ideal).expect("model");
     let plant = Plant::new(full.clone()).expect("plant");
     let lqr = ControllerSpec::of_kind("lqr").build(&plant, &v, ModelKind::Full, &Actuator::Ideal, 1e-3).expect("lqr");
-    let k = lqr.controller.static_gain(&plant).expect("gain");
+    let k = lqr.controller.static_gain().expect("gain").gain().clone();
     let cmd = plant.command_inputs.clone();
     let road: Vec<usize> = plant.road_inputs.iter().map(|&(i, _)| i).collect();
     let bc = fullcar::faer::Mat::from_fn(14, cmd.len(), |i, j| full.b[(i, cmd[j])]);
@@ -248,17 +246,13 @@ fn sweep_runs() -> Vec<Scenario> {
         .collect()
 }
 
-/// Runs per batch in the batched variants (the Python sweep's default chunk).
-const CHUNK: usize = 16;
-
 fn sweep(c: &mut Criterion) {
     let runs = sweep_runs();
     let mut g = c.benchmark_group("sweep 1000 runs");
     g.throughput(Throughput::Elements(runs.len() as u64));
     g.sample_size(10);
     // Every variant keeps what a sweep reports (the summaries) and drops
-    // the time series as it goes; batches are chunks of CHUNK runs, as the
-    // Python sweep sends them (all 1,000 series at once would be 460 MB).
+    // the time series as it goes (all 1,000 series at once would be 460 MB).
     let summary = |o: fullcar::scenario::RunOutput| o.summary;
     g.bench_function("one by one, 1 core", |b| b.iter(|| runs.iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()));
     // The same sweep recording only what its question needs (`sim.outputs`):
@@ -276,30 +270,18 @@ fn sweep(c: &mut Criterion) {
     });
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
-        // `Series::Drop`, as the Python sweep without signals: each run's
-        // series are summarised and their memory reused by the next run.
-        g.bench_function(format!("batched, series dropped, {threads} thread(s)"), |b| {
-            b.iter(|| {
-                pool.install(|| {
-                    runs.par_chunks(CHUNK)
-                        .flat_map_iter(|c| fullcar::scenario::run_batch_with(c, Series::Drop).into_iter().map(|r| summary(r.expect("run"))))
-                        .collect::<Vec<_>>()
-                        .len()
-                })
-            })
-        });
         g.bench_function(format!("parallel one by one, {threads} thread(s)"), |b| {
             b.iter(|| pool.install(|| runs.par_iter().map(|s| summary(run_scenario(s, None).expect("run"))).collect::<Vec<_>>().len()))
         });
     }
     // The engine alone (models and gains built beforehand, no metrics):
-    // `simulate` one by one vs `simulate_batch`, on one core.
-    let built: Vec<(Plant, fullcar::faer::Mat<f64>)> = runs
+    // `simulate` one by one, on one core.
+    let built: Vec<(Plant, fullcar::control::StateFeedback)> = runs
         .iter()
         .map(|s| {
             let plant = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).expect("model")).expect("plant");
             let law = s.controller.build(&plant, &s.vehicle, s.kind, &s.actuator, s.sim.dt_s).expect("law");
-            let k = law.controller.static_gain(&plant).expect("static gain");
+            let fullcar::control::Law::StaticGain(k) = law.controller else { panic!("passive and LQR are static gains") };
             (plant, k)
         })
         .collect();
@@ -320,31 +302,13 @@ fn sweep(c: &mut Criterion) {
                             if !reuse {
                                 out = SimResult::default();
                             }
-                            let mut law = fullcar::control::StateFeedback::new("k", k.clone());
-                            simulate_into(plant, &mut law, &s.road, &s.limits, settings, None, &mut out).expect("sim");
+                            simulate_into(plant, k, &s.road, &s.limits, settings, None, &mut out).expect("sim");
                             out.outputs[0][out.outputs[0].len() - 1]
                         })
                         .sum::<f64>()
                 })
             });
         }
-        let batch: Vec<fullcar::sim::batch::BatchRun<'_>> = built
-            .iter()
-            .zip(&runs)
-            .map(|((plant, gain), s)| fullcar::sim::batch::BatchRun { plant, gain, road: &s.road, limits: s.limits })
-            .collect();
-        g.bench_function(format!("engine only, simulate_batch{what}"), |b| {
-            b.iter(|| {
-                batch
-                    .chunks(CHUNK)
-                    .flat_map(|c| fullcar::sim::batch::simulate_batch(c, settings).expect("batch"))
-                    .map(|r| {
-                        let r = r.expect("sim");
-                        r.outputs[0][r.outputs[0].len() - 1]
-                    })
-                    .sum::<f64>()
-            })
-        });
     }
     g.finish();
 }

@@ -2,7 +2,7 @@
 //! divergence detection.
 
 use faer::Mat;
-use fullcar::control::{Passive, StateFeedback};
+use fullcar::control::{Law, Passive, StateFeedback};
 use fullcar::model::{build_model, ModelKind};
 use fullcar::params::{Actuator, VehicleParams};
 use fullcar::sim::{simulate, ActuatorLimits, FlatRoad, Integrator, Plant, RoadSource, SimSettings};
@@ -207,8 +207,8 @@ impl fullcar::control::Controller for Opaque {
         "opaque"
     }
     fn reset(&mut self) {}
-    fn update(&mut self, t_s: f64, x: &[f64], y: &[f64], u: &mut [f64]) {
-        self.0.update(t_s, x, y, u);
+    fn update(&mut self, _t_s: f64, x: &[f64], _y: &[f64], u: &mut [f64]) {
+        self.0.command(x, u);
     }
     fn reads_outputs(&self) -> bool {
         false
@@ -228,7 +228,7 @@ fn max_rel_diff(a: &fullcar::sim::SimResult, b: &fullcar::sim::SimResult) -> f64
 
 #[test]
 fn folded_static_gain_step_matches_the_unfolded_step_with_and_without_limits() {
-    use fullcar::control::Controller;
+    use fullcar::control::LawMut;
     let p = plant(Actuator::Ideal);
     let mut k = Mat::zeros(4, 14);
     for i in 0..4 {
@@ -241,7 +241,7 @@ fn folded_static_gain_step_matches_the_unfolded_step_with_and_without_limits() {
     ];
     for limits in cases {
         let mut folded = StateFeedback::new("k", k.clone());
-        assert!(folded.static_gain(&p).is_some());
+        assert!(matches!(LawMut::from(&mut folded), LawMut::StaticGain(_)));
         let mut plain = Opaque(StateFeedback::new("k", k.clone()));
         let s = settings(Integrator::Zoh, 1e-3);
         let a = simulate(&p, &mut folded, &TestBump, &limits, &s, None).unwrap();
@@ -330,10 +330,10 @@ fn laws_that_read_some_outputs_run_as_if_every_output_were_formed() {
     let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
     let sim = SimSettings { duration_s: 3.0, ..Default::default() };
     for kind in ["lqg", "skyhook", "pid", "fuzzy"] {
-        let mut some = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller;
+        let Law::Dynamic(mut some) = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller else { panic!("{kind} is a dynamic law") };
         let rows = some.measured_outputs().map(<[usize]>::to_vec).unwrap_or_default();
         assert!(!rows.is_empty() && rows.len() < p.sys.ny(), "{kind} reads {} of {} outputs", rows.len(), p.sys.ny());
-        let all = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller;
+        let Law::Dynamic(all) = ControllerSpec::of_kind(kind).build(&p, &s.vehicle, s.kind, &s.actuator, 1e-3).unwrap().controller else { panic!("{kind} is a dynamic law") };
         let mut all = ReadsAll(all);
         let a = simulate(&p, some.as_mut(), &s.road, &s.limits, &sim, None).unwrap();
         let b = simulate(&p, &mut all, &s.road, &s.limits, &sim, None).unwrap();
@@ -450,7 +450,6 @@ fn block_sampled_road_gives_the_step_by_step_loops_bits() {
 /// the same message.
 #[test]
 fn lean_runs_give_the_stepped_loops_bits_and_errors() {
-    use fullcar::control::Controller;
     use fullcar::sim::ClosedLoop;
     let actuators = [Actuator::Ideal, Actuator::FirstOrder { bandwidth_hz: 10.0 }, Actuator::ElectroHydraulic(Default::default())];
     // With tyre damping the plant has road-rate inputs (8 road values).
@@ -474,8 +473,8 @@ fn lean_runs_give_the_stepped_loops_bits_and_errors() {
             _ => 0.0,
         });
         let x0: Vec<f64> = (0..nx).map(|j| if j < 2 { 0.01 } else { 0.0 }).collect();
-        let laws: [(&str, Box<dyn Fn() -> Box<dyn Controller>>); 2] =
-            [("passive", Box::new(|| Box::new(Passive))), ("k", Box::new(|| Box::new(StateFeedback::new("k", k.clone()))))];
+        let laws: [(&str, Box<dyn Fn() -> Law>); 2] =
+            [("passive", Box::new(|| Law::passive(&p))), ("k", Box::new(|| Law::StaticGain(StateFeedback::new("k", k.clone()))))];
         for (name, law) in &laws {
             // A run ending inside a block, runs shorter than a block, and runs
             // whose sample count or step count is a whole number of blocks.
@@ -596,4 +595,51 @@ fn simulate_into_gives_simulates_bits_whatever_it_reuses() {
     assert_eq!(out, SimResult::default());
     let s = few(Integrator::Zoh, 0.5);
     assert_eq!(run(&full, &open, &s, Some(&mut out)).unwrap(), run(&full, &open, &s, None).unwrap());
+}
+
+/// A built law is a static gain exactly for the passive car (the zero
+/// gain, named `passive`) and LQR (the design's gain in plant coordinates);
+/// every other kind is a dynamic law. The passive car's static gain gives
+/// the bits of `Passive` called as a dynamic law under RK4 (the same
+/// closed loop stepped the same way, the command `-0 x` summed from +0),
+/// and agrees with it to rounding under ZOH (the lean loop against the
+/// plain stepped loop), with and without limits.
+#[test]
+fn built_laws_are_static_gains_exactly_for_passive_and_lqr() {
+    use fullcar::control::{design_lqr, ControllerSpec, LqrSpec, CONTROLLER_KINDS};
+    let s = fullcar::scenario::Scenario::load("single-bump-up").unwrap();
+    let p = Plant::new(build_model(&s.vehicle, s.kind, &s.actuator).unwrap()).unwrap();
+    for kind in CONTROLLER_KINDS {
+        let ctx = fullcar::control::BuildContext { limits: s.limits, road: Some(&s.road) };
+        let built = ControllerSpec::of_kind(kind).build_in(&p, &s.vehicle, s.kind, &s.actuator, 1e-3, &ctx).unwrap();
+        match (*kind, &built.controller) {
+            ("passive", Law::StaticGain(k)) => {
+                assert_eq!(k.name(), "passive");
+                assert_eq!((k.gain().nrows(), k.gain().ncols()), (4, 14));
+                assert!((0..4).all(|i| (0..14).all(|j| k.gain()[(i, j)] == 0.0)));
+            }
+            ("lqr", Law::StaticGain(k)) => {
+                let d = design_lqr(&s.vehicle, s.kind, &s.actuator, &LqrSpec::default()).unwrap();
+                assert_eq!(k.gain(), d.controller("lqr", &p).unwrap().gain());
+                assert_eq!(k.name(), "lqr");
+            }
+            ("passive" | "lqr", Law::Dynamic(_)) => panic!("{kind} must build to a static gain"),
+            (_, Law::StaticGain(_)) => panic!("{kind} must build to a dynamic law"),
+            (_, Law::Dynamic(c)) => assert!(!c.name().is_empty(), "{kind}"),
+        }
+    }
+    let limited = ActuatorLimits { force_limit_n: Some(300.0), rate_limit_n_per_s: Some(1e5) };
+    for limits in [ActuatorLimits::default(), limited] {
+        let rk4 = settings(Integrator::Rk4, 1e-3);
+        let a = simulate(&p, &mut Law::passive(&p), &TestBump, &limits, &rk4, None).unwrap();
+        let b = simulate(&p, &mut Passive, &TestBump, &limits, &rk4, None).unwrap();
+        assert_eq!(a, b, "{limits:?}");
+        assert!(a.commands.iter().flatten().all(|u| u.to_bits() == 0), "+0 commands");
+        let zoh = settings(Integrator::Zoh, 1e-3);
+        let a = simulate(&p, &mut Law::passive(&p), &TestBump, &limits, &zoh, None).unwrap();
+        let b = simulate(&p, &mut Passive, &TestBump, &limits, &zoh, None).unwrap();
+        let d = max_rel_diff(&a, &b);
+        assert!(d < 1e-12, "{limits:?}: lean passive vs stepped differ by {d:e} of the peak");
+        assert!(a.output("heave_accel").unwrap().iter().any(|v| v.abs() > 0.1), "the bump must move the car");
+    }
 }
