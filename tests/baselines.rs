@@ -142,12 +142,19 @@ fn spec_toml(text: &str) -> ControllerSpec {
 
 #[test]
 fn keys_of_other_kinds_and_bad_values_are_errors() {
-    let cases = [
+    // A key of another kind is refused while parsing.
+    let key_cases = [
         ("kind = \"skyhook\"\nkp = 1.0", "controller.kp is not a parameter of the skyhook controller"),
         ("kind = \"pid\"\nweights = \"ride\"", "controller.weights is not a parameter of the pid controller"),
         ("kind = \"lqr\"\nc_sky_ns_per_m = 1.0", "controller.c_sky_ns_per_m is not a parameter of the lqr controller"),
         ("kind = \"lqr\"\nsensors = [\"susp_defl_fl\"]", "controller.sensors is not a parameter of the lqr controller"),
         ("kind = \"groundhook\"\nhybrid_alpha = 0.5", "controller.hybrid_alpha is not a parameter of the groundhook controller"),
+    ];
+    for (text, msg) in key_cases {
+        let e = toml::from_str::<ControllerSpec>(text).unwrap_err();
+        assert_eq!(e.message(), msg, "{text}");
+    }
+    let cases = [
         ("kind = \"pid\"\nkp = -1.0", "controller.kp must be >= 0, got -1"),
         ("kind = \"hybrid\"\nhybrid_alpha = 1.5", "controller.hybrid_alpha must be between 0 and 1, got 1.5"),
         ("kind = \"fuzzy\"\nfuzzy_force_scale_n = 0.0", "controller.fuzzy_force_scale_n must be > 0, got 0"),
@@ -201,8 +208,7 @@ fn baselines_beat_passive_on_the_double_bump() {
     }
     eprintln!("{line}");
     // The semi-active skyhook cannot add energy, but still helps here.
-    let mut semi = ControllerSpec::of_kind("skyhook");
-    semi.semi_active = Some(true);
+    let semi = ControllerSpec::Skyhook(fullcar::control::SkyhookControllerSpec { semi_active: Some(true), ..Default::default() });
     let v = run_scenario(&s, Some(&semi)).unwrap().summary.get("heave_accel", "wk_rms").unwrap();
     eprintln!("semi-active skyhook {v:.4}");
     assert!(v.is_finite() && v > 0.0);

@@ -153,10 +153,12 @@ fn soa_lanes_equal_one_by_one_simulations() {
 #[test]
 fn laws_without_a_static_gain_run_as_run_scenario_in_a_batch() {
     let mut runs = Vec::new();
-    for kind in ["lqg", "skyhook", "lqr", "warp"] {
+    // The last spec cannot be built (an unknown kind can no longer be held by a spec).
+    let bad_pid: ControllerSpec = toml::from_str("kind = \"pid\"\nkp = -1.0").unwrap();
+    for spec in [ControllerSpec::of_kind("lqg"), ControllerSpec::of_kind("skyhook"), ControllerSpec::of_kind("lqr"), bad_pid] {
         let mut s = Scenario::load("double-bump-up").unwrap();
         s.sim.duration_s = 1.5;
-        s.controller = ControllerSpec::of_kind(kind);
+        s.controller = spec;
         runs.push(s);
     }
     let batch = run_batch(&runs);
@@ -171,7 +173,7 @@ fn laws_without_a_static_gain_run_as_run_scenario_in_a_batch() {
             (one, b) => panic!("run_scenario {:?} vs run_batch {:?}", one.map(|o| o.controller), b.as_ref().map(|o| &o.controller)),
         }
     }
-    assert!(batch[3].as_ref().unwrap_err().to_string().contains("unknown controller kind 'warp'"));
+    assert!(batch[3].as_ref().unwrap_err().to_string().contains("controller.kp must be >= 0, got -1"));
 }
 
 /// `Series::Drop` gives every run's summary, bit for bit, with an empty

@@ -152,3 +152,28 @@ fn bryson_rejects_reduced_states() {
     assert!(e.contains("use weights = \"ride\""), "{e}");
     let _ = Mat::<f64>::zeros(1, 1);
 }
+
+/// A misspelled or foreign key in a `[controller]` table is refused while
+/// parsing, naming the key and the kind (and the kind's keys when the key
+/// belongs to no kind), for every kind, in TOML and in JSON (Python's dicts).
+#[test]
+fn unknown_controller_keys_name_the_key_and_the_kind() {
+    use fullcar::control::{ControllerKind, ControllerSpec};
+    for (kind, name) in ControllerKind::ALL {
+        let keys = ControllerSpec::keys_of(kind);
+        let toml_err = toml::from_str::<ControllerSpec>(&format!("kind = \"{name}\"\nkpp = 1.0")).unwrap_err().message().to_string();
+        let json_err = serde_json::from_str::<ControllerSpec>(&format!("{{\"kind\": \"{name}\", \"kpp\": 1.0}}")).unwrap_err().to_string();
+        for e in [&toml_err, &json_err] {
+            assert!(e.starts_with(&format!("controller.kpp is not a parameter of the {name} controller")), "{e}");
+            assert!(keys.iter().all(|k| e.contains(k)), "{e} lacks one of {keys:?}");
+        }
+        // A key of another kind: the same message without the list.
+        let foreign = if kind == ControllerKind::Pid { "c_sky_ns_per_m" } else { "kd" };
+        let e = toml::from_str::<ControllerSpec>(&format!("kind = \"{name}\"\n{foreign} = 1.0")).unwrap_err();
+        assert_eq!(e.message(), format!("controller.{foreign} is not a parameter of the {name} controller"));
+    }
+    // Inside a scenario the whole error still names the key and the kind.
+    let text = "[road]\nkind = \"step\"\nheight_m = 0.05\nspeed_mps = 10.0\n[controller]\nkind = \"hybrid\"\nhybrid_alfa = 0.5\n";
+    let e = fullcar::scenario::ScenarioSpec::from_toml_str(text, "s.toml").unwrap_err().to_string();
+    assert!(e.contains("controller.hybrid_alfa is not a parameter of the hybrid controller (expected one of: c_sky_ns_per_m, c_ground_ns_per_m, hybrid_alpha, semi_active, c_max_ns_per_m)"), "{e}");
+}

@@ -245,10 +245,12 @@ fn failed_solves_fall_back_to_the_lqr_law_and_are_counted() {
 fn bump_with_preview(rear_preview: bool, preview_s: f64) -> fullcar::scenario::RunOutput {
     let mut s = Scenario::load("single-bump-up").unwrap();
     s.sim.duration_s = 5.5;
-    let mut spec = ControllerSpec::of_kind("mpc");
-    spec.sample_time_s = Some(0.01);
-    spec.rear_preview = Some(rear_preview);
-    spec.preview_s = Some(preview_s);
+    let spec = ControllerSpec::Mpc(fullcar::control::MpcControllerSpec {
+        sample_time_s: Some(0.01),
+        rear_preview: Some(rear_preview),
+        preview_s: Some(preview_s),
+        ..Default::default()
+    });
     let out = run_scenario(&s, Some(&spec)).unwrap();
     let st = out.controller_stats.as_ref().unwrap();
     assert_eq!(st["mpc_failed"] + st["mpc_inaccurate"], 0.0, "preview {rear_preview} {preview_s}: {st:?}");
@@ -297,8 +299,7 @@ fn solve_time_horizon_20() {
     let mut s = Scenario::load("double-bump-up").unwrap();
     s.sim.duration_s = 4.0;
     for design in ["full", "reduced"] {
-        let mut spec = ControllerSpec::of_kind("mpc");
-        spec.design_model = Some(design.into());
+        let spec = ControllerSpec::Mpc(fullcar::control::MpcControllerSpec { design_model: Some(design.into()), ..Default::default() });
         let out = run_scenario(&s, Some(&spec)).unwrap();
         let st = out.controller_stats.unwrap();
         let ms = |k: &str| 1e3 * st[k];

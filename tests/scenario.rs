@@ -30,12 +30,11 @@ fn lqr_beats_passive_on_every_bump_within_the_rattle_space() {
 #[test]
 fn reduced_model_lqr_is_stable_on_the_full_plant_and_helps() {
     let s = Scenario::load("double-bump-up").unwrap();
-    let spec = ControllerSpec {
-        kind: Some("lqr".into()),
+    let spec = ControllerSpec::Lqr(fullcar::control::LqrControllerSpec {
         design_model: Some("reduced".into()),
         reduced_order: Some(10),
         ..Default::default()
-    };
+    });
     let out = run_scenario(&s, Some(&spec)).unwrap();
     let design = out.design.as_ref().unwrap();
     assert_eq!(design.lqr_sys.nx(), 10);

@@ -33,7 +33,7 @@ fn grid_expands_in_row_major_order_with_stable_unique_ids() {
     assert_eq!(runs[6].params[0].1.as_str(), Some("lqr"));
     // Values land in the spec.
     assert_eq!(runs[1].spec.vehicle.sprung_mass_kg, Some(1200.0));
-    assert_eq!(runs[6].spec.controller.kind.as_deref(), Some("lqr"));
+    assert_eq!(runs[6].spec.controller.kind().name(), "lqr");
     let ids: std::collections::BTreeSet<_> = runs.iter().map(|r| r.id.clone()).collect();
     assert_eq!(ids.len(), 12);
     let again = sweep(GRID).unwrap().expand().unwrap();

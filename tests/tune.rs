@@ -35,7 +35,7 @@ fn skyhook_tuning_improves_and_repeats() {
     assert!(a.objective_best < a.objective_start, "{} vs {}", a.objective_best, a.objective_start);
     let b = tune(&[s], &quick("skyhook", 7), &|_, _| {}).unwrap();
     assert_eq!(a, b);
-    assert_eq!(a.spec.c_sky_ns_per_m, Some(a.best[0]));
+    assert!(matches!(&a.spec, fullcar::control::ControllerSpec::Skyhook(s) if s.c_sky_ns_per_m == Some(a.best[0])), "{:?}", a.spec);
     let toml = a.toml_snippet().unwrap();
     assert!(toml.starts_with("[controller]\n") && toml.contains("kind = \"skyhook\""), "{toml}");
     eprintln!("skyhook tuned: {} -> {} with c_sky {}", a.objective_start, a.objective_best, a.best[0]);

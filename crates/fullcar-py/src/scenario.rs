@@ -134,11 +134,7 @@ fn simulate<'py>(
             s.sim.initial_state = names.into_iter().zip(v).collect();
         }
         s.sim.validate()?;
-        let c = ctrl.map(|k| {
-            let mut c = s.controller.clone();
-            c.kind = Some(k);
-            c
-        });
+        let c = ctrl.map(|k| s.controller.as_kind(&k)).transpose()?;
         let out = run_scenario(&s, c.as_ref())?;
         Ok((s.name.clone(), s.sim.log_rate_hz, out))
     })?;
@@ -198,11 +194,7 @@ fn compare<'py>(py: Python<'py>, scenario_spec: &str, controllers: Vec<String>, 
         let s = scenario(&spec)?;
         let specs: Vec<ControllerSpec> = controllers
             .iter()
-            .map(|k| {
-                let mut c = s.controller.clone();
-                c.kind = Some(k.clone());
-                c.kind().map(|_| ()).map(|_| c)
-            })
+            .map(|k| s.controller.as_kind(k))
             .collect::<fullcar_core::Result<_>>()?;
         let metrics = metrics.unwrap_or_else(|| default_comparison_metrics(s.kind));
         core_compare(&s, &specs, &metrics)

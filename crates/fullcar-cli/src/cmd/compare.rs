@@ -38,11 +38,7 @@ impl CompareCmd {
         let specs: Vec<ControllerSpec> = self
             .controllers
             .iter()
-            .map(|k| {
-                let s = scenario.controller.with_kind(k.trim());
-                s.kind()?;
-                Ok(s)
-            })
+            .map(|k| Ok(scenario.controller.with_kind(k.trim())?))
             .collect::<Result<_, CliError>>()?;
         let metrics: Vec<String> = if self.metrics.iter().any(|m| m == "all") {
             Vec::new()

@@ -5,6 +5,7 @@
 
 mod corner;
 mod fuzzy;
+mod kind;
 mod lqg;
 mod lqr;
 pub mod mpc;
@@ -12,6 +13,7 @@ mod passive;
 mod pid;
 mod skyhook;
 mod spec;
+mod spec_keys;
 mod state_feedback;
 mod weights;
 
@@ -28,7 +30,12 @@ pub use pid::{
     Pid, PidController, PidGains, DEFAULT_DERIVATIVE_FILTER_S, DEFAULT_KD_NS_PER_M, DEFAULT_KI_N_PER_MS, DEFAULT_KP_N_PER_M,
 };
 pub use skyhook::{clip_dissipative, SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
-pub use spec::{BuildContext, BuiltController, ControllerSpec, CONTROLLER_KINDS, DEFAULT_CONTROLLER_KIND, DEFAULT_REDUCED_ORDER};
+pub use kind::ControllerKind;
+pub use spec::{
+    BuildContext, BuiltController, ControllerSpec, FuzzyControllerSpec, GroundhookControllerSpec, HybridControllerSpec,
+    LqgControllerSpec, LqrControllerSpec, MpcControllerSpec, PidControllerSpec, SkyhookControllerSpec, CONTROLLER_KINDS,
+    DEFAULT_CONTROLLER_KIND, DEFAULT_REDUCED_ORDER,
+};
 pub use state_feedback::StateFeedback;
 pub use weights::{command_inputs, RideMultipliers, Weights, WeightsSpec, BRYSON_LIMITS, FORCE_SCALE_N, RIDE_SCALES};
 

@@ -1,22 +1,25 @@
-//! The `[controller]` table of a scenario and the controllers it builds.
+//! The `[controller]` table of a scenario: one spec per controller kind,
+//! checked while parsing, and the controllers it builds.
 
 use super::corner::CornerController;
 use super::fuzzy::{FuzzyController, FuzzyScales};
+use super::kind::ControllerKind;
 use super::lqg::{Lqg, DEFAULT_SENSORS};
 use super::lqr::{design_lqr, DesignModel, LqrDesign, LqrSpec};
 use super::mpc::{Mpc, MpcOptions};
 use super::passive::Passive;
 use super::pid::{PidController, PidGains};
 use super::skyhook::{SkyhookLaw, DEFAULT_C_GROUND_NS_PER_M, DEFAULT_C_SKY_NS_PER_M, DEFAULT_HYBRID_ALPHA};
+use super::spec_keys::struct_keys;
 use super::weights::WeightsSpec;
 use super::Controller;
-use crate::error::{Error, Result};
+use crate::error::{echo, Error, Result};
 use crate::limits::{check_count, MAX_MPC_HORIZON, MAX_MPC_ITERATIONS};
 use crate::model::ModelKind;
 use crate::params::{Actuator, VehicleParams};
 use crate::road::Road;
 use crate::sim::{ActuatorLimits, Plant};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// The controller kind of a `[controller]` table without `kind`, and of a
 /// scenario without a `[controller]` table: an LQR with the ride weights on
@@ -29,9 +32,10 @@ pub const CONTROLLER_KINDS: &[&str] = &["passive", "lqr", "lqg", "pid", "fuzzy",
 /// Default order of a reduced design model (the thesis's 14 -> 10).
 pub const DEFAULT_REDUCED_ORDER: usize = 10;
 
-/// The `[controller]` table. Every key is optional; a key that does not
-/// apply to the chosen `kind` is an error (`controller.kp is not a
-/// parameter of the skyhook controller`).
+/// The `[controller]` table, selected by `kind` (default `lqr`). Every
+/// other key is optional; a key that does not apply to the chosen `kind`
+/// is an error while parsing (`controller.kp is not a parameter of the
+/// skyhook controller`), and [`validate`](Self::validate) checks the values.
 ///
 /// | key | kinds | default |
 /// |---|---|---|
@@ -59,16 +63,45 @@ pub const DEFAULT_REDUCED_ORDER: usize = 10;
 /// `design_model`, `reduced_order`, `include_actuator_dynamics` and `weights` apply to mpc too (see [`MpcOptions`]).
 ///
 /// ```
-/// use fullcar_core::control::ControllerSpec;
-/// let s: ControllerSpec = toml::from_str("kind = \"skyhook\"\nkp = 1.0").unwrap();
-/// assert_eq!(s.validate().unwrap_err().to_string(), "controller.kp is not a parameter of the skyhook controller");
+/// use fullcar_core::control::{ControllerSpec, SkyhookControllerSpec};
+/// let s: ControllerSpec = toml::from_str("kind = \"skyhook\"\nc_sky_ns_per_m = 4000.0").unwrap();
+/// assert_eq!(s, ControllerSpec::Skyhook(SkyhookControllerSpec { c_sky_ns_per_m: Some(4000.0), ..Default::default() }));
+/// let e = toml::from_str::<ControllerSpec>("kind = \"skyhook\"\nkp = 1.0").unwrap_err();
+/// assert!(e.message().contains("controller.kp is not a parameter of the skyhook controller"), "{e}");
 /// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ControllerSpec {
+    /// `kind = "passive"`: no active force (no other keys).
+    Passive,
+    /// `kind = "lqr"`: full-state LQR.
+    Lqr(LqrControllerSpec),
+    /// `kind = "lqg"`: LQR on a Kalman filter's estimate.
+    Lqg(LqgControllerSpec),
+    /// `kind = "pid"`: one PID per corner.
+    Pid(PidControllerSpec),
+    /// `kind = "fuzzy"`: one fuzzy law per corner.
+    Fuzzy(FuzzyControllerSpec),
+    /// `kind = "skyhook"`.
+    Skyhook(SkyhookControllerSpec),
+    /// `kind = "groundhook"`.
+    Groundhook(GroundhookControllerSpec),
+    /// `kind = "hybrid"`: skyhook and groundhook blended.
+    Hybrid(HybridControllerSpec),
+    /// `kind = "mpc"`: model predictive control.
+    Mpc(MpcControllerSpec),
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        Self::Lqr(LqrControllerSpec::default())
+    }
+}
+
+/// `kind = "lqr"`: the design options.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    /// One of [`CONTROLLER_KINDS`].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kind: Option<String>,
+pub struct LqrControllerSpec {
     /// `full` or `reduced` (balanced truncation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub design_model: Option<String>,
@@ -81,70 +114,155 @@ pub struct ControllerSpec {
     /// `bryson`, `ride` or explicit `{ q, r, n }`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weights: Option<WeightsSpec>,
-    /// LQG sensors: plant output names.
+}
+
+/// `kind = "lqg"`: the LQR design options and the sensors.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LqgControllerSpec {
+    /// `full` or `reduced` (balanced truncation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design_model: Option<String>,
+    /// Order of the reduced design model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reduced_order: Option<usize>,
+    /// Whether the design model includes the actuator dynamics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub include_actuator_dynamics: Option<bool>,
+    /// `bryson`, `ride` or explicit `{ q, r, n }`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<WeightsSpec>,
+    /// Plant output names the filter measures.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<Vec<String>>,
-    /// PID proportional gain, N/m.
+}
+
+/// `kind = "pid"`: the gains.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PidControllerSpec {
+    /// Proportional gain, N/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kp: Option<f64>,
-    /// PID integral gain, N/(m s).
+    /// Integral gain, N/(m s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ki: Option<f64>,
-    /// PID derivative gain, N s/m.
+    /// Derivative gain, N s/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kd: Option<f64>,
-    /// PID derivative filter time constant, s.
+    /// Derivative filter time constant, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derivative_filter_s: Option<f64>,
-    /// PID anti-windup force limit, N.
+    /// Anti-windup force limit, N.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pid_limit_n: Option<f64>,
-    /// Fuzzy body velocity scale, m/s.
+}
+
+/// `kind = "fuzzy"`: the scales.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuzzyControllerSpec {
+    /// Body velocity scale, m/s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fuzzy_body_vel_scale_mps: Option<f64>,
-    /// Fuzzy suspension rate scale, m/s.
+    /// Suspension rate scale, m/s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fuzzy_susp_vel_scale_mps: Option<f64>,
-    /// Fuzzy output force scale, N.
+    /// Output force scale, N.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fuzzy_force_scale_n: Option<f64>,
+}
+
+/// `kind = "skyhook"`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SkyhookControllerSpec {
+    /// Skyhook coefficient, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_sky_ns_per_m: Option<f64>,
+    /// Semi-active (dissipative only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub semi_active: Option<bool>,
+    /// Semi-active bound `|F| <= c_max |susp_vel|`, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_max_ns_per_m: Option<f64>,
+}
+
+/// `kind = "groundhook"`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundhookControllerSpec {
+    /// Groundhook coefficient, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_ground_ns_per_m: Option<f64>,
+    /// Semi-active (dissipative only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub semi_active: Option<bool>,
+    /// Semi-active bound `|F| <= c_max |susp_vel|`, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_max_ns_per_m: Option<f64>,
+}
+
+/// `kind = "hybrid"`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HybridControllerSpec {
     /// Skyhook coefficient, N s/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_sky_ns_per_m: Option<f64>,
     /// Groundhook coefficient, N s/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_ground_ns_per_m: Option<f64>,
-    /// Hybrid blend, in [0, 1].
+    /// Blend, in [0, 1] (1 sky ... 0 ground).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hybrid_alpha: Option<f64>,
-    /// Semi-active (dissipative only) sky/ground/hybrid.
+    /// Semi-active (dissipative only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub semi_active: Option<bool>,
     /// Semi-active bound `|F| <= c_max |susp_vel|`, N s/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_max_ns_per_m: Option<f64>,
-    /// MPC horizon, samples (default 20).
+}
+
+/// `kind = "mpc"`: the LQR design options (for the terminal cost and the
+/// prediction model) and the MPC options.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MpcControllerSpec {
+    /// `full` or `reduced` (balanced truncation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design_model: Option<String>,
+    /// Order of the reduced design model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reduced_order: Option<usize>,
+    /// Whether the design model includes the actuator dynamics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub include_actuator_dynamics: Option<bool>,
+    /// `bryson`, `ride` or explicit `{ q, r, n }`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<WeightsSpec>,
+    /// Horizon, samples (default 20).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub horizon: Option<usize>,
-    /// MPC sample time, s, a whole multiple of `sim.dt_s` (default 0.01 s, as the nearest multiple).
+    /// Sample time, s, a whole multiple of `sim.dt_s` (default 0.01 s, as the nearest multiple).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_time_s: Option<f64>,
-    /// MPC look-ahead sensor range at the front axle, s (default 0: none).
+    /// Look-ahead sensor range at the front axle, s (default 0: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preview_s: Option<f64>,
-    /// MPC rear-axle preview from the front axle's past road (default false).
+    /// Rear-axle preview from the front axle's past road (default false).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rear_preview: Option<bool>,
-    /// MPC penalty on travel-limit violations (default 1e5).
+    /// Penalty on travel-limit violations (default 1e5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub travel_penalty: Option<f64>,
-    /// MPC soft travel limit, m (default the vehicle's `rattle_space_m`).
+    /// Soft travel limit, m (default the vehicle's `rattle_space_m`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub travel_limit_m: Option<f64>,
-    /// MPC hard force bound, N (default `actuator.force_limit_n`, else 3000).
+    /// Hard force bound, N (default `actuator.force_limit_n`, else 3000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mpc_force_limit_n: Option<f64>,
-    /// MPC solver iteration limit (default 100).
+    /// Solver iteration limit (default 100).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<u32>,
 }
@@ -154,10 +272,10 @@ pub struct ControllerSpec {
 /// and the look-ahead sensor's source).
 ///
 /// ```
-/// use fullcar_core::control::{BuildContext, ControllerSpec};
+/// use fullcar_core::control::{BuildContext, MpcControllerSpec};
 /// use fullcar_core::sim::ActuatorLimits;
 /// let ctx = BuildContext { limits: ActuatorLimits { force_limit_n: Some(1000.0), ..Default::default() }, road: None };
-/// assert_eq!(ControllerSpec::of_kind("mpc").mpc_options(&ctx.limits).force_limit_n, 1000.0);
+/// assert_eq!(MpcControllerSpec::default().options(&ctx.limits).force_limit_n, 1000.0);
 /// ```
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BuildContext<'a> {
@@ -167,40 +285,6 @@ pub struct BuildContext<'a> {
     pub road: Option<&'a Road>,
 }
 
-const LQ: &[&str] = &["lqr", "lqg", "mpc"];
-const MPC: &[&str] = &["mpc"];
-const HOOKS: &[&str] = &["skyhook", "groundhook", "hybrid"];
-
-/// Which kinds each optional key applies to.
-const KEY_KINDS: &[(&str, &[&str])] = &[
-    ("design_model", LQ),
-    ("reduced_order", LQ),
-    ("include_actuator_dynamics", LQ),
-    ("weights", LQ),
-    ("sensors", &["lqg"]),
-    ("kp", &["pid"]),
-    ("ki", &["pid"]),
-    ("kd", &["pid"]),
-    ("derivative_filter_s", &["pid"]),
-    ("pid_limit_n", &["pid"]),
-    ("fuzzy_body_vel_scale_mps", &["fuzzy"]),
-    ("fuzzy_susp_vel_scale_mps", &["fuzzy"]),
-    ("fuzzy_force_scale_n", &["fuzzy"]),
-    ("c_sky_ns_per_m", &["skyhook", "hybrid"]),
-    ("c_ground_ns_per_m", &["groundhook", "hybrid"]),
-    ("hybrid_alpha", &["hybrid"]),
-    ("semi_active", HOOKS),
-    ("c_max_ns_per_m", HOOKS),
-    ("horizon", MPC),
-    ("sample_time_s", MPC),
-    ("preview_s", MPC),
-    ("rear_preview", MPC),
-    ("travel_penalty", MPC),
-    ("travel_limit_m", MPC),
-    ("mpc_force_limit_n", MPC),
-    ("max_iterations", MPC),
-];
-
 /// A controller ready to run, with its design when it has one.
 pub struct BuiltController {
     /// The law.
@@ -209,70 +293,191 @@ pub struct BuiltController {
     pub design: Option<LqrDesign>,
 }
 
+impl<'de> Deserialize<'de> for ControllerSpec {
+    /// Reads the table, picks the kind's spec by `kind`, refuses a key that
+    /// spec does not have (naming the key and the kind), then reads the spec.
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let table = toml::Table::deserialize(d)?;
+        Self::from_table(table).map_err(serde::de::Error::custom)
+    }
+}
+
+/// The LQR design keys that lqr, lqg and mpc share.
+#[derive(Default)]
+struct LqKeys<'a> {
+    design_model: Option<&'a str>,
+    reduced_order: Option<usize>,
+    include_actuator_dynamics: Option<bool>,
+    weights: Option<&'a WeightsSpec>,
+}
+
 impl ControllerSpec {
     /// A spec of the given kind with every other key at its default.
+    ///
+    /// # Panics
+    /// If `kind` is not one of [`CONTROLLER_KINDS`]: this is for names
+    /// written in code; a user's name goes through
+    /// `str::parse::<ControllerKind>` and [`default_of`](Self::default_of),
+    /// or [`with_kind`](Self::with_kind).
     pub fn of_kind(kind: &str) -> Self {
-        Self { kind: Some(kind.to_string()), ..Default::default() }
-    }
-
-    /// The optional keys that are set, in `KEY_KINDS` order.
-    fn given_keys(&self) -> Vec<&'static str> {
-        let set = [
-            self.design_model.is_some(),
-            self.reduced_order.is_some(),
-            self.include_actuator_dynamics.is_some(),
-            self.weights.is_some(),
-            self.sensors.is_some(),
-            self.kp.is_some(),
-            self.ki.is_some(),
-            self.kd.is_some(),
-            self.derivative_filter_s.is_some(),
-            self.pid_limit_n.is_some(),
-            self.fuzzy_body_vel_scale_mps.is_some(),
-            self.fuzzy_susp_vel_scale_mps.is_some(),
-            self.fuzzy_force_scale_n.is_some(),
-            self.c_sky_ns_per_m.is_some(),
-            self.c_ground_ns_per_m.is_some(),
-            self.hybrid_alpha.is_some(),
-            self.semi_active.is_some(),
-            self.c_max_ns_per_m.is_some(),
-            self.horizon.is_some(),
-            self.sample_time_s.is_some(),
-            self.preview_s.is_some(),
-            self.rear_preview.is_some(),
-            self.travel_penalty.is_some(),
-            self.travel_limit_m.is_some(),
-            self.mpc_force_limit_n.is_some(),
-            self.max_iterations.is_some(),
-        ];
-        KEY_KINDS.iter().zip(set).filter(|(_, s)| *s).map(|((k, _), _)| *k).collect()
-    }
-
-    /// Checks the kind, that every key given applies to it, and the values
-    /// of the keys of baseline kinds (LQR values are checked at design).
-    pub fn validate(&self) -> Result<()> {
-        let kind = self.kind()?;
-        for key in self.given_keys() {
-            let applies = KEY_KINDS.iter().any(|(k, kinds)| *k == key && kinds.contains(&kind));
-            if !applies {
-                return Err(Error::InapplicableParameter {
-                    field: format!("controller.{key}"),
-                    reason: format!("is not a parameter of the {kind} controller"),
-                });
-            }
+        match kind.parse() {
+            Ok(k) => Self::default_of(k),
+            Err(e) => panic!("ControllerSpec::of_kind: {e}"),
         }
+    }
+
+    /// A spec of `kind` with every other key at its default.
+    pub fn default_of(kind: ControllerKind) -> Self {
         match kind {
-            "pid" => self.pid_gains().validate(),
-            "fuzzy" => FuzzyController::new(self.fuzzy_scales()).map(|_| ()),
-            "skyhook" | "groundhook" | "hybrid" => self.hook_law(kind).validate(),
-            _ => {
-                if let Some(h) = self.horizon {
-                    check_count("controller.horizon", h as u64, 1, MAX_MPC_HORIZON as u64)?;
+            ControllerKind::Passive => Self::Passive,
+            ControllerKind::Lqr => Self::Lqr(Default::default()),
+            ControllerKind::Lqg => Self::Lqg(Default::default()),
+            ControllerKind::Pid => Self::Pid(Default::default()),
+            ControllerKind::Fuzzy => Self::Fuzzy(Default::default()),
+            ControllerKind::Skyhook => Self::Skyhook(Default::default()),
+            ControllerKind::Groundhook => Self::Groundhook(Default::default()),
+            ControllerKind::Hybrid => Self::Hybrid(Default::default()),
+            ControllerKind::Mpc => Self::Mpc(Default::default()),
+        }
+    }
+
+    /// The controller kind.
+    pub fn kind(&self) -> ControllerKind {
+        match self {
+            Self::Passive => ControllerKind::Passive,
+            Self::Lqr(_) => ControllerKind::Lqr,
+            Self::Lqg(_) => ControllerKind::Lqg,
+            Self::Pid(_) => ControllerKind::Pid,
+            Self::Fuzzy(_) => ControllerKind::Fuzzy,
+            Self::Skyhook(_) => ControllerKind::Skyhook,
+            Self::Groundhook(_) => ControllerKind::Groundhook,
+            Self::Hybrid(_) => ControllerKind::Hybrid,
+            Self::Mpc(_) => ControllerKind::Mpc,
+        }
+    }
+
+    /// The keys (besides `kind`) a table of `kind` may hold: the fields of its spec.
+    pub fn keys_of(kind: ControllerKind) -> &'static [&'static str] {
+        match kind {
+            ControllerKind::Passive => &[],
+            ControllerKind::Lqr => struct_keys::<LqrControllerSpec>(),
+            ControllerKind::Lqg => struct_keys::<LqgControllerSpec>(),
+            ControllerKind::Pid => struct_keys::<PidControllerSpec>(),
+            ControllerKind::Fuzzy => struct_keys::<FuzzyControllerSpec>(),
+            ControllerKind::Skyhook => struct_keys::<SkyhookControllerSpec>(),
+            ControllerKind::Groundhook => struct_keys::<GroundhookControllerSpec>(),
+            ControllerKind::Hybrid => struct_keys::<HybridControllerSpec>(),
+            ControllerKind::Mpc => struct_keys::<MpcControllerSpec>(),
+        }
+    }
+
+    /// The spec a `[controller]` table stands for: `kind` (default `lqr`)
+    /// picks the spec, each other key must be one of its fields.
+    fn from_table(mut table: toml::Table) -> Result<Self> {
+        let kind = match table.remove("kind") {
+            None => ControllerKind::default(),
+            Some(toml::Value::String(name)) => name.parse()?,
+            Some(other) => {
+                return Err(Error::InapplicableParameter {
+                    field: "controller.kind".into(),
+                    reason: format!("must be a string, got {}", echo(&other.to_string())),
+                })
+            }
+        };
+        let keys = Self::keys_of(kind);
+        if let Some(key) = table.keys().find(|k| !keys.contains(&k.as_str())) {
+            let of_another_kind = ControllerKind::ALL.iter().any(|(k, _)| Self::keys_of(*k).contains(&key.as_str()));
+            let reason = if of_another_kind {
+                format!("is not a parameter of the {kind} controller")
+            } else if keys.is_empty() {
+                format!("is not a parameter of the {kind} controller (it has none)")
+            } else {
+                format!("is not a parameter of the {kind} controller (expected one of: {})", keys.join(", "))
+            };
+            return Err(Error::InapplicableParameter { field: format!("controller.{key}"), reason });
+        }
+        fn body<T: serde::de::DeserializeOwned>(kind: ControllerKind, table: toml::Table) -> Result<T> {
+            toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| Error::Toml {
+                source_name: format!("controller ({kind})"),
+                message: e.message().trim_end().replace('\n', " "),
+            })
+        }
+        Ok(match kind {
+            ControllerKind::Passive => Self::Passive,
+            ControllerKind::Lqr => Self::Lqr(body(kind, table)?),
+            ControllerKind::Lqg => Self::Lqg(body(kind, table)?),
+            ControllerKind::Pid => Self::Pid(body(kind, table)?),
+            ControllerKind::Fuzzy => Self::Fuzzy(body(kind, table)?),
+            ControllerKind::Skyhook => Self::Skyhook(body(kind, table)?),
+            ControllerKind::Groundhook => Self::Groundhook(body(kind, table)?),
+            ControllerKind::Hybrid => Self::Hybrid(body(kind, table)?),
+            ControllerKind::Mpc => Self::Mpc(body(kind, table)?),
+        })
+    }
+
+    /// This spec as its `[controller]` table.
+    fn to_table(&self) -> Result<toml::Table> {
+        let value = toml::Value::try_from(self).map_err(|e| Error::Toml { source_name: "controller".into(), message: e.to_string() })?;
+        Ok(match value {
+            toml::Value::Table(t) => t,
+            _ => toml::Table::new(),
+        })
+    }
+
+    /// This spec with another kind, keeping only the keys that apply to it
+    /// (how `compare` and `tune` run several kinds with one scenario's settings).
+    ///
+    /// ```
+    /// use fullcar_core::control::{ControllerSpec, LqrControllerSpec};
+    /// let lqr = ControllerSpec::Lqr(LqrControllerSpec { design_model: Some("reduced".into()), ..Default::default() });
+    /// let sky = lqr.with_kind("skyhook").unwrap();
+    /// assert_eq!(sky, ControllerSpec::of_kind("skyhook"));
+    /// assert_eq!(sky.with_kind("lqr").unwrap(), ControllerSpec::of_kind("lqr"));
+    /// assert!(lqr.with_kind("warp").is_err());
+    /// ```
+    pub fn with_kind(&self, kind: &str) -> Result<Self> {
+        let kind: ControllerKind = kind.parse()?;
+        let keys = Self::keys_of(kind);
+        let mut table = self.to_table()?;
+        table.retain(|k, _| keys.contains(&k));
+        table.insert("kind".into(), toml::Value::String(kind.name().into()));
+        Self::from_table(table)
+    }
+
+    /// This spec's keys under another kind: an error if one does not apply
+    /// to it (how Python's `simulate(controller=...)` overrides the kind).
+    ///
+    /// ```
+    /// use fullcar_core::control::ControllerSpec;
+    /// let sky: ControllerSpec = toml::from_str("kind = \"skyhook\"\nsemi_active = true").unwrap();
+    /// assert!(sky.as_kind("groundhook").is_ok());
+    /// let e = sky.as_kind("pid").unwrap_err().to_string();
+    /// assert_eq!(e, "controller.semi_active is not a parameter of the pid controller");
+    /// ```
+    pub fn as_kind(&self, kind: &str) -> Result<Self> {
+        let mut table = self.to_table()?;
+        table.insert("kind".into(), toml::Value::String(kind.into()));
+        Self::from_table(table)
+    }
+
+    /// Checks the values of the keys of baseline kinds, and the MPC counts
+    /// and ride weights (other LQR values are checked at design).
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Self::Passive => Ok(()),
+            Self::Pid(p) => p.gains().validate(),
+            Self::Fuzzy(f) => FuzzyController::new(f.scales()).map(|_| ()),
+            Self::Skyhook(_) | Self::Groundhook(_) | Self::Hybrid(_) => self.hook_law().map_or(Ok(()), |l| l.validate()),
+            Self::Lqr(_) | Self::Lqg(_) | Self::Mpc(_) => {
+                if let Self::Mpc(m) = self {
+                    if let Some(h) = m.horizon {
+                        check_count("controller.horizon", h as u64, 1, MAX_MPC_HORIZON as u64)?;
+                    }
+                    if let Some(i) = m.max_iterations {
+                        check_count("controller.max_iterations", i.into(), 1, MAX_MPC_ITERATIONS.into())?;
+                    }
                 }
-                if let Some(i) = self.max_iterations {
-                    check_count("controller.max_iterations", i.into(), 1, MAX_MPC_ITERATIONS.into())?;
-                }
-                if let Some(WeightsSpec::Ride { ride }) = &self.weights {
+                if let Some(WeightsSpec::Ride { ride }) = self.lq_keys().weights {
                     ride.validate()?;
                 }
                 self.lqr_spec().map(|_| ())
@@ -280,94 +485,32 @@ impl ControllerSpec {
         }
     }
 
-    /// This spec with another kind, keeping only the keys that apply to it
-    /// (how `compare` runs several kinds with one scenario's settings).
-    ///
-    /// ```
-    /// use fullcar_core::control::ControllerSpec;
-    /// let mut lqr = ControllerSpec::of_kind("lqr");
-    /// lqr.design_model = Some("reduced".into());
-    /// let sky = lqr.with_kind("skyhook");
-    /// assert!(sky.validate().is_ok() && sky.design_model.is_none());
-    /// assert_eq!(sky.with_kind("lqr").design_model, None);
-    /// ```
-    pub fn with_kind(&self, kind: &str) -> Self {
-        let mut out = Self::of_kind(kind);
-        let keep = |key: &str| KEY_KINDS.iter().any(|(k, kinds)| *k == key && kinds.contains(&kind));
-        macro_rules! carry {
-            ($($f:ident),*) => { $( if keep(stringify!($f)) { out.$f = self.$f.clone(); } )* };
+    /// The LQR design keys of an lqr, lqg or mpc spec (none given for other kinds).
+    fn lq_keys(&self) -> LqKeys<'_> {
+        macro_rules! keys {
+            ($s:expr) => {
+                LqKeys {
+                    design_model: $s.design_model.as_deref(),
+                    reduced_order: $s.reduced_order,
+                    include_actuator_dynamics: $s.include_actuator_dynamics,
+                    weights: $s.weights.as_ref(),
+                }
+            };
         }
-        carry!(design_model, reduced_order, include_actuator_dynamics, weights, sensors, kp, ki, kd, derivative_filter_s,
-            pid_limit_n, fuzzy_body_vel_scale_mps, fuzzy_susp_vel_scale_mps, fuzzy_force_scale_n, c_sky_ns_per_m,
-            c_ground_ns_per_m, hybrid_alpha, semi_active, c_max_ns_per_m, horizon, sample_time_s, preview_s,
-            rear_preview, travel_penalty, travel_limit_m, mpc_force_limit_n, max_iterations);
-        out
-    }
-
-    /// The PID gains (defaults where not given).
-    pub fn pid_gains(&self) -> PidGains {
-        let d = PidGains::default();
-        PidGains {
-            kp: self.kp.unwrap_or(d.kp),
-            ki: self.ki.unwrap_or(d.ki),
-            kd: self.kd.unwrap_or(d.kd),
-            derivative_filter_s: self.derivative_filter_s.unwrap_or(d.derivative_filter_s),
-            limit_n: self.pid_limit_n,
+        match self {
+            Self::Lqr(s) => keys!(s),
+            Self::Lqg(s) => keys!(s),
+            Self::Mpc(s) => keys!(s),
+            _ => LqKeys::default(),
         }
     }
 
-    /// The fuzzy scales (defaults where not given).
-    pub fn fuzzy_scales(&self) -> FuzzyScales {
-        let d = FuzzyScales::default();
-        FuzzyScales {
-            body_vel_mps: self.fuzzy_body_vel_scale_mps.unwrap_or(d.body_vel_mps),
-            susp_vel_mps: self.fuzzy_susp_vel_scale_mps.unwrap_or(d.susp_vel_mps),
-            force_n: self.fuzzy_force_scale_n.unwrap_or(d.force_n),
-        }
-    }
-
-    /// The skyhook / groundhook / hybrid law of `kind` (defaults where not given).
-    pub fn hook_law(&self, kind: &str) -> SkyhookLaw {
-        let sky = self.c_sky_ns_per_m.unwrap_or(DEFAULT_C_SKY_NS_PER_M);
-        let ground = self.c_ground_ns_per_m.unwrap_or(DEFAULT_C_GROUND_NS_PER_M);
-        let law = match kind {
-            "skyhook" => SkyhookLaw::skyhook(sky),
-            "groundhook" => SkyhookLaw::groundhook(ground),
-            _ => SkyhookLaw::hybrid(sky, ground, self.hybrid_alpha.unwrap_or(DEFAULT_HYBRID_ALPHA)),
-        };
-        if self.semi_active.unwrap_or(false) {
-            law.semi_active(self.c_max_ns_per_m)
-        } else {
-            law
-        }
-    }
-
-    /// The passive and baseline (per-corner) controllers; `None` for LQR / LQG.
-    fn build_baseline(&self, k: &str, plant: &Plant, dt_s: f64) -> Result<Option<Box<dyn Controller>>> {
-        Ok(Some(match k {
-            "passive" => Box::new(Passive),
-            "pid" => Box::new(CornerController::new(PidController::new(self.pid_gains(), dt_s)?, plant)?),
-            "fuzzy" => Box::new(CornerController::new(FuzzyController::new(self.fuzzy_scales())?, plant)?),
-            "skyhook" | "groundhook" | "hybrid" => Box::new(CornerController::new(self.hook_law(k), plant)?),
-            _ => return Ok(None),
-        }))
-    }
-
-    /// The controller kind (default [`DEFAULT_CONTROLLER_KIND`], `lqr`), checked.
-    pub fn kind(&self) -> Result<&str> {
-        let k = self.kind.as_deref().unwrap_or(DEFAULT_CONTROLLER_KIND);
-        if CONTROLLER_KINDS.contains(&k) {
-            Ok(k)
-        } else {
-            Err(Error::UnknownName { what: "controller kind".into(), name: k.into(), expected: CONTROLLER_KINDS.join(", ") })
-        }
-    }
-
-    /// The LQR design options.
+    /// The LQR design options (the defaults for a kind without a design).
     pub fn lqr_spec(&self) -> Result<LqrSpec> {
-        let design_model = match self.design_model.as_deref().unwrap_or("full") {
+        let keys = self.lq_keys();
+        let design_model = match keys.design_model.unwrap_or("full") {
             "full" => DesignModel::Full,
-            "reduced" => DesignModel::Reduced(self.reduced_order.unwrap_or(DEFAULT_REDUCED_ORDER)),
+            "reduced" => DesignModel::Reduced(keys.reduced_order.unwrap_or(DEFAULT_REDUCED_ORDER)),
             other => {
                 return Err(Error::UnknownName {
                     what: "controller.design_model".into(),
@@ -378,13 +521,72 @@ impl ControllerSpec {
         };
         Ok(LqrSpec {
             design_model,
-            include_actuator_dynamics: self.include_actuator_dynamics.unwrap_or(true),
-            weights: self.weights.clone().unwrap_or_default(),
+            include_actuator_dynamics: keys.include_actuator_dynamics.unwrap_or(true),
+            weights: keys.weights.cloned().unwrap_or_default(),
         })
     }
 
+    /// The skyhook / groundhook / hybrid law (defaults where not given);
+    /// `None` for other kinds.
+    pub fn hook_law(&self) -> Option<SkyhookLaw> {
+        let sky = |c: Option<f64>| c.unwrap_or(DEFAULT_C_SKY_NS_PER_M);
+        let ground = |c: Option<f64>| c.unwrap_or(DEFAULT_C_GROUND_NS_PER_M);
+        let (law, semi_active, c_max) = match self {
+            Self::Skyhook(s) => (SkyhookLaw::skyhook(sky(s.c_sky_ns_per_m)), s.semi_active, s.c_max_ns_per_m),
+            Self::Groundhook(s) => (SkyhookLaw::groundhook(ground(s.c_ground_ns_per_m)), s.semi_active, s.c_max_ns_per_m),
+            Self::Hybrid(s) => (
+                SkyhookLaw::hybrid(sky(s.c_sky_ns_per_m), ground(s.c_ground_ns_per_m), s.hybrid_alpha.unwrap_or(DEFAULT_HYBRID_ALPHA)),
+                s.semi_active,
+                s.c_max_ns_per_m,
+            ),
+            _ => return None,
+        };
+        Some(if semi_active.unwrap_or(false) { law.semi_active(c_max) } else { law })
+    }
+
+    /// The passive and baseline (per-corner) controllers; `None` for LQR / LQG / MPC.
+    fn build_baseline(&self, plant: &Plant, dt_s: f64) -> Result<Option<Box<dyn Controller>>> {
+        Ok(Some(match self {
+            Self::Passive => Box::new(Passive),
+            Self::Pid(p) => Box::new(CornerController::new(PidController::new(p.gains(), dt_s)?, plant)?),
+            Self::Fuzzy(f) => Box::new(CornerController::new(FuzzyController::new(f.scales())?, plant)?),
+            _ => match self.hook_law() {
+                Some(law) => Box::new(CornerController::new(law, plant)?),
+                None => return Ok(None),
+            },
+        }))
+    }
+}
+
+impl PidControllerSpec {
+    /// The PID gains (defaults where not given).
+    pub fn gains(&self) -> PidGains {
+        let d = PidGains::default();
+        PidGains {
+            kp: self.kp.unwrap_or(d.kp),
+            ki: self.ki.unwrap_or(d.ki),
+            kd: self.kd.unwrap_or(d.kd),
+            derivative_filter_s: self.derivative_filter_s.unwrap_or(d.derivative_filter_s),
+            limit_n: self.pid_limit_n,
+        }
+    }
+}
+
+impl FuzzyControllerSpec {
+    /// The fuzzy scales (defaults where not given).
+    pub fn scales(&self) -> FuzzyScales {
+        let d = FuzzyScales::default();
+        FuzzyScales {
+            body_vel_mps: self.fuzzy_body_vel_scale_mps.unwrap_or(d.body_vel_mps),
+            susp_vel_mps: self.fuzzy_susp_vel_scale_mps.unwrap_or(d.susp_vel_mps),
+            force_n: self.fuzzy_force_scale_n.unwrap_or(d.force_n),
+        }
+    }
+}
+
+impl MpcControllerSpec {
     /// The MPC options, with the force bound defaulting to `limits`'s.
-    pub fn mpc_options(&self, limits: &ActuatorLimits) -> MpcOptions {
+    pub fn options(&self, limits: &ActuatorLimits) -> MpcOptions {
         let d = MpcOptions::default();
         MpcOptions {
             horizon: self.horizon.unwrap_or(d.horizon),
@@ -398,7 +600,9 @@ impl ControllerSpec {
             unconstrained_shortcut: d.unconstrained_shortcut,
         }
     }
+}
 
+impl ControllerSpec {
     /// Builds the controller for `plant` (a `kind` car with `vehicle` and
     /// `actuator`), stepping at `dt_s`, without scenario context.
     pub fn build(
@@ -423,28 +627,29 @@ impl ControllerSpec {
         ctx: &BuildContext<'_>,
     ) -> Result<BuiltController> {
         self.validate()?;
-        let k = self.kind()?;
-        if let Some(controller) = self.build_baseline(k, plant, dt_s)? {
+        if let Some(controller) = self.build_baseline(plant, dt_s)? {
             return Ok(BuiltController { controller, design: None });
         }
         let design = design_lqr(vehicle, kind, actuator, &self.lqr_spec()?)?;
-        let controller: Box<dyn Controller> = if k == "lqr" {
-            Box::new(design.controller("lqr", plant)?)
-        } else if k == "mpc" {
-            let opts = self.mpc_options(&ctx.limits);
-            Box::new(Mpc::new("mpc", plant, &design, &opts, vehicle.rattle_space_m, dt_s, ctx.road)?)
-        } else {
-            let sensors: Vec<String> = match &self.sensors {
-                Some(s) => s.clone(),
-                None => DEFAULT_SENSORS
-                    .iter()
-                    .filter(|s| plant.sys.output_index(s).is_ok())
-                    .map(|s| s.to_string())
-                    .collect(),
-            };
-            // The filter runs on the unreduced design model; a reduced
-            // design's gain acts through its projection (k_named).
-            Box::new(Lqg::new("lqg", plant, &design.design_sys, &design.k_named, &sensors, dt_s)?)
+        let controller: Box<dyn Controller> = match self {
+            Self::Mpc(m) => {
+                let opts = m.options(&ctx.limits);
+                Box::new(Mpc::new("mpc", plant, &design, &opts, vehicle.rattle_space_m, dt_s, ctx.road)?)
+            }
+            Self::Lqg(g) => {
+                let sensors: Vec<String> = match &g.sensors {
+                    Some(s) => s.clone(),
+                    None => DEFAULT_SENSORS
+                        .iter()
+                        .filter(|s| plant.sys.output_index(s).is_ok())
+                        .map(|s| s.to_string())
+                        .collect(),
+                };
+                // The filter runs on the unreduced design model; a reduced
+                // design's gain acts through its projection (k_named).
+                Box::new(Lqg::new("lqg", plant, &design.design_sys, &design.k_named, &sensors, dt_s)?)
+            }
+            _ => Box::new(design.controller("lqr", plant)?),
         };
         Ok(BuiltController { controller, design: Some(design) })
     }

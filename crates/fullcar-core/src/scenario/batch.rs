@@ -38,7 +38,7 @@
 
 use super::run::RunOutput;
 use super::spec::Scenario;
-use crate::control::BuildContext;
+use crate::control::{BuildContext, ControllerSpec};
 use crate::error::{catch_panic, Result};
 use crate::metrics::summarize;
 use crate::control::StateFeedback;
@@ -113,7 +113,7 @@ pub fn run_batch_with(scenarios: &[Scenario], series: Series) -> Vec<Result<RunO
     // 1. One design per distinct key of a law that can be a static gain,
     // built in parallel (a kind that builds to something else is still
     // run correctly below, by `run_scenario`).
-    let shared = |s: &Scenario| matches!(s.controller.kind(), Ok("passive" | "lqr"));
+    let shared = |s: &Scenario| matches!(s.controller, ControllerSpec::Passive | ControllerSpec::Lqr(_));
     let keys: Vec<String> = scenarios.iter().map(|s| if shared(s) { design_key(s) } else { String::new() }).collect();
     let mut first_of: HashMap<&str, usize> = HashMap::new();
     for (i, k) in keys.iter().enumerate() {

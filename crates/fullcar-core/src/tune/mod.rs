@@ -162,7 +162,7 @@ pub fn tune(scenarios: &[Scenario], spec: &TuneSpec, progress: &(dyn Fn(usize, u
     let first = scenarios.first().ok_or_else(|| Error::invalid("scenarios", "must name at least one scenario", 0.0))?;
     check_count("budget", spec.budget as u64, 2, MAX_TUNE_BUDGET as u64)?;
     check_count("particles", spec.particles as u64, 1, MAX_TUNE_PARTICLES as u64)?;
-    let base = first.controller.with_kind(&spec.kind);
+    let base = first.controller.with_kind(&spec.kind)?;
     base.validate()?;
     let space = SearchSpace::new(base)?;
     let objective = metric_name(&spec.objective);

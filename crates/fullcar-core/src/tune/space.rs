@@ -11,7 +11,7 @@
 //! * `skyhook`: `c_sky_ns_per_m` in `[0, 20000]`; start: the spec's (or the
 //!   default).
 
-use crate::control::{ControllerSpec, RideMultipliers, WeightsSpec, DEFAULT_C_SKY_NS_PER_M};
+use crate::control::{ControllerSpec, LqgControllerSpec, LqrControllerSpec, RideMultipliers, WeightsSpec, DEFAULT_C_SKY_NS_PER_M};
 use crate::error::{Error, Result};
 
 /// Kinds the tuner accepts.
@@ -38,13 +38,12 @@ impl SearchSpace {
     /// use fullcar_core::tune::SearchSpace;
     /// let s = SearchSpace::new(ControllerSpec::of_kind("skyhook")).unwrap();
     /// assert_eq!(s.names, ["c_sky_ns_per_m"]);
-    /// assert_eq!(s.spec_at(&[1234.0]).c_sky_ns_per_m, Some(1234.0));
+    /// assert_eq!(s.spec_at(&[1234.0]), toml::from_str("kind = \"skyhook\"\nc_sky_ns_per_m = 1234.0").unwrap());
     /// ```
     pub fn new(base: ControllerSpec) -> Result<Self> {
-        let kind = base.kind()?.to_string();
-        let (names, bounds, start): (Vec<&str>, Vec<(f64, f64)>, Vec<f64>) = match kind.as_str() {
-            "lqr" | "lqg" => {
-                let m = match base.weights.clone().unwrap_or_default() {
+        let (names, bounds, start): (Vec<&str>, Vec<(f64, f64)>, Vec<f64>) = match &base {
+            ControllerSpec::Lqr(LqrControllerSpec { weights, .. }) | ControllerSpec::Lqg(LqgControllerSpec { weights, .. }) => {
+                let m = match weights.clone().unwrap_or_default() {
                     WeightsSpec::Named(n) if n == "ride" => RideMultipliers::default(),
                     WeightsSpec::Ride { ride } => {
                         ride.validate()?;
@@ -63,19 +62,19 @@ impl SearchSpace {
                     [m.accel, m.susp_defl, m.tyre_defl, m.force].iter().map(|v| v.log10()).collect(),
                 )
             }
-            "pid" => {
-                let g = base.pid_gains();
+            ControllerSpec::Pid(p) => {
+                let g = p.gains();
                 (vec!["kp", "ki", "kd"], vec![(0.0, 40000.0), (0.0, 20000.0), (0.0, 10000.0)], vec![g.kp, g.ki, g.kd])
             }
-            "skyhook" => (
+            ControllerSpec::Skyhook(s) => (
                 vec!["c_sky_ns_per_m"],
                 vec![(0.0, 20000.0)],
-                vec![base.c_sky_ns_per_m.unwrap_or(DEFAULT_C_SKY_NS_PER_M)],
+                vec![s.c_sky_ns_per_m.unwrap_or(DEFAULT_C_SKY_NS_PER_M)],
             ),
             other => {
                 return Err(Error::UnknownName {
                     what: "tunable controller kind".into(),
-                    name: other.into(),
+                    name: other.kind().name().into(),
                     expected: TUNABLE_KINDS.join(", "),
                 })
             }
@@ -86,15 +85,18 @@ impl SearchSpace {
     /// The spec at point `x`.
     pub fn spec_at(&self, x: &[f64]) -> ControllerSpec {
         let mut s = self.base.clone();
-        match s.kind.as_deref().unwrap_or("lqr") {
-            "pid" => (s.kp, s.ki, s.kd) = (Some(x[0]), Some(x[1]), Some(x[2])),
-            "skyhook" => s.c_sky_ns_per_m = Some(x[0]),
-            _ => {
-                let m = |i: usize| 10f64.powf(x[i]);
-                s.weights = Some(WeightsSpec::Ride {
-                    ride: RideMultipliers { accel: m(0), susp_defl: m(1), tyre_defl: m(2), force: m(3) },
-                });
+        let ride = |x: &[f64]| {
+            let m = |i: usize| 10f64.powf(x[i]);
+            Some(WeightsSpec::Ride { ride: RideMultipliers { accel: m(0), susp_defl: m(1), tyre_defl: m(2), force: m(3) } })
+        };
+        match &mut s {
+            ControllerSpec::Pid(p) => (p.kp, p.ki, p.kd) = (Some(x[0]), Some(x[1]), Some(x[2])),
+            ControllerSpec::Skyhook(k) => k.c_sky_ns_per_m = Some(x[0]),
+            ControllerSpec::Lqr(LqrControllerSpec { weights, .. }) | ControllerSpec::Lqg(LqgControllerSpec { weights, .. }) => {
+                *weights = ride(x)
             }
+            // `new` admits no other kind.
+            _ => {}
         }
         s
     }

@@ -100,12 +100,11 @@
 //! did not pay; Known effects).
 //!
 //! ```
-//! use fullcar_core::control::ControllerSpec;
+//! use fullcar_core::control::{ControllerSpec, MpcControllerSpec};
 //! use fullcar_core::scenario::{run_scenario, Scenario};
 //! let mut s = Scenario::load("single-bump-up").unwrap();
 //! s.sim.duration_s = 0.05;
-//! let mut spec = ControllerSpec::of_kind("mpc");
-//! spec.horizon = Some(5);
+//! let spec = ControllerSpec::Mpc(MpcControllerSpec { horizon: Some(5), ..Default::default() });
 //! let out = run_scenario(&s, Some(&spec)).unwrap();
 //! let stats = out.controller_stats.unwrap();
 //! assert_eq!(stats["mpc_failed"], 0.0);
