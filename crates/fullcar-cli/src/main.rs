@@ -6,6 +6,7 @@
 
 #[macro_use]
 mod out;
+mod choice;
 mod cmd;
 mod error;
 mod model_args;

@@ -15,8 +15,8 @@ pub struct ModelArgs {
     #[arg(long, default_value = "thesis", value_name = "PRESET|FILE.toml")]
     pub vehicle: String,
     /// Model kind: `quarter` (2-DOF), `half` (pitch plane, 4-DOF) or `full` (7-DOF).
-    #[arg(long, default_value = "full", value_parser = ["quarter", "half", "full"])]
-    pub kind: String,
+    #[arg(long, default_value = "full", value_parser = crate::choice::core_name::<ModelKind>)]
+    pub kind: ModelKind,
     /// Actuator: `ideal`, `first_order` (10 Hz), `electro_hydraulic`, or an
     /// actuator TOML file (`model = "first_order"`, `bandwidth_hz = 5.0`).
     #[arg(long, default_value = "ideal", value_name = "MODEL|FILE.toml")]
@@ -35,13 +35,13 @@ impl ModelArgs {
             let spec: ActuatorSpec = read_toml_file(Path::new(&self.actuator))?;
             return Ok(spec.resolve()?);
         }
-        let kind = ActuatorKind::parse(&self.actuator)?;
+        let kind: ActuatorKind = self.actuator.parse()?;
         Ok(Actuator::default_of(kind))
     }
 
     /// The model kind.
     pub fn kind(&self) -> Result<ModelKind, CliError> {
-        Ok(ModelKind::parse(&self.kind)?)
+        Ok(self.kind)
     }
 
     /// Inertia of each generalised coordinate, to label modes.

@@ -64,6 +64,9 @@ fn bad_input_is_one_clear_line_and_exit_2() {
     assert_input_error(&["model", "--vehicle", "sportscar"], "unknown vehicle preset 'sportscar'");
     assert_input_error(&["model", "--actuator", "magnetic"], "unknown actuator model 'magnetic'");
     assert_input_error(&["model", "--kind", "tricycle"], "tricycle");
+    // Flags naming a core enum are parsed by the core, whose error lists the names.
+    assert_input_error(&["model", "--kind", "tricycle"], "unknown model kind 'tricycle' (expected one of: quarter, half, full)");
+    assert_input_error(&["reduce", "--order", "4", "--method", "exact"], "unknown balred method 'exact' (expected one of: truncate, matchdc)");
     let p = tmp("act.toml", "model = \"first_order\"\nbandwidth_hz = -1\n");
     assert_input_error(&["model", "--actuator", p.to_str().unwrap()], "actuator.bandwidth_hz must be > 0, got -1");
     // Error messages are one line.

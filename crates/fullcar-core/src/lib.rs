@@ -31,6 +31,7 @@ pub mod io;
 pub mod sweep;
 pub mod tune;
 pub mod limits;
+pub mod choice;
 
 pub use error::{Error, Result};
 

@@ -120,11 +120,7 @@ fn obsv<'py>(py: Python<'py>, a: A2<'py>, c: A2<'py>) -> PyResult<Out2<'py>> {
 #[pyo3(signature = (a, b, c, d, kind, dt=None))]
 fn gram<'py>(py: Python<'py>, a: A2<'py>, b: A2<'py>, c: A2<'py>, d: A2<'py>, kind: &str, dt: Option<f64>) -> PyResult<Out2<'py>> {
     bounded("gram", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
-    let k = match kind {
-        "c" => GramKind::Controllability,
-        "o" => GramKind::Observability,
-        other => return Err(crate::FullcarError::new_err(format!("gram type must be 'c' or 'o', got '{other}'"))),
-    };
+    let k: GramKind = guarded(|| kind.parse())?;
     let sys = guarded(|| ss(&a, &b, &c, &d, dt))?;
     let g = detached(py, || lti::gram(&sys, k))?;
     Ok(to_py(py, &g))
@@ -158,11 +154,7 @@ fn balred<'py>(
     dt: Option<f64>,
 ) -> PyResult<(Bound<'py, PyTuple>, Option<Bound<'py, PyArray1<f64>>>, f64, Option<Out2<'py>>, Option<Out2<'py>>, usize)> {
     bounded("balred", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
-    let m = match method {
-        "truncate" => BalredMethod::Truncate,
-        "matchdc" => BalredMethod::MatchDc,
-        other => return Err(crate::FullcarError::new_err(format!("method must be 'truncate' or 'matchdc', got '{other}'"))),
-    };
+    let m: BalredMethod = guarded(|| method.parse())?;
     let sys = guarded(|| ss_unnamed(&a, &b, &c, &d, dt))?;
     let r = detached(py, || lti::balred(&sys, ReductionOrder::Order(order), m))?;
     let (hsv, tl, tr) = if info {
@@ -242,11 +234,7 @@ fn forced_response<'py>(
     dt: Option<f64>,
 ) -> PyResult<(Out2<'py>, Out2<'py>)> {
     bounded("forced_response", &[("A", &a), ("B", &b), ("C", &c), ("D", &d)])?;
-    let h = match hold {
-        "foh" => Hold::Foh,
-        "zoh" => Hold::Zoh,
-        other => return Err(crate::FullcarError::new_err(format!("hold must be 'foh' or 'zoh', got '{other}'"))),
-    };
+    let h: Hold = guarded(|| hold.parse())?;
     let sys = guarded(|| ss(&a, &b, &c, &d, dt))?;
     let (t, u, x0) = (vec1(&t), mat(&u), x0.as_ref().map(vec1));
     guarded(|| fullcar_core::limits::check_result_bytes("forced_response", 8.0 * (sys.nx() + sys.ny()) as f64 * t.len() as f64))?;

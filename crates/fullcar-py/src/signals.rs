@@ -11,12 +11,7 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 fn kind(w: &str) -> PyResult<Weighting> {
-    match w {
-        "wk" => Ok(Weighting::Wk),
-        "wd" => Ok(Weighting::Wd),
-        "we" => Ok(Weighting::We),
-        other => Err(crate::FullcarError::new_err(format!("weighting must be 'wk', 'wd' or 'we', got '{other}'"))),
-    }
+    guarded(|| w.parse())
 }
 
 /// Complex ISO 2631-1 weighting at frequencies `f` (Hz).

@@ -39,7 +39,7 @@ impl ModelCmd {
     fn summary(&self, sys: &StateSpace) -> Result<String, CliError> {
         let mut out = format!(
             "{} car, vehicle '{}', actuator '{}': {} states, {} inputs, {} outputs\n\n",
-            self.model.kind,
+            self.model.kind.name(),
             self.model.vehicle,
             self.model.actuator()?.kind().name(),
             sys.nx(),

@@ -27,8 +27,8 @@ pub struct ReduceCmd {
     #[arg(long, value_delimiter = ',', default_value = "heave,pitch,roll")]
     outputs: Vec<String>,
     /// `truncate` (default) or `matchdc`.
-    #[arg(long, default_value = "truncate", value_parser = ["truncate", "matchdc"])]
-    method: String,
+    #[arg(long, default_value = "truncate", value_parser = crate::choice::core_name::<BalredMethod>)]
+    method: BalredMethod,
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
@@ -43,8 +43,7 @@ impl ReduceCmd {
         if self.order == 0 || self.order > sys.nx() {
             return Err(CliError::Input(format!("--order must be between 1 and {}, got {}", sys.nx(), self.order)));
         }
-        let method = if self.method == "matchdc" { BalredMethod::MatchDc } else { BalredMethod::Truncate };
-        let r = balred(&sys, ReductionOrder::Order(self.order), method)?;
+        let r = balred(&sys, ReductionOrder::Order(self.order), self.method)?;
         if self.json {
             outln!(
                 "{}",
