@@ -8,8 +8,9 @@
 //! first successful run plus the optional metrics of its outputs
 //! ([`crate::metrics::metric_columns`]); rows finished before it are held
 //! back until then, so the header is written once, complete. A metric a run
-//! lacks is an empty cell. Fields with a comma or quote are quoted; newlines in error
-//! messages become spaces, so every row is one line.
+//! lacks is an empty cell. Rows are written and read by the `csv` crate:
+//! fields with a comma or quote are quoted; newlines in a field (an error
+//! message, a swept string) become spaces, so every row is one line.
 //!
 //! On open, an existing file must be a regular file this user may write in
 //! place, of at most [`MAX_SUMMARY_CSV_BYTES`]; its header must match the
@@ -30,35 +31,36 @@ use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Quotes `s` for CSV when it holds a comma or a quote; newlines become spaces.
-pub fn csv_field(s: &str) -> String {
-    let s = s.replace(['\n', '\r'], " ");
-    if s.contains(',') || s.contains('"') {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s
-    }
+/// One CSV line (with its newline) of `cells`, written by the `csv` crate:
+/// a cell with a comma or a quote is quoted (quotes doubled), and newlines
+/// in a cell become spaces first, so that every row is one line.
+fn csv_record<'a>(cells: impl IntoIterator<Item = &'a str>) -> Result<String> {
+    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+    let cells: Vec<String> = cells.into_iter().map(|c| c.replace(['\n', '\r'], " ")).collect();
+    let internal = |e: String| Error::Io { path: "summary.csv".into(), message: format!("CSV writer: {e}") };
+    w.write_record(&cells).map_err(|e| internal(e.to_string()))?;
+    let bytes = w.into_inner().map_err(|e| internal(e.to_string()))?;
+    String::from_utf8(bytes).map_err(|e| internal(e.to_string()))
 }
 
-/// Splits one CSV line into fields (quotes as written by [`csv_field`]).
-pub fn parse_csv_line(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
+/// `s` as one CSV cell: quoted when it holds a comma or a quote; newlines become spaces.
+pub fn csv_field(s: &str) -> String {
+    if s.is_empty() {
+        // The csv crate quotes a record that is one empty cell; a cell alone is empty.
+        return String::new();
     }
-    out.push(cur);
-    out
+    csv_record([s]).map(|l| l.trim_end_matches('\n').to_string()).unwrap_or_else(|_| s.replace(['\n', '\r'], " "))
+}
+
+/// Splits one CSV line into fields, read by the `csv` crate (an empty line
+/// is one empty field; a line the crate cannot read is one field, itself).
+pub fn parse_csv_line(line: &str) -> Vec<String> {
+    let mut r = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(line.as_bytes());
+    match r.records().next() {
+        None => vec![String::new()],
+        Some(Ok(rec)) => rec.iter().map(String::from).collect(),
+        Some(Err(_)) => vec![line.to_string()],
+    }
 }
 
 /// One finished run, ready to become a row.
@@ -207,9 +209,9 @@ impl SummaryCsv {
         self.failed
     }
 
-    fn line(&self, row: &RunRow, metrics: &[String]) -> String {
-        let mut cells = vec![csv_field(&row.id)];
-        cells.extend(row.params.iter().map(|p| csv_field(p)));
+    fn line(&self, row: &RunRow, metrics: &[String]) -> Result<String> {
+        let mut cells: Vec<String> = vec![row.id.clone()];
+        cells.extend(row.params.iter().cloned());
         match &row.outcome {
             Ok(values) => {
                 cells.push("ok".into());
@@ -220,13 +222,11 @@ impl SummaryCsv {
             }
             Err(msg) => {
                 cells.push("error".into());
-                cells.push(csv_field(msg));
+                cells.push(msg.clone());
                 cells.extend(metrics.iter().map(|_| String::new()));
             }
         }
-        let mut s = cells.join(",");
-        s.push('\n');
-        s
+        csv_record(cells.iter().map(String::as_str))
     }
 
     /// Appends `text` and syncs it. A failed write (disk full) is cut off
@@ -275,17 +275,16 @@ impl SummaryCsv {
             }
         }
         let metrics = self.metrics.clone().unwrap_or_default();
-        let line = self.line(&row, &metrics);
+        let line = self.line(&row, &metrics)?;
         self.append(&line)
     }
 
     fn write_header(&mut self, metrics: Vec<String>) -> Result<()> {
         let mut cols = self.fixed.clone();
         cols.extend(metrics.iter().cloned());
-        let mut text = cols.iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(",");
-        text.push('\n');
+        let mut text = csv_record(cols.iter().map(String::as_str))?;
         for r in &self.held {
-            text.push_str(&self.line(r, &metrics));
+            text.push_str(&self.line(r, &metrics)?);
         }
         self.held.clear();
         self.metrics = Some(metrics);
@@ -332,6 +331,39 @@ mod tests {
         let csv = open_with("good", format!("{HEADER}0000-a,5,ok,,0.5\n0001-b,10,error,\"bad, very\",\n0002-c,15,ok,,NaN\n0003-d,1").as_bytes()).unwrap();
         assert_eq!(csv.done().len(), 3);
         assert_eq!(csv.failed(), 1);
+    }
+
+    /// Quoted fields (a comma, a quote, a newline in a swept scenario name and
+    /// in an error) are written as before the `csv` crate did it, read back
+    /// by it, and the file resumes.
+    #[test]
+    fn quoted_fields_round_trip_in_the_old_format() {
+        let dir = std::env::temp_dir().join(format!("fullcar-csv-{}-quoted", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("summary.csv");
+        let params = vec!["scenario".to_string()];
+        let mut csv = SummaryCsv::open(&p, &params).unwrap();
+        let name = "bump, \"big\"\nsecond line";
+        csv.record(RunRow { id: "0000-a".into(), params: vec![name.into()], outcome: Err("bad, \"very\"\r\nbad".into()) }).unwrap();
+        csv.record(RunRow { id: "0001-b".into(), params: vec!["plain".into()], outcome: Ok(vec![("heave.rms".into(), 0.5)]) }).unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        // The bytes the hand-written quoting wrote: quotes doubled, newlines as spaces.
+        assert_eq!(lines[0].split(',').take(4).collect::<Vec<_>>(), ["id", "scenario", "status", "error"]);
+        // The failed run was held back until the header, then written first.
+        assert_eq!(lines[2].split(",ok,,").next(), Some("0001-b,plain"));
+        assert!(lines[1].starts_with("0000-a,\"bump, \"\"big\"\" second line\",error,\"bad, \"\"very\"\"  bad\","), "{}", lines[1]);
+        assert_eq!(lines.len(), 3);
+        let f = parse_csv_line(lines[1]);
+        assert_eq!(f[..4], ["0000-a", "bump, \"big\" second line", "error", "bad, \"very\"  bad"]);
+        assert_eq!(csv_field(name), "\"bump, \"\"big\"\" second line\"");
+        assert_eq!((csv_field(""), csv_field("x")), (String::new(), "x".to_string()));
+        drop(csv);
+        let again = SummaryCsv::open(&p, &params).unwrap();
+        assert_eq!(again.done().len(), 2);
+        assert_eq!(again.failed(), 1);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
