@@ -183,3 +183,28 @@ fn write_mcap_is_atomic_and_leaves_no_temporary_file() {
     assert!(e.contains("no/such/dir/run.mcap"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A run's own outputs, commands and road, given back as named series, are
+/// rebuilt into the same result and summarised to the same summary; a
+/// missing series is named and uneven time is refused.
+#[test]
+fn a_run_rebuilt_from_its_series_has_its_summary() {
+    use fullcar::log::{run_from_series, ROAD_SERIES};
+    let s = scenario("");
+    let out = run_scenario(&s, None).unwrap();
+    let r = &out.result;
+    let mut names: Vec<String> = r.output_names.clone();
+    let mut series: Vec<Vec<f64>> = r.outputs.clone();
+    names.extend(r.command_names.iter().cloned());
+    series.extend(r.commands.iter().cloned());
+    names.extend(ROAD_SERIES.iter().map(|n| n.to_string()));
+    series.extend(r.road.iter().cloned());
+    let (_, again) = run_from_series(s.clone(), &out.controller, r.time_s.clone(), &names, series.clone(), None).unwrap();
+    assert_eq!(again.result.outputs, r.outputs);
+    assert_eq!(again.summary, out.summary);
+    let e = run_from_series(s.clone(), "x", r.time_s.clone(), &names[1..], series[1..].to_vec(), None).unwrap_err().to_string();
+    assert!(e.contains(&format!("unknown signal (needed by the log) '{}'", names[0])), "{e}");
+    let mut t = r.time_s.clone();
+    t[3] += 0.5 * r.dt_s;
+    assert!(run_from_series(s, "x", t, &names, series, None).unwrap_err().to_string().contains("not uniformly sampled"));
+}

@@ -241,3 +241,19 @@ def test_care_with_a_tiny_r_says_the_problem_is_badly_scaled():
     with pytest.raises(ValueError, match="badly scaled") as e:
         fullcar.care([[-1.0, 1.0], [0.0, -2.0]], [[0.0], [1.0]], np.eye(2), [[1e-300]])
     assert "undetectable" not in str(e.value)
+
+
+def test_a_misspelled_controller_key_in_a_dict_names_the_key_and_the_kind():
+    road = {"kind": "bump", "height_m": 0.05, "width_s": 0.1, "speed_mps": 10.0}
+    spec = {"road": road, "controller": {"kind": "skyhook", "c_sky": 4000.0}, "sim": {"duration_s": 0.1}}
+    msg = (r"controller\.c_sky is not a parameter of the skyhook controller "
+           r"\(expected one of: c_sky_ns_per_m, semi_active, c_max_ns_per_m\)")
+    with pytest.raises(ValueError, match=msg):
+        fullcar.simulate(spec)
+    # A key of another kind, and a kind override that does not fit the keys.
+    spec["controller"] = {"kind": "pid", "hybrid_alpha": 0.5}
+    with pytest.raises(ValueError, match="controller.hybrid_alpha is not a parameter of the pid controller"):
+        fullcar.simulate(spec)
+    spec["controller"] = {"kind": "pid", "kp": 100.0}
+    with pytest.raises(ValueError, match="controller.kp is not a parameter of the lqr controller"):
+        fullcar.simulate(spec, controller="lqr")
