@@ -35,12 +35,12 @@ pub fn run_from_series(
         return Err(Error::invalid("time", "must increase in equal finite steps", dt_s));
     }
     if let Some(k) = time_s.windows(2).position(|w| ((w[1] - w[0]) - dt_s).abs() > 1e-9 * dt_s.max(1.0)) {
-        return Err(Error::invalid("time", &format!("is not uniformly sampled at index {k}"), time_s[k + 1] - time_s[k]));
+        return Err(Error::invalid("time", format!("is not uniformly sampled at index {k}"), time_s[k + 1] - time_s[k]));
     }
     let mut by_name: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
     for (name, v) in names.iter().zip(series) {
         if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
-            return Err(Error::invalid(&format!("signals['{name}']"), "must be finite", *bad));
+            return Err(Error::invalid(format!("signals['{name}']"), "must be finite", *bad));
         }
         by_name.insert(name, v);
     }
