@@ -268,9 +268,15 @@ fn ctrl_c_during_the_write_removes_the_temporary_file() {
         let out = child.wait_with_output().unwrap();
         assert!(temp_files(&d).is_empty(), "attempt {attempt}: left {:?} (exit {:?})", temp_files(&d), out.status);
         if seen && out.status.code() == Some(130) {
-            caught += 1;
             assert_eq!(stderr(&out).trim_end(), "error: interrupted");
-            assert!(!d.join(&name).exists(), "an interrupted write left {name}");
+            // The signal may land between the rename and the exit (more
+            // likely on a loaded machine): then the output is the whole
+            // file, and the interrupt did not land during the write. What
+            // must never exist is a partial one.
+            match std::fs::read(d.join(&name)) {
+                Ok(bytes) => assert!(bytes.ends_with(b"\x89MCAP0\r\n"), "an interrupted write left a partial {name} ({} bytes)", bytes.len()),
+                Err(_) => caught += 1,
+            }
             if caught >= 2 {
                 break;
             }

@@ -31,7 +31,7 @@ use std::sync::OnceLock;
 
 /// Which instruction set the kernels run (chosen from the CPU's features,
 /// once: [`Path::detect`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) enum Path {
     /// Plain Rust, any target.
@@ -50,8 +50,22 @@ impl Path {
         *DETECTED.get_or_init(Self::probe)
     }
 
-    /// The CPU feature query behind [`detect`](Self::detect).
+    /// The CPU feature query behind [`detect`](Self::detect), narrowed by
+    /// the environment variable `FULLCAR_KERNEL` (`portable` or `avx`) when
+    /// it is set: how BENCHMARKS.md measures what each kernel pays end to
+    /// end. A wider or unknown value leaves the detected path; the variable
+    /// can only narrow, so it cannot make a kernel unsound.
     fn probe() -> Self {
+        let detected = Self::probe_cpu();
+        match std::env::var("FULLCAR_KERNEL").as_deref() {
+            Ok("portable") => Path::Portable,
+            Ok("avx") => Path::Avx.min(detected),
+            _ => detected,
+        }
+    }
+
+    /// The widest path the CPU's features allow.
+    fn probe_cpu() -> Self {
         #[cfg(target_arch = "x86_64")]
         {
             if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx") {
