@@ -177,3 +177,18 @@ fn unknown_controller_keys_name_the_key_and_the_kind() {
     let e = fullcar::scenario::ScenarioSpec::from_toml_str(text, "s.toml").unwrap_err().to_string();
     assert!(e.contains("controller.hybrid_alfa is not a parameter of the hybrid controller (expected one of: c_sky_ns_per_m, c_ground_ns_per_m, hybrid_alpha, semi_active, c_max_ns_per_m)"), "{e}");
 }
+
+/// A JSON `null` (Python `None`) for a key means its default, as it did
+/// before the spec became a tagged enum; TOML has no null.
+#[test]
+fn json_null_keys_mean_the_default() {
+    use fullcar::control::ControllerSpec;
+    let with_null: ControllerSpec = serde_json::from_str(r#"{"kind": "mpc", "travel_limit_m": null, "horizon": null}"#).unwrap();
+    let without: ControllerSpec = serde_json::from_str(r#"{"kind": "mpc"}"#).unwrap();
+    assert_eq!(with_null, without);
+    let lqr: ControllerSpec = serde_json::from_str(r#"{"kind": "lqr", "reduced_order": null}"#).unwrap();
+    assert_eq!(lqr, ControllerSpec::of_kind("lqr"));
+    // A null does not hide a misspelled key.
+    let e = serde_json::from_str::<ControllerSpec>(r#"{"kind": "lqr", "reduced_ordr": 3}"#).unwrap_err().to_string();
+    assert!(e.contains("reduced_ordr"), "{e}");
+}

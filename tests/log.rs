@@ -204,6 +204,17 @@ fn a_run_rebuilt_from_its_series_has_its_summary() {
     assert_eq!(again.summary, out.summary);
     let e = run_from_series(s.clone(), "x", r.time_s.clone(), &names[1..], series[1..].to_vec(), None).unwrap_err().to_string();
     assert!(e.contains(&format!("unknown signal (needed by the log) '{}'", names[0])), "{e}");
+    // Shapes: names and series paired, every series as long as the time, no name twice.
+    let e = run_from_series(s.clone(), "x", r.time_s.clone(), &names, series[1..].to_vec(), None).unwrap_err().to_string();
+    assert!(e.contains(&format!("{} signal names for {} series", names.len(), series.len() - 1)), "{e}");
+    let mut short = series.clone();
+    short[0].pop();
+    let e = run_from_series(s.clone(), "x", r.time_s.clone(), &names, short, None).unwrap_err().to_string();
+    assert!(e.contains(&format!("signals['{}'] has {} samples, time has {}", names[0], r.time_s.len() - 1, r.time_s.len())), "{e}");
+    let mut twice = names.clone();
+    twice[1] = twice[0].clone();
+    let e = run_from_series(s.clone(), "x", r.time_s.clone(), &twice, series.clone(), None).unwrap_err().to_string();
+    assert!(e.contains(&format!("signals['{}'] is given twice", names[0])), "{e}");
     let mut t = r.time_s.clone();
     t[3] += 0.5 * r.dt_s;
     assert!(run_from_series(s, "x", t, &names, series, None).unwrap_err().to_string().contains("not uniformly sampled"));

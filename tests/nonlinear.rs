@@ -262,6 +262,8 @@ fn bad_bump_stop_tables_are_one_clear_error() {
     assert_eq!(err("[[0.0, 0.0], [0.01, nan]]"), format!("{f}[1] force_n must be finite, got NaN"));
     assert_eq!(err("[[0.0, 0.0]]"), format!("{f} must have at least 2 points, count, got 1"));
     assert_eq!(err("[[0.0, 0.0], [0.01, 0.0]]"), format!("{f}[1] force_n must be > 0 somewhere (the branch is all zero), got 0"));
+    // A segment so steep its slope overflows: an infinite stiffness.
+    assert_eq!(err("[[0.0, 0.0], [1e-310, 1e10]]"), format!("{f}[1] penetration_m is too close to the previous point 0 for the force step 10000000000 (the slope overflows), got 1e-310"));
     // A table replaces the polynomial: not both.
     let both = VehicleOverrides::from_toml_str("[bump_stop_front]\nstiffness_n_per_m = 1e5\nforce_table = [[0.0, 0.0], [0.01, 1000.0]]\n", "v.toml").unwrap().resolve().unwrap_err().to_string();
     assert_eq!(both, "vehicle.bump_stop_front.stiffness_n_per_m must be 0 (left out) with force_table (the table replaces the polynomial), got 100000");

@@ -296,7 +296,10 @@ impl<'de> Deserialize<'de> for ControllerSpec {
     /// Reads the table, picks the kind's spec by `kind`, refuses a key that
     /// spec does not have (naming the key and the kind), then reads the spec.
     fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let table = toml::Table::deserialize(d)?;
+        // A JSON `null` (Python `None`) means "the default", as for any
+        // optional key; TOML has no null, so it is dropped here.
+        let given = std::collections::BTreeMap::<String, Option<toml::Value>>::deserialize(d)?;
+        let table: toml::Table = given.into_iter().filter_map(|(k, v)| v.map(|v| (k, v))).collect();
         Self::from_table(table).map_err(serde::de::Error::custom)
     }
 }

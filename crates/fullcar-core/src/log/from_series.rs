@@ -37,8 +37,17 @@ pub fn run_from_series(
     if let Some(k) = time_s.windows(2).position(|w| ((w[1] - w[0]) - dt_s).abs() > 1e-9 * dt_s.max(1.0)) {
         return Err(Error::invalid("time", format!("is not uniformly sampled at index {k}"), time_s[k + 1] - time_s[k]));
     }
+    if names.len() != series.len() {
+        return Err(Error::Dimension(format!("{} signal names for {} series", names.len(), series.len())));
+    }
     let mut by_name: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
     for (name, v) in names.iter().zip(series) {
+        if v.len() != n {
+            return Err(Error::Dimension(format!("signals['{name}'] has {} samples, time has {n}", v.len())));
+        }
+        if by_name.contains_key(name.as_str()) {
+            return Err(Error::invalid(format!("signals['{name}']"), "is given twice", f64::NAN));
+        }
         if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
             return Err(Error::invalid(format!("signals['{name}']"), "must be finite", *bad));
         }

@@ -330,6 +330,11 @@ fn check_branch(field: &str, p: &[[f64; 2]], x_name: &str) -> Result<()> {
         if y < py {
             return Err(Error::invalid(format!("{field}[{i}] force_n"), format!("must not decrease (previous {py})"), y));
         }
+        // A near-vertical segment (its slope overflows) would be an
+        // infinite stiffness: no step could integrate it.
+        if !((y - py) / (x - px)).is_finite() {
+            return Err(Error::invalid(format!("{field}[{i}] {x_name}"), format!("is too close to the previous point {px} for the force step {} (the slope overflows)", y - py), x));
+        }
     }
     if p[p.len() - 1][1] == 0.0 {
         return Err(Error::invalid(format!("{field}[{}] force_n", p.len() - 1), "must be > 0 somewhere (the branch is all zero)", 0.0));

@@ -70,10 +70,15 @@ impl VehicleParams {
     ///   this preset has no `damper_curve_*`: its dampers are the source's
     ///   linear coefficients. Issue #23 asked for measured-style curves; none
     ///   is published with this parameter set.
-    /// * **Rattle space and bump stops.** The source's multi-body model
+    /// * **Rattle space and bump stops.** The CommonRoad multi-body model
     ///   neglects bump stops and gives no travel. `rattle_space_m` is 0.08 m
     ///   (as the `thesis` preset, a typical passenger-car value) and the bump
     ///   stops are [`VehicleParams::default_bump_stop`], both assumptions.
+    ///   An older model of the same DOT vehicle by the same author (CORA's
+    ///   `highorderBicycleDynamics.m`, M. Althoff, 2011) lists a bump stop:
+    ///   `K_bs` = 3350 lbf/ft (about 48.9 kN/m "equivalent at each wheel")
+    ///   at a clearance `h_bs` = 0.25 ft (0.0762 m). This preset does not use
+    ///   it yet.
     /// * Tyre lift-off is on (a physical property of the contact, not a
     ///   parameter of the source).
     ///

@@ -584,6 +584,16 @@ fn check_rk4_step(plant: &Plant, law: &LawMut<'_>, dt: f64) -> Result<()> {
         if e.combined && worst.is_some() {
             break;
         }
+        // A law's closed-loop matrix has the plant's states first
+        // (`Controller::closed_loop_a`); one that does not cannot be checked.
+        if a.nrows() < delta.nrows() || a.ncols() < delta.ncols() {
+            return Err(Error::Dimension(format!(
+                "the law's closed-loop matrix is {}x{}, smaller than the plant's {} states",
+                a.nrows(),
+                a.ncols(),
+                delta.nrows()
+            )));
+        }
         let mut stiff = a.clone();
         for i in 0..delta.nrows() {
             for j in 0..delta.ncols() {

@@ -53,11 +53,18 @@ impl Path {
     /// The CPU feature query behind [`detect`](Self::detect), narrowed by
     /// the environment variable `FULLCAR_KERNEL` (`portable` or `avx`) when
     /// it is set: how BENCHMARKS.md measures what each kernel pays end to
-    /// end. A wider or unknown value leaves the detected path; the variable
-    /// can only narrow, so it cannot make a kernel unsound.
+    /// end (any case). A wider or unknown value leaves the detected path; the
+    /// variable can only narrow, so it cannot make a kernel unsound. The
+    /// crate's unit tests ignore it.
     fn probe() -> Self {
         let detected = Self::probe_cpu();
-        match std::env::var("FULLCAR_KERNEL").as_deref() {
+        // The crate's own tests compare every kernel the CPU runs with its
+        // portable reference: a variable left set from a benchmark must not
+        // turn them into portable-against-portable.
+        if cfg!(test) {
+            return detected;
+        }
+        match std::env::var("FULLCAR_KERNEL").map(|v| v.to_ascii_lowercase()).as_deref() {
             Ok("portable") => Path::Portable,
             Ok("avx") => Path::Avx.min(detected),
             _ => detected,
@@ -88,10 +95,12 @@ impl Path {
         }
     }
 
-    /// Every path this CPU runs, narrowest first (for the tests).
+    /// Every path this CPU runs, narrowest first (for the tests; from the
+    /// CPU's features, not narrowed by `FULLCAR_KERNEL`, so a variable left
+    /// set from a benchmark does not empty the kernel tests).
     #[cfg(test)]
     pub fn available() -> Vec<Self> {
-        let widest = Self::detect();
+        let widest = Self::probe_cpu();
         [Path::Portable, Path::Avx, Path::Avx512].into_iter().filter(|p| *p as u8 <= widest as u8).collect()
     }
 }
