@@ -62,6 +62,15 @@ pub struct RunCmd {
 impl RunCmd {
     /// Runs the command.
     pub fn run(&self) -> Result<(), CliError> {
+        // Ctrl-C removes the temporary file of a write under way (the
+        // default action would leave it, full size, beside the output), also
+        // the probe that checks an output's directory before the run.
+        ctrlc::set_handler(|| {
+            remove_temp_files();
+            crate::out::eprint_line("error: interrupted");
+            std::process::exit(130);
+        })
+        .map_err(|e| CliError::Run(format!("installing the Ctrl-C handler: {e}")))?;
         let name = self.scenario.as_deref().unwrap_or(DEMO_SCENARIO);
         let scenario = Scenario::load(name)?;
         let mcap = self.output.clone().or_else(|| self.scenario.is_none().then(|| PathBuf::from(DEMO_MCAP)));
@@ -77,14 +86,6 @@ impl RunCmd {
         if mcap_out.is_some() {
             scenario.run_estimate()?.with_log().check()?;
         }
-        // Ctrl-C removes the temporary file of a write under way (the
-        // default action would leave it, full size, beside the output).
-        ctrlc::set_handler(|| {
-            remove_temp_files();
-            crate::out::eprint_line("error: interrupted");
-            std::process::exit(130);
-        })
-        .map_err(|e| CliError::Run(format!("installing the Ctrl-C handler: {e}")))?;
         // With an output on standard output, the printed summary goes to stderr.
         let mut text: Box<dyn Write> =
             if outputs.iter().any(|(_, o)| o.is_stdout()) { Box::new(crate::out::Stderr) } else { Box::new(crate::out::Stdout) };
